@@ -1,0 +1,325 @@
+//! The surrogate actuator: chamber volume `V(theta, P)`, and torque from it by virtual work.
+//!
+//! The paper's actuator is a stack of six TPU-coated fabric airbags (140 mm x 130 mm each)
+//! between two hinged plates. Its measurements were never published, so this model stands in
+//! for the hardware. It is built so that its torque and its volume are two faces of one energy
+//! function, as they are for any real actuator:
+//!
+//! * `V(theta, P) = A(theta) g(P)`: the gas volume at bending angle `theta` (rad) and gauge
+//!   pressure `P` (Pa). `A(theta) = V_ref theta^n` is the volume the plates allow at zero gauge
+//!   pressure (`n < 1`: each extra degree of opening adds less room), and
+//!   `g(P) = 1 + kappa P0 (1 - exp(-P / P0))` is the fabric's bulge, stiffening as the weave
+//!   straightens. Below atmospheric pressure the bags collapse, `g(P) = exp(kappa P)`, which
+//!   meets the positive branch with the same value and slope at `P = 0`.
+//! * Pressure torque from the co-energy `W*(theta, P) = integral of V dp from 0 to P`:
+//!   `tau_p = dW*/dtheta at constant P = A'(theta) G(P)`, with `G(P) = integral of g from 0 to P`.
+//! * Output torque `tau = tau_p - tau_e(theta)`, less the fabric's elastic torque
+//!   `tau_e = k0 + k1 theta` that resists opening.
+//!
+//! Consequences checked by tests: `d tau / d P = d V / d theta` (Maxwell's relation), no net
+//! work around a closed `(theta, P)` loop, and the monotonic trends the paper describes.
+//! The six parameters are fitted to the paper's static operating points in [`crate::calibration`].
+
+use serde::{Deserialize, Serialize};
+use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL as MU, GAS_CONSTANT_J_PER_MOL_K as R};
+
+use crate::BenchError;
+
+/// The surrogate's parameters, in SI units. [`Default`] is the calibration to the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ActuatorParams {
+    /// `V_ref`: chamber volume at 1 rad and zero gauge pressure.
+    pub volume_at_1_rad_m3: f64,
+    /// `n`: exponent of the volume-angle law `A(theta) = V_ref theta^n`.
+    pub volume_exponent: f64,
+    /// `kappa`: relative volume growth per pascal at zero gauge pressure.
+    pub compliance_per_pa: f64,
+    /// `P0`: pressure scale over which the fabric's compliance fades.
+    pub compliance_fade_pa: f64,
+    /// `k0`: elastic torque of the fabric at zero angle.
+    pub elastic_torque_nm: f64,
+    /// `k1`: growth of the elastic torque per radian of opening.
+    pub elastic_stiffness_nm_per_rad: f64,
+}
+
+impl Default for ActuatorParams {
+    /// The calibration to the paper's six static points (reproduced by
+    /// [`crate::calibration::calibrate`]; the test `shipped_parameters_are_the_calibration`
+    /// checks they agree).
+    fn default() -> Self {
+        crate::calibration::CALIBRATED
+    }
+}
+
+/// Upper end of the model's pressure domain (gauge): beyond it the fabric is taken to be
+/// outside anything the surrogate describes. The paper inflated to 100 kPa (its Fig. 4).
+pub const MAX_PRESSURE_PA: f64 = 150_000.0;
+
+/// The actuator model: [`ActuatorParams`] plus the gas conditions it works in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Geometry and fabric parameters.
+    pub params: ActuatorParams,
+}
+
+/// An equilibrium state of the actuator, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorState {
+    /// Bending angle.
+    pub angle_rad: f64,
+    /// Output torque (positive: opens the joint).
+    pub torque_nm: f64,
+    /// Air mass inside.
+    pub mass_kg: f64,
+    /// Gauge pressure inside.
+    pub p_gauge_pa: f64,
+    /// Gas volume.
+    pub volume_m3: f64,
+}
+
+/// The gas conditions: temperature and atmospheric pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GasConditions {
+    /// Air temperature inside the actuator.
+    pub temp_k: f64,
+    /// Atmospheric pressure outside.
+    pub p_atm_pa: f64,
+}
+
+impl Default for GasConditions {
+    /// 25 °C (the paper's) and the standard atmosphere.
+    fn default() -> Self {
+        GasConditions {
+            temp_k: 298.15,
+            p_atm_pa: softleg_pneumatics::STANDARD_ATMOSPHERE_PA,
+        }
+    }
+}
+
+impl Actuator {
+    /// The model with these parameters.
+    pub fn new(params: ActuatorParams) -> Self {
+        Actuator { params }
+    }
+
+    /// The model calibrated to the paper ([`ActuatorParams::default`]).
+    pub fn default_calibrated() -> Self {
+        Actuator::new(ActuatorParams::default())
+    }
+
+    /// `A(theta)`: volume at zero gauge pressure.
+    pub fn base_volume_m3(&self, angle_rad: f64) -> f64 {
+        self.params.volume_at_1_rad_m3 * angle_rad.powf(self.params.volume_exponent)
+    }
+
+    /// `A'(theta)`: how fast the zero-pressure volume grows with angle (m³/rad).
+    pub fn base_volume_slope_m3_per_rad(&self, angle_rad: f64) -> f64 {
+        let p = &self.params;
+        p.volume_exponent * p.volume_at_1_rad_m3 * angle_rad.powf(p.volume_exponent - 1.0)
+    }
+
+    /// `g(P)`: the fabric's relative bulge at gauge pressure `P`.
+    pub fn bulge(&self, p_gauge_pa: f64) -> f64 {
+        let (kappa, p0) = (
+            self.params.compliance_per_pa,
+            self.params.compliance_fade_pa,
+        );
+        if p_gauge_pa >= 0.0 {
+            1.0 - kappa * p0 * (-p_gauge_pa / p0).exp_m1()
+        } else {
+            (kappa * p_gauge_pa).exp()
+        }
+    }
+
+    /// `G(P) = integral of g from 0 to P` (Pa).
+    pub fn bulge_integral_pa(&self, p_gauge_pa: f64) -> f64 {
+        let (kappa, p0) = (
+            self.params.compliance_per_pa,
+            self.params.compliance_fade_pa,
+        );
+        if p_gauge_pa >= 0.0 {
+            // P + kappa P0 (P - P0 (1 - exp(-P/P0)))
+            p_gauge_pa + kappa * p0 * (p_gauge_pa + p0 * (-p_gauge_pa / p0).exp_m1())
+        } else {
+            (kappa * p_gauge_pa).exp_m1() / kappa
+        }
+    }
+
+    /// `V(theta, P)`: gas volume.
+    pub fn volume_m3(&self, angle_rad: f64, p_gauge_pa: f64) -> f64 {
+        self.base_volume_m3(angle_rad) * self.bulge(p_gauge_pa)
+    }
+
+    /// Elastic torque of the fabric, resisting opening.
+    pub fn elastic_torque_nm(&self, angle_rad: f64) -> f64 {
+        self.params.elastic_torque_nm + self.params.elastic_stiffness_nm_per_rad * angle_rad
+    }
+
+    /// Output torque at this angle and gauge pressure: `A'(theta) G(P) - tau_e(theta)`.
+    /// Negative means the bags would have to pull: on a real joint they lose contact.
+    pub fn torque_nm(&self, angle_rad: f64, p_gauge_pa: f64) -> f64 {
+        self.base_volume_slope_m3_per_rad(angle_rad) * self.bulge_integral_pa(p_gauge_pa)
+            - self.elastic_torque_nm(angle_rad)
+    }
+
+    /// Air mass held at this angle and gauge pressure.
+    pub fn mass_kg(&self, angle_rad: f64, p_gauge_pa: f64, gas: GasConditions) -> f64 {
+        MU * (p_gauge_pa + gas.p_atm_pa) * self.volume_m3(angle_rad, p_gauge_pa) / (R * gas.temp_k)
+    }
+
+    /// The state function a plant steps through: given the air mass and the bending angle, the
+    /// gauge pressure and torque. Errors (never NaN) outside the model's domain.
+    pub fn state(
+        &self,
+        mass_kg: f64,
+        angle_rad: f64,
+        gas: GasConditions,
+    ) -> Result<ActuatorState, BenchError> {
+        check_angle(angle_rad)?;
+        check_gas(gas)?;
+        if !(mass_kg.is_finite() && mass_kg > 0.0) {
+            return Err(BenchError::OutOfDomain(format!(
+                "air mass must be positive, got {mass_kg} kg"
+            )));
+        }
+        // Solve (P + Patm) g(P) = M R T / (mu A(theta)) for P; the left side rises strictly
+        // from 0 at P = -Patm, so a bracket and Newton's method always find the one root.
+        let target = mass_kg * R * gas.temp_k / (MU * self.base_volume_m3(angle_rad));
+        let h = |p: f64| (p + gas.p_atm_pa) * self.bulge(p) - target;
+        let dh = |p: f64| self.bulge(p) + (p + gas.p_atm_pa) * self.bulge_slope_per_pa(p);
+        let hi = MAX_PRESSURE_PA;
+        if h(hi) < 0.0 {
+            return Err(BenchError::OutOfDomain(format!(
+                "{:.3} g of air at {:.1} deg needs more than {:.0} kPa gauge, beyond the model",
+                mass_kg * 1e3,
+                angle_rad.to_degrees(),
+                hi * 1e-3
+            )));
+        }
+        let p = solve_increasing(h, dh, -gas.p_atm_pa, hi)?;
+        Ok(ActuatorState {
+            angle_rad,
+            torque_nm: self.torque_nm(angle_rad, p),
+            mass_kg,
+            p_gauge_pa: p,
+            volume_m3: self.volume_m3(angle_rad, p),
+        })
+    }
+
+    /// The static equilibrium that delivers `torque_nm` at `angle_rad`: the pressure and mass
+    /// it takes (what the paper reads off its Fig. 6D for its start states).
+    pub fn equilibrium(
+        &self,
+        angle_rad: f64,
+        torque_nm: f64,
+        gas: GasConditions,
+    ) -> Result<ActuatorState, BenchError> {
+        check_angle(angle_rad)?;
+        check_gas(gas)?;
+        if !torque_nm.is_finite() {
+            return Err(BenchError::OutOfDomain(format!(
+                "torque must be finite, got {torque_nm}"
+            )));
+        }
+        // Solve A'(theta) G(P) = tau + tau_e(theta); G rises strictly from -1/kappa.
+        let target = (torque_nm + self.elastic_torque_nm(angle_rad))
+            / self.base_volume_slope_m3_per_rad(angle_rad);
+        let g = |p: f64| self.bulge_integral_pa(p) - target;
+        let dg = |p: f64| self.bulge(p);
+        let lo = -gas.p_atm_pa;
+        let hi = MAX_PRESSURE_PA;
+        if g(lo) > 0.0 || g(hi) < 0.0 {
+            return Err(BenchError::OutOfDomain(format!(
+                "{torque_nm:.2} N m at {:.1} deg needs a pressure outside {:.0}..{:.0} kPa gauge",
+                angle_rad.to_degrees(),
+                lo * 1e-3,
+                hi * 1e-3
+            )));
+        }
+        let p = solve_increasing(g, dg, lo, hi)?;
+        Ok(ActuatorState {
+            angle_rad,
+            torque_nm,
+            mass_kg: self.mass_kg(angle_rad, p, gas),
+            p_gauge_pa: p,
+            volume_m3: self.volume_m3(angle_rad, p),
+        })
+    }
+
+    /// `g'(P)`.
+    fn bulge_slope_per_pa(&self, p_gauge_pa: f64) -> f64 {
+        let (kappa, p0) = (
+            self.params.compliance_per_pa,
+            self.params.compliance_fade_pa,
+        );
+        if p_gauge_pa >= 0.0 {
+            kappa * (-p_gauge_pa / p0).exp()
+        } else {
+            kappa * (kappa * p_gauge_pa).exp()
+        }
+    }
+}
+
+/// The bending range the model covers: the paper's 0-180 deg, open at zero (no chamber).
+fn check_angle(angle_rad: f64) -> Result<(), BenchError> {
+    if angle_rad.is_finite() && angle_rad > 0.0 && angle_rad <= std::f64::consts::PI + 1e-9 {
+        Ok(())
+    } else {
+        Err(BenchError::OutOfDomain(format!(
+            "bending angle must be in (0, 180] deg, got {:.3} deg",
+            angle_rad.to_degrees()
+        )))
+    }
+}
+
+fn check_gas(gas: GasConditions) -> Result<(), BenchError> {
+    if !(gas.temp_k.is_finite() && gas.temp_k > 0.0) {
+        return Err(BenchError::OutOfDomain(format!(
+            "temperature must be positive, got {} K",
+            gas.temp_k
+        )));
+    }
+    if !(gas.p_atm_pa.is_finite() && gas.p_atm_pa > 0.0) {
+        return Err(BenchError::OutOfDomain(format!(
+            "atmospheric pressure must be positive, got {} Pa",
+            gas.p_atm_pa
+        )));
+    }
+    Ok(())
+}
+
+/// Root of a strictly increasing function on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`: Newton's
+/// method, falling back to bisection whenever a step would leave the bracket.
+fn solve_increasing(
+    f: impl Fn(f64) -> f64,
+    df: impl Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+) -> Result<f64, BenchError> {
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let fx = f(x);
+        if fx == 0.0 {
+            return Ok(x);
+        }
+        if fx < 0.0 {
+            lo = x
+        } else {
+            hi = x
+        }
+        let slope = df(x);
+        let newton = x - fx / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - x).abs() <= 1e-12 * (1.0 + x.abs()) || hi - lo <= 1e-12 * (1.0 + x.abs()) {
+            return Ok(next);
+        }
+        x = next;
+    }
+    Err(BenchError::OutOfDomain(format!(
+        "pressure solve did not converge in [{lo}, {hi}] Pa"
+    )))
+}

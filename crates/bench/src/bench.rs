@@ -1,0 +1,333 @@
+//! The virtual bench: the paper's protocol (Sec. 3.2) run on the surrogate actuator.
+//!
+//! A lever hinged to the base plate holds the actuator at a set bending angle; a winch rope
+//! with a tension meter holds the lever against the actuator's push, so the rope tension gives
+//! the torque. At each hold angle (ascending) the valve inflates the actuator at a constant rate
+//! from its free state (zero torque) to the top of the confidence box (72 kPa or 80 N m, whichever
+//! comes first), then vents it down to the free mass of the next angle, and the winch moves the
+//! lever on. Every sensor is sampled every period (0.05 s), and every sample is a row of the
+//! log. The air temperature follows the compression: it rises with the pressure rate and relaxes
+//! to ambient (see [`Thermal`]).
+//!
+//! The log's `mass_g` is what a lab would compute: the sampled flow, pressure and temperature
+//! readings (bias, noise, resolution and all) integrated with Eq. 5 from the known initial mass,
+//! not the true mass. [`BenchRun::truth`] keeps the true states for tests.
+
+use serde::{Deserialize, Serialize};
+use softleg_pneumatics::gas::density_kg_m3;
+use softleg_pneumatics::units::{celsius_to_kelvin, kelvin_to_celsius};
+use softleg_pneumatics::{FlowReference, FlowSample, MassIntegrator, Thermal as GasThermal};
+
+use crate::BenchError;
+use crate::actuator::{Actuator, ActuatorParams, GasConditions};
+use crate::log::{BenchLog, BenchRow, COLUMNS};
+use crate::rng::SeededRng;
+use crate::sensors::{Sensor, SensorSet, quantize};
+
+/// How the air temperature follows the inflation: `dT/dt = heating * dP/dt - (T - T_amb) / tau`.
+///
+/// The paper's fastest inflation, 0 to 100 kPa in 2 s, warmed the air by about 0.6 °C (its
+/// Fig. 4). The thin fabric walls exchange heat quickly; we take tau = 1 s and set the heating
+/// coefficient so that this ramp gives 0.6 °C: `0.6 / (50 kPa/s * 1 s * (1 - e^-2))`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thermal {
+    /// Warming per kPa of pressure rise, before relaxation.
+    pub heating_c_per_kpa: f64,
+    /// Time constant of the relaxation to ambient.
+    pub time_constant_s: f64,
+}
+
+impl Thermal {
+    /// Advances the air temperature over `h_s` in which the gauge pressure rose by `dp_pa`
+    /// (explicit Euler on the relaxation).
+    pub fn step(&self, temp_k: f64, ambient_k: f64, dp_pa: f64, h_s: f64) -> f64 {
+        temp_k + self.heating_c_per_kpa * 1e-3 * dp_pa
+            - (temp_k - ambient_k) * h_s / self.time_constant_s
+    }
+}
+
+impl Default for Thermal {
+    fn default() -> Self {
+        Thermal {
+            heating_c_per_kpa: 0.6 / (50.0 * 1.0 * (1.0 - (-2.0f64).exp())),
+            time_constant_s: 1.0,
+        }
+    }
+}
+
+/// Everything that defines a bench session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BenchConfig {
+    /// Number of samples (rows) in the log. The paper's data set has 128 per quantity.
+    pub samples: usize,
+    /// Sampling period.
+    pub sample_period_s: f64,
+    /// Lever angles to hold, in order.
+    pub hold_angles_deg: Vec<f64>,
+    /// Room temperature.
+    pub ambient_temp_c: f64,
+    /// True atmospheric pressure (the barometer reads it with its own error).
+    pub p_atm_kpa: f64,
+    /// Top of each inflation: gauge pressure limit.
+    pub max_pressure_kpa: f64,
+    /// Top of each inflation: torque limit.
+    pub max_torque_nm: f64,
+    /// Temperature response to compression.
+    pub thermal: Thermal,
+    /// Sensor error models.
+    pub sensors: SensorSet,
+    /// The actuator under test.
+    pub actuator: ActuatorParams,
+    /// Substeps per sample period for the true plant.
+    pub substeps: usize,
+    /// Seed of the session's random stream (sensor biases and noise).
+    pub seed: u64,
+}
+
+impl Default for BenchConfig {
+    /// The paper's data set: 128 samples at 25 °C over the confidence box (30-180 deg,
+    /// 0-72 kPa, 0-80 N m), eight hold angles.
+    fn default() -> Self {
+        BenchConfig {
+            samples: 128,
+            sample_period_s: 0.05,
+            hold_angles_deg: (0..8).map(|k| 30.0 + 150.0 * k as f64 / 7.0).collect(),
+            ambient_temp_c: 25.0,
+            p_atm_kpa: 101.325,
+            max_pressure_kpa: 72.0,
+            max_torque_nm: 80.0,
+            thermal: Thermal::default(),
+            sensors: SensorSet::default(),
+            actuator: ActuatorParams::default(),
+            substeps: 10,
+            seed: 0,
+        }
+    }
+}
+
+/// The true state of the actuator at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrueSample {
+    /// Sample time.
+    pub time_s: f64,
+    /// Air mass.
+    pub mass_kg: f64,
+    /// Bending angle.
+    pub angle_rad: f64,
+    /// Gauge pressure.
+    pub p_gauge_pa: f64,
+    /// Torque on the lever (never negative: a slack rope holds nothing).
+    pub torque_nm: f64,
+    /// Air temperature.
+    pub temp_k: f64,
+    /// Flow at line pressure at this instant.
+    pub flow_m3_s: f64,
+}
+
+/// A bench session's output: the log as a lab would record it, and the hidden truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchRun {
+    /// What the sensors recorded.
+    pub log: BenchLog,
+    /// What really happened, sample by sample.
+    pub truth: Vec<TrueSample>,
+}
+
+impl BenchConfig {
+    /// Rows per hold and the split of each into inflation and venting.
+    fn segments(&self) -> Vec<usize> {
+        let n = self.hold_angles_deg.len();
+        (0..n)
+            .map(|k| self.samples / n + usize::from(k < self.samples % n))
+            .collect()
+    }
+
+    /// Checks the configuration, naming the first bad field.
+    pub fn validate(&self) -> Result<(), BenchError> {
+        let bad = |m: String| Err(BenchError::Config(m));
+        let n = self.hold_angles_deg.len();
+        if n == 0 {
+            return bad("hold_angles_deg is empty".into());
+        }
+        if self.samples < 4 * n {
+            return bad(format!(
+                "samples = {} is too few for {n} hold angles: each needs at least 4 (use {} or more)",
+                self.samples,
+                4 * n
+            ));
+        }
+        if !(self.sample_period_s.is_finite() && self.sample_period_s > 0.0) {
+            return bad(format!(
+                "sample_period_s must be positive, got {}",
+                self.sample_period_s
+            ));
+        }
+        if let Some(a) = self
+            .hold_angles_deg
+            .iter()
+            .find(|a| !(a.is_finite() && **a > 0.0 && **a <= 180.0))
+        {
+            return bad(format!("hold_angles_deg: {a} is outside (0, 180] deg"));
+        }
+        for (name, v) in [
+            ("max_pressure_kpa", self.max_pressure_kpa),
+            ("max_torque_nm", self.max_torque_nm),
+            ("p_atm_kpa", self.p_atm_kpa),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("{name} must be positive, got {v}"));
+            }
+        }
+        if !(self.ambient_temp_c.is_finite() && self.ambient_temp_c > -273.15) {
+            return bad(format!(
+                "ambient_temp_c must be above absolute zero, got {}",
+                self.ambient_temp_c
+            ));
+        }
+        if !(self.thermal.time_constant_s.is_finite() && self.thermal.time_constant_s > 0.0)
+            || !self.thermal.heating_c_per_kpa.is_finite()
+        {
+            return bad(
+                "thermal: time_constant_s must be positive and heating_c_per_kpa finite".into(),
+            );
+        }
+        if self.substeps == 0 {
+            return bad("substeps must be at least 1".into());
+        }
+        self.sensors.validate().map_err(BenchError::Config)
+    }
+}
+
+/// Runs a bench session.
+pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
+    config.validate()?;
+    let actuator = Actuator::new(config.actuator);
+    let p_atm_pa = config.p_atm_kpa * 1e3;
+    let ambient_k = celsius_to_kelvin(config.ambient_temp_c);
+    let at_ambient = GasConditions {
+        temp_k: ambient_k,
+        p_atm_pa,
+    };
+    let angles: Vec<f64> = config
+        .hold_angles_deg
+        .iter()
+        .map(|a| a.to_radians())
+        .collect();
+
+    // The free (zero-torque) mass at each angle, and the mass at the top of the box.
+    let free_kg: Vec<f64> = angles
+        .iter()
+        .map(|&a| actuator.equilibrium(a, 0.0, at_ambient).map(|s| s.mass_kg))
+        .collect::<Result<_, _>>()?;
+    let top_kg: Vec<f64> = angles
+        .iter()
+        .map(|&a| {
+            let p_torque = actuator
+                .equilibrium(a, config.max_torque_nm, at_ambient)?
+                .p_gauge_pa;
+            let p_top = p_torque.min(config.max_pressure_kpa * 1e3);
+            Ok(actuator.mass_kg(a, p_top, at_ambient))
+        })
+        .collect::<Result<_, BenchError>>()?;
+
+    // The schedule: for every row, its lever angle and the air mass the valve has delivered by then.
+    let mut schedule: Vec<(f64, f64)> = Vec::with_capacity(config.samples);
+    for (k, &rows) in config.segments().iter().enumerate() {
+        let vent_to = *free_kg.get(k + 1).unwrap_or(&free_kg[k]);
+        let n_down = (rows / 4).max(1);
+        let n_up = rows - 1 - n_down;
+        let (m0, m1) = (free_kg[k], top_kg[k]);
+        schedule.push((angles[k], m0));
+        schedule.extend((1..=n_up).map(|j| (angles[k], m0 + (m1 - m0) * j as f64 / n_up as f64)));
+        schedule.extend(
+            (1..=n_down).map(|j| (angles[k], m1 + (vent_to - m1) * j as f64 / n_down as f64)),
+        );
+    }
+
+    let mut rng = SeededRng::new(config.seed);
+    let s = &config.sensors;
+    let flow_meter = Sensor::draw(s.flow_dm3_s, &mut rng);
+    let pressure = Sensor::draw(s.p_gauge_kpa, &mut rng);
+    let barometer = Sensor::draw(s.p_atm_kpa, &mut rng);
+    let thermistor = Sensor::draw(s.temp_c, &mut rng);
+    let tension = Sensor::draw(s.torque_nm, &mut rng);
+    let angle_meter = Sensor::draw(s.angle_deg, &mut rng);
+
+    let dt = config.sample_period_s;
+    let h = dt / config.substeps as f64;
+
+    let initial_kg = free_kg[0];
+    let mut integrator = MassIntegrator::new(initial_kg, GasThermal::Measured)
+        .with_flow_reference(FlowReference::LinePressure);
+    let mut temp_k = ambient_k;
+    let mut mass_kg = initial_kg;
+    let mut p_pa = actuator
+        .state(mass_kg, angles[0], GasConditions { temp_k, p_atm_pa })?
+        .p_gauge_pa;
+    let mut previous_mass_kg = initial_kg;
+    let mut log = BenchLog {
+        rows: Vec::with_capacity(config.samples),
+    };
+    let mut truth = Vec::with_capacity(config.samples);
+
+    for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
+        let time_s = n as f64 * dt;
+        let mass_flow_kg_s = (target_kg - previous_mass_kg) / dt;
+        if n > 0 {
+            // Constant mass flow through the period; the temperature follows the pressure.
+            for i in 1..=config.substeps {
+                mass_kg = previous_mass_kg + mass_flow_kg_s * h * i as f64;
+                let p_new = actuator
+                    .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
+                    .p_gauge_pa;
+                temp_k = config.thermal.step(temp_k, ambient_k, p_new - p_pa, h);
+                p_pa = actuator
+                    .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
+                    .p_gauge_pa;
+            }
+        } else {
+            p_pa = actuator
+                .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
+                .p_gauge_pa;
+        }
+        mass_kg = target_kg;
+        previous_mass_kg = target_kg;
+        let flow_m3_s = mass_flow_kg_s / density_kg_m3(p_pa + p_atm_pa, temp_k);
+        let torque_nm = actuator.torque_nm(angle_rad, p_pa).max(0.0);
+        truth.push(TrueSample {
+            time_s,
+            mass_kg,
+            angle_rad,
+            p_gauge_pa: p_pa,
+            torque_nm,
+            temp_k,
+            flow_m3_s,
+        });
+
+        let row = BenchRow {
+            time_s: quantize(time_s, 1e-3),
+            flow_dm3_s: flow_meter.read(flow_m3_s * 1e3, &mut rng),
+            p_gauge_kpa: pressure.read(p_pa * 1e-3, &mut rng),
+            p_atm_kpa: barometer.read(config.p_atm_kpa, &mut rng),
+            temp_c: thermistor.read(kelvin_to_celsius(temp_k), &mut rng),
+            angle_deg: angle_meter.read(angle_rad.to_degrees(), &mut rng),
+            torque_nm: tension.read(torque_nm, &mut rng),
+            mass_g: 0.0,
+        };
+        let integrated_kg = integrator.push(&FlowSample {
+            time_s: row.time_s,
+            flow_m3_s: row.flow_dm3_s * 1e-3,
+            p_gauge_pa: row.p_gauge_kpa * 1e3,
+            p_atm_pa: row.p_atm_kpa * 1e3,
+            temp_k: celsius_to_kelvin(row.temp_c),
+        })?;
+        let mass_decimals = COLUMNS[7].1 as i32;
+        log.rows.push(BenchRow {
+            mass_g: quantize(integrated_kg * 1e3, 10f64.powi(-mass_decimals)),
+            ..row
+        });
+    }
+    Ok(BenchRun { log, truth })
+}

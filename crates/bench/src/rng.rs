@@ -1,0 +1,53 @@
+//! The seeded random stream of a bench session: ChaCha8 (portable, the same on every platform),
+//! with the few draws the bench needs.
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+
+pub(crate) struct SeededRng(ChaCha8Rng);
+
+impl SeededRng {
+    pub(crate) fn new(seed: u64) -> Self {
+        SeededRng(ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// Uniform on [0, 1), from the top 53 bits.
+    pub(crate) fn uniform(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform on [-bound, bound].
+    pub(crate) fn symmetric(&mut self, bound: f64) -> f64 {
+        bound * (2.0 * self.uniform() - 1.0)
+    }
+
+    /// Standard normal (Box-Muller; one draw per call keeps the stream's use easy to follow).
+    pub(crate) fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.uniform(); // (0, 1]: the log is finite
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normal_draws_have_unit_variance_and_the_stream_repeats() {
+        let mut a = SeededRng::new(7);
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|_| a.normal()).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        // Standard errors: 1/sqrt(n) = 0.0022 for the mean, sqrt(2/n) = 0.0032 for the variance.
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.015, "variance {var}");
+        let mut b = SeededRng::new(7);
+        assert!(
+            xs.iter()
+                .take(100)
+                .all(|&x| x.to_bits() == b.normal().to_bits())
+        );
+    }
+}
