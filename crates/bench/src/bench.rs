@@ -4,9 +4,10 @@
 //! with a tension meter holds the lever against the actuator's push, so the rope tension gives
 //! the torque. At each hold angle (ascending) the valve inflates the actuator at a constant rate
 //! from its free state (zero torque) to the top of the confidence box (72 kPa or 80 N m, whichever
-//! comes first), then vents it down to the free mass of the next angle, and the winch moves the
+//! comes first, or 4 g of air), then vents it down to the free mass of the next angle, and the winch moves the
 //! lever on. Every sensor is sampled every period (0.05 s), and every sample is a row of the
-//! log. The air temperature follows the compression: it rises with the pressure rate and relaxes
+//! log. The flow meter reports the mean flow of each period at line pressure (the volume that
+//! passed it, over the period), as Eq. 5 reads it. The air temperature follows the compression: it rises with the pressure rate and relaxes
 //! to ambient (see [`Thermal`]).
 //!
 //! The log's `mass_g` is what a lab would compute: the sampled flow, pressure and temperature
@@ -74,6 +75,8 @@ pub struct BenchConfig {
     pub max_pressure_kpa: f64,
     /// Top of each inflation: torque limit.
     pub max_torque_nm: f64,
+    /// Top of each inflation: air-mass limit.
+    pub max_mass_g: f64,
     /// Temperature response to compression.
     pub thermal: Thermal,
     /// Sensor error models.
@@ -87,8 +90,8 @@ pub struct BenchConfig {
 }
 
 impl Default for BenchConfig {
-    /// The paper's data set: 128 samples at 25 °C over the confidence box (30-180 deg,
-    /// 0-72 kPa, 0-80 N m), eight hold angles.
+    /// The paper's data set: 128 samples at 25 °C over its confidence box (30-180 deg,
+    /// 0-72 kPa, 0-80 N m, 0-4 g), eight hold angles.
     fn default() -> Self {
         BenchConfig {
             samples: 128,
@@ -98,6 +101,7 @@ impl Default for BenchConfig {
             p_atm_kpa: 101.325,
             max_pressure_kpa: 72.0,
             max_torque_nm: 80.0,
+            max_mass_g: 4.0,
             thermal: Thermal::default(),
             sensors: SensorSet::default(),
             actuator: ActuatorParams::default(),
@@ -122,7 +126,7 @@ pub struct TrueSample {
     pub torque_nm: f64,
     /// Air temperature.
     pub temp_k: f64,
-    /// Flow at line pressure at this instant.
+    /// Mean flow at line pressure over the period ending at this sample.
     pub flow_m3_s: f64,
 }
 
@@ -174,6 +178,7 @@ impl BenchConfig {
         for (name, v) in [
             ("max_pressure_kpa", self.max_pressure_kpa),
             ("max_torque_nm", self.max_torque_nm),
+            ("max_mass_g", self.max_mass_g),
             ("p_atm_kpa", self.p_atm_kpa),
         ] {
             if !(v.is_finite() && v > 0.0) {
@@ -186,9 +191,9 @@ impl BenchConfig {
                 self.ambient_temp_c
             ));
         }
-        if !(self.thermal.time_constant_s.is_finite() && self.thermal.time_constant_s > 0.0)
-            || !self.thermal.heating_c_per_kpa.is_finite()
-        {
+        let time_constant_ok =
+            self.thermal.time_constant_s.is_finite() && self.thermal.time_constant_s > 0.0;
+        if !(time_constant_ok && self.thermal.heating_c_per_kpa.is_finite()) {
             return bad(
                 "thermal: time_constant_s must be positive and heating_c_per_kpa finite".into(),
             );
@@ -228,7 +233,9 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
                 .equilibrium(a, config.max_torque_nm, at_ambient)?
                 .p_gauge_pa;
             let p_top = p_torque.min(config.max_pressure_kpa * 1e3);
-            Ok(actuator.mass_kg(a, p_top, at_ambient))
+            Ok(actuator
+                .mass_kg(a, p_top, at_ambient)
+                .min(config.max_mass_g * 1e-3))
         })
         .collect::<Result<_, BenchError>>()?;
 
@@ -236,7 +243,7 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
     let mut schedule: Vec<(f64, f64)> = Vec::with_capacity(config.samples);
     for (k, &rows) in config.segments().iter().enumerate() {
         let vent_to = *free_kg.get(k + 1).unwrap_or(&free_kg[k]);
-        let n_down = (rows / 4).max(1);
+        let n_down = (rows / 3).max(1);
         let n_up = rows - 1 - n_down;
         let (m0, m1) = (free_kg[k], top_kg[k]);
         schedule.push((angles[k], m0));
@@ -261,12 +268,14 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
     let initial_kg = free_kg[0];
     let mut integrator = MassIntegrator::new(initial_kg, GasThermal::Measured)
         .with_flow_reference(FlowReference::LinePressure);
+    let pressure_pa = |mass_kg: f64, angle_rad: f64, temp_k: f64| {
+        actuator
+            .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })
+            .map(|s| s.p_gauge_pa)
+    };
     let mut temp_k = ambient_k;
     let mut mass_kg = initial_kg;
-    let mut p_pa = actuator
-        .state(mass_kg, angles[0], GasConditions { temp_k, p_atm_pa })?
-        .p_gauge_pa;
-    let mut previous_mass_kg = initial_kg;
+    let mut p_pa = pressure_pa(mass_kg, angles[0], temp_k)?;
     let mut log = BenchLog {
         rows: Vec::with_capacity(config.samples),
     };
@@ -274,27 +283,26 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
 
     for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
         let time_s = n as f64 * dt;
-        let mass_flow_kg_s = (target_kg - previous_mass_kg) / dt;
-        if n > 0 {
-            // Constant mass flow through the period; the temperature follows the pressure.
-            for i in 1..=config.substeps {
-                mass_kg = previous_mass_kg + mass_flow_kg_s * h * i as f64;
-                let p_new = actuator
-                    .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
-                    .p_gauge_pa;
-                temp_k = config.thermal.step(temp_k, ambient_k, p_new - p_pa, h);
-                p_pa = actuator
-                    .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
-                    .p_gauge_pa;
-            }
-        } else {
-            p_pa = actuator
-                .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })?
-                .p_gauge_pa;
+        let start_kg = mass_kg;
+        let mass_flow_kg_s = (target_kg - start_kg) / dt;
+        // Constant mass flow through the period; the temperature follows the pressure, and the
+        // flow meter sees the volume that passed it at line conditions.
+        let mut volume_m3 = 0.0;
+        let mut specific_volume = 1.0 / density_kg_m3(p_pa + p_atm_pa, temp_k);
+        // The first sample opens the log: no period has passed before it.
+        let substeps = if n == 0 { 0 } else { config.substeps };
+        for i in 1..=substeps {
+            mass_kg = start_kg + mass_flow_kg_s * h * i as f64;
+            let p_new = pressure_pa(mass_kg, angle_rad, temp_k)?;
+            temp_k = config.thermal.step(temp_k, ambient_k, p_new - p_pa, h);
+            p_pa = pressure_pa(mass_kg, angle_rad, temp_k)?;
+            let next_specific_volume = 1.0 / density_kg_m3(p_pa + p_atm_pa, temp_k);
+            volume_m3 += mass_flow_kg_s * h * 0.5 * (specific_volume + next_specific_volume);
+            specific_volume = next_specific_volume;
         }
         mass_kg = target_kg;
-        previous_mass_kg = target_kg;
-        let flow_m3_s = mass_flow_kg_s / density_kg_m3(p_pa + p_atm_pa, temp_k);
+        // The meter reports the period's mean flow (it averages over its sample period).
+        let flow_m3_s = volume_m3 / dt;
         let torque_nm = actuator.torque_nm(angle_rad, p_pa).max(0.0);
         truth.push(TrueSample {
             time_s,
