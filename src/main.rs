@@ -1,1 +1,68 @@
-fn main() {}
+//! The `softleg` command line: one subcommand per stage of the data path.
+//!
+//! Errors are handled once, here: every command returns `anyhow::Result`, and `main` prints
+//! the chain on one line and exits non-zero.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+mod bench_cmd;
+
+/// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
+#[derive(Debug, Parser)]
+#[command(name = "softleg", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// The virtual test bench: generate a bench log (training data) from the calibrated
+    /// actuator surrogate, query its static equilibria, or check a lab's bench log.
+    Bench(bench_cmd::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => return usage_error(err),
+    };
+    let result = match cli.command {
+        Command::Bench(args) => bench_cmd::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Help and version go to stdout with success; a usage mistake is reported on one line.
+fn usage_error(err: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match err.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            print!("{err}");
+            ExitCode::SUCCESS
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            eprint!("{err}");
+            ExitCode::from(2)
+        }
+        _ => {
+            // clap's message runs until the usage block; fold it onto one line.
+            let text = err.to_string();
+            let message: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.is_empty())
+                .collect();
+            eprintln!("{} (see 'softleg --help')", message.join(" "));
+            ExitCode::from(2)
+        }
+    }
+}

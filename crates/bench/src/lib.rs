@@ -34,7 +34,7 @@ pub enum BenchError {
     #[error("bench configuration: {0}")]
     Config(String),
     /// The bench log could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("cannot read or write {path}")]
     Io {
         /// File involved.
         path: String,
