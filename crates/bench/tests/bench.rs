@@ -96,8 +96,9 @@ fn mass_column_is_eq5_of_the_logged_readings_and_carries_integration_error() {
         .zip(&run.truth)
         .map(|(r, t)| (r.mass_g * 1e-3 - t.mass_kg).abs() / t.mass_kg)
         .fold(0.0, f64::max);
+    println!("worst relative integration error with ideal sensors: {worst:.2e}");
     assert!(
-        worst > 1e-6 && worst < 0.05,
+        worst > 1e-6 && worst < 0.005,
         "worst relative integration error {worst}"
     );
 }
