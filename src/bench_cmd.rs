@@ -1,6 +1,6 @@
 //! `softleg bench`: the virtual test bench.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
@@ -110,7 +110,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
 }
 
 fn generate(
-    out: &PathBuf,
+    out: &Path,
     seed: u64,
     samples: usize,
     noise_scale: f64,
@@ -219,7 +219,7 @@ fn calibration(json: bool) -> Result<()> {
     Ok(())
 }
 
-fn check(path: &PathBuf) -> Result<()> {
+fn check(path: &Path) -> Result<()> {
     let log = BenchLog::read_csv(path)?;
     let rows = &log.rows;
     let range = |f: fn(&softleg_bench::BenchRow) -> f64| {

@@ -1,6 +1,9 @@
 //! `softleg bench` from the outside: the files it writes, the calibration it reports, and how
 //! it refuses bad input.
 
+// Helpers outside #[test] functions: a failed set-up step should fail the test loudly.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
