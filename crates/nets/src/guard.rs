@@ -1,0 +1,91 @@
+//! Evaluation inside the confidence box, with an explicit policy for inputs outside it.
+//!
+//! A net knows nothing beyond the data it was fitted to. The box is the span of that data, per
+//! input. What happens outside is the caller's choice, and the count of such evaluations is the
+//! caller's state: a shared, read-only net serves parallel runs that each keep their own count.
+
+use serde::{Deserialize, Serialize};
+
+use crate::net::MAX_WIDTH;
+use crate::{Net, NetError};
+
+/// What to do with an input outside the confidence box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutsidePolicy {
+    /// Move the input to the nearest edge of the box, evaluate there, and count it.
+    #[default]
+    Clamp,
+    /// Evaluate as given (extrapolate) and count it.
+    Flag,
+    /// Refuse: return [`NetError::OutsideBox`].
+    Error,
+}
+
+/// A run's tally of guarded evaluations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct OutOfBoxCount {
+    /// Guarded evaluations made.
+    pub evaluations: u64,
+    /// Of those, how many had an input outside the box.
+    pub outside: u64,
+}
+
+impl Net {
+    /// Evaluates with the inputs checked against the confidence box (allocates nothing).
+    pub fn eval_guarded(
+        &self,
+        input: &[f64],
+        output: &mut [f64],
+        policy: OutsidePolicy,
+        count: &mut OutOfBoxCount,
+    ) -> Result<(), NetError> {
+        if input.len() != self.inputs().len() {
+            return Err(NetError::Shape {
+                what: "net input",
+                expected: self.inputs().len(),
+                got: input.len(),
+            });
+        }
+        count.evaluations += 1;
+        let outside = self
+            .inputs()
+            .iter()
+            .zip(input)
+            .position(|(s, x)| !(s.min..=s.max).contains(x));
+        let Some(k) = outside else {
+            return self.eval_into(input, output);
+        };
+        count.outside += 1;
+        match policy {
+            OutsidePolicy::Flag => self.eval_into(input, output),
+            OutsidePolicy::Error => {
+                let s = &self.inputs()[k];
+                Err(NetError::OutsideBox {
+                    name: s.name.clone(),
+                    value: input[k],
+                    min: s.min,
+                    max: s.max,
+                })
+            }
+            OutsidePolicy::Clamp => {
+                let mut clamped = [0.0; MAX_WIDTH];
+                for (c, (x, s)) in clamped.iter_mut().zip(input.iter().zip(self.inputs())) {
+                    // NaN stays NaN through clamp; it is caught as not finite below.
+                    *c = x.clamp(s.min, s.max);
+                }
+                let clamped = &clamped[..input.len()];
+                if let Some(i) = clamped.iter().position(|x| !x.is_finite()) {
+                    let s = &self.inputs()[i];
+                    return Err(NetError::OutsideBox {
+                        name: s.name.clone(),
+                        value: input[i],
+                        min: s.min,
+                        max: s.max,
+                    });
+                }
+                self.eval_into(clamped, output)
+            }
+        }
+    }
+}

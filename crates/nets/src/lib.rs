@@ -1,0 +1,75 @@
+//! The pneumatic model's networks at run time: evaluation, model files, and the guard that keeps
+//! a net from extrapolating silently outside its confidence box.
+//!
+//! A [`Net`] is a fully connected feed-forward network as MATLAB's `fitnet` builds it: `tansig`
+//! hidden layers, a linear output layer, inputs and targets scaled to [-1, 1] by `mapminmax`
+//! (the scaling is stored with the net). Evaluation is in f64 and allocates nothing.
+//! Training lives in `softleg-fit`; this crate is all a plant or an estimator needs.
+//!
+//! ```
+//! use softleg_nets::{Net, Layer, Activation, Scaling, Signal};
+//! // y = 2 x + 1 on x in [0, 1], as a net with no hidden layer.
+//! let net = Net::new(
+//!     vec![Signal::new("x", "1", 0.0, 1.0)],
+//!     vec![Signal::new("y", "1", 1.0, 3.0)],
+//!     vec![Layer { inputs: 1, outputs: 1, weights: vec![1.0], biases: vec![0.0], activation: Activation::Linear }],
+//! )?;
+//! let mut y = [0.0];
+//! net.eval_into(&[0.25], &mut y)?;
+//! assert!((y[0] - 1.5).abs() < 1e-12);
+//! # Ok::<(), softleg_nets::NetError>(())
+//! ```
+
+mod file;
+mod guard;
+mod net;
+
+pub use file::{FORMAT_VERSION, NetFile, TrainingInfo};
+pub use guard::{OutOfBoxCount, OutsidePolicy};
+pub use net::{Activation, Layer, MAX_WIDTH, Net, Scaling, Signal};
+
+/// What can go wrong with a net or its file.
+#[derive(Debug, thiserror::Error)]
+pub enum NetError {
+    /// The net's structure is inconsistent; the message names the part.
+    #[error("invalid net: {0}")]
+    Invalid(String),
+    /// An input or output slice has the wrong length.
+    #[error("{what}: expected {expected} values, got {got}")]
+    Shape {
+        /// Which slice.
+        what: &'static str,
+        /// Length the net needs.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// An input outside the net's confidence box, under [`OutsidePolicy::Error`].
+    #[error("input {name} = {value} is outside the net's confidence box [{min}, {max}]")]
+    OutsideBox {
+        /// Input name, with unit.
+        name: String,
+        /// The value given.
+        value: f64,
+        /// Lower limit.
+        min: f64,
+        /// Upper limit.
+        max: f64,
+    },
+    /// A model file could not be read or written.
+    #[error("cannot read or write {path}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A model file is not valid JSON for a net, or describes an invalid net.
+    #[error("{path}: {message}")]
+    File {
+        /// File.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}

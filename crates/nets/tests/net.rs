@@ -1,0 +1,164 @@
+//! Evaluation against hand computation, the confidence-box guard, and model-file validation.
+
+use softleg_nets::{
+    Activation, Layer, Net, NetError, NetFile, OutOfBoxCount, OutsidePolicy, Signal,
+};
+
+/// A 2-2-1 net over inputs a in [0, 4], b in [10, 20] and output y in [-5, 5].
+fn small() -> Net {
+    Net::new(
+        vec![
+            Signal::new("a", "1", 0.0, 4.0),
+            Signal::new("b", "1", 10.0, 20.0),
+        ],
+        vec![Signal::new("y", "1", -5.0, 5.0)],
+        vec![
+            Layer {
+                inputs: 2,
+                outputs: 2,
+                weights: vec![0.5, -1.0, 2.0, 0.25],
+                biases: vec![0.1, -0.3],
+                activation: Activation::Tansig,
+            },
+            Layer {
+                inputs: 2,
+                outputs: 1,
+                weights: vec![1.5, -0.7],
+                biases: vec![0.2],
+                activation: Activation::Linear,
+            },
+        ],
+    )
+    .unwrap()
+}
+
+/// The same computation written out by hand, with the standard library's tanh.
+fn by_hand(a: f64, b: f64) -> f64 {
+    let (xa, xb) = ((a - 0.0) * 2.0 / 4.0 - 1.0, (b - 10.0) * 2.0 / 10.0 - 1.0);
+    let h1 = (0.5 * xa - 1.0 * xb + 0.1).tanh();
+    let h2 = (2.0 * xa + 0.25 * xb - 0.3).tanh();
+    let yn = 1.5 * h1 - 0.7 * h2 + 0.2;
+    (yn + 1.0) * 10.0 / 2.0 - 5.0
+}
+
+#[test]
+fn evaluation_matches_the_formula_written_out() {
+    let net = small();
+    for (a, b) in [(0.0, 10.0), (1.3, 17.2), (4.0, 20.0), (2.2, 11.1)] {
+        let y = net.eval1(&[a, b]).unwrap();
+        assert!(
+            (y - by_hand(a, b)).abs() < 1e-12,
+            "{a}, {b}: {y} vs {}",
+            by_hand(a, b)
+        );
+    }
+    assert_eq!(net.parameter_count(), 9);
+    assert!(matches!(
+        net.eval1(&[1.0]),
+        Err(NetError::Shape {
+            expected: 2,
+            got: 1,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn the_guard_clamps_flags_or_refuses_and_counts() {
+    let net = small();
+    let mut count = OutOfBoxCount::default();
+    let mut y = [0.0];
+    net.eval_guarded(&[1.0, 15.0], &mut y, OutsidePolicy::Error, &mut count)
+        .unwrap();
+    assert_eq!(
+        count,
+        OutOfBoxCount {
+            evaluations: 1,
+            outside: 0
+        }
+    );
+    // Clamp: evaluated at the edge of the box.
+    net.eval_guarded(&[9.0, 15.0], &mut y, OutsidePolicy::Clamp, &mut count)
+        .unwrap();
+    assert!((y[0] - by_hand(4.0, 15.0)).abs() < 1e-12);
+    // Flag: extrapolated as given.
+    net.eval_guarded(&[9.0, 15.0], &mut y, OutsidePolicy::Flag, &mut count)
+        .unwrap();
+    assert!((y[0] - by_hand(9.0, 15.0)).abs() < 1e-12);
+    // Error: names the input.
+    let err = net
+        .eval_guarded(&[1.0, 25.0], &mut y, OutsidePolicy::Error, &mut count)
+        .unwrap_err();
+    assert!(err.to_string().contains("input b = 25"), "{err}");
+    assert_eq!(
+        count,
+        OutOfBoxCount {
+            evaluations: 4,
+            outside: 3
+        }
+    );
+    // NaN is never quietly clamped.
+    assert!(
+        net.eval_guarded(&[f64::NAN, 15.0], &mut y, OutsidePolicy::Clamp, &mut count)
+            .is_err()
+    );
+}
+
+#[test]
+fn model_files_round_trip_and_bad_ones_are_named() {
+    let net = small();
+    let file = NetFile::new("small", "a test net", &net, None);
+    let text = file.to_json().unwrap();
+    let (back, net2) = NetFile::parse(&text, "small.json").unwrap();
+    assert_eq!(back, file);
+    assert_eq!(net2, net);
+    assert_eq!(
+        NetFile::new("small", "a test net", &net2, None)
+            .to_json()
+            .unwrap(),
+        text,
+        "same net, same bytes"
+    );
+
+    let cases = [
+        (
+            text.replacen("\"format_version\": 1", "\"format_version\": 7", 1),
+            "format_version 7",
+        ),
+        (
+            text.replacen("0.25", "0.25, 3.0", 1),
+            "layer 1 has 5 weights, expected 4",
+        ),
+        (
+            text.replacen(
+                "\"inputs\": 2,\n      \"outputs\": 1",
+                "\"inputs\": 3,\n      \"outputs\": 1",
+                1,
+            ),
+            "layer 2 takes 3 inputs",
+        ),
+        (
+            text.replacen("\"max\": 4.0", "\"max\": -4.0", 1),
+            "input a: range",
+        ),
+        (
+            text.replacen(
+                "\"name\": \"small\"",
+                "\"name\": \"small\", \"colour\": 1",
+                1,
+            ),
+            "unknown field",
+        ),
+        (text.replacen("\"tansig\"", "\"relu\"", 1), "relu"),
+        ("{ not json".to_string(), "small.json"),
+    ];
+    for (bad, expected) in cases {
+        let err = NetFile::parse(&bad, "small.json").unwrap_err().to_string();
+        assert!(err.starts_with("small.json: "), "{err}");
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+    }
+    let err = NetFile::load(std::path::Path::new("/no/such/net.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("/no/such/net.json"), "{err}");
+}

@@ -1,0 +1,71 @@
+//! Evaluation allocates nothing: counted with a global allocator that tallies every allocation.
+
+// The only unsafe code in the project: a test allocator that forwards to the system's.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use softleg_nets::{Activation, Layer, Net, OutOfBoxCount, OutsidePolicy, Signal};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: every call is forwarded unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn forward_evaluation_does_not_allocate() {
+    let hidden = |i: usize, o: usize| Layer {
+        inputs: i,
+        outputs: o,
+        weights: (0..i * o).map(|k| (k as f64 * 0.37).sin()).collect(),
+        biases: (0..o).map(|k| (k as f64 * 0.11).cos()).collect(),
+        activation: Activation::Tansig,
+    };
+    let mut last = hidden(20, 2);
+    last.activation = Activation::Linear;
+    let net = Net::new(
+        vec![
+            Signal::new("m", "g", 0.0, 4.0),
+            Signal::new("p", "kPa", 0.0, 72.0),
+        ],
+        vec![
+            Signal::new("theta", "deg", 30.0, 180.0),
+            Signal::new("tau", "N m", 0.0, 80.0),
+        ],
+        vec![hidden(2, 20), hidden(20, 20), last],
+    )
+    .unwrap();
+    let mut y = [0.0; 2];
+    let mut count = OutOfBoxCount::default();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut sum = 0.0;
+    for k in 0..1000 {
+        let x = [k as f64 * 0.005, k as f64 * 0.09];
+        net.eval_into(&x, &mut y).unwrap();
+        sum += y[0];
+        net.eval_guarded(&[5.0, 80.0], &mut y, OutsidePolicy::Clamp, &mut count)
+            .unwrap();
+        sum += y[1];
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(sum.is_finite());
+    assert_eq!(
+        after,
+        before,
+        "evaluation allocated {} times",
+        after - before
+    );
+}
