@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 mod bench_cmd;
+mod fit_cmd;
 
 /// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
 #[derive(Debug, Parser)]
@@ -22,6 +23,11 @@ enum Command {
     /// The virtual test bench: generate a bench log (training data) from the calibrated
     /// actuator surrogate, query its static equilibria, or check a lab's bench log.
     Bench(bench_cmd::BenchArgs),
+    /// Train the paper's four nets (Bayesian-regularized Levenberg-Marquardt) on a bench log,
+    /// write them as model files, and report their errors and trends.
+    Fit(fit_cmd::FitArgs),
+    /// Evaluate a directory of nets on a bench log: MSE, R-squared and largest error per net.
+    Eval(fit_cmd::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +37,8 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Bench(args) => bench_cmd::run(args),
+        Command::Fit(args) => fit_cmd::fit(args),
+        Command::Eval(args) => fit_cmd::eval(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -14,7 +14,7 @@ pub mod actuator;
 pub mod bench;
 pub mod calibration;
 pub mod log;
-mod rng;
+pub mod rng;
 pub mod sensors;
 
 pub use actuator::{Actuator, ActuatorParams, ActuatorState, GasConditions};

@@ -1,28 +1,31 @@
-//! The seeded random stream of a bench session: ChaCha8 (portable, the same on every platform),
+//! The seeded random stream of a bench session or a training run: ChaCha8 (portable, the same on
+//! every platform),
 //! with the few draws the bench needs.
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
-pub(crate) struct SeededRng(ChaCha8Rng);
+/// A seeded, portable random stream.
+pub struct SeededRng(ChaCha8Rng);
 
 impl SeededRng {
-    pub(crate) fn new(seed: u64) -> Self {
+    /// The stream of this seed.
+    pub fn new(seed: u64) -> Self {
         SeededRng(ChaCha8Rng::seed_from_u64(seed))
     }
 
     /// Uniform on [0, 1), from the top 53 bits.
-    pub(crate) fn uniform(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
     /// Uniform on [-bound, bound].
-    pub(crate) fn symmetric(&mut self, bound: f64) -> f64 {
+    pub fn symmetric(&mut self, bound: f64) -> f64 {
         bound * (2.0 * self.uniform() - 1.0)
     }
 
     /// Standard normal (Box-Muller; one draw per call keeps the stream's use easy to follow).
-    pub(crate) fn normal(&mut self) -> f64 {
+    pub fn normal(&mut self) -> f64 {
         let u1 = 1.0 - self.uniform(); // (0, 1]: the log is finite
         let u2 = self.uniform();
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()

@@ -1,5 +1,8 @@
 //! Evaluation against hand computation, the confidence-box guard, and model-file validation.
 
+// Helpers load fixed, valid fixtures: a failure there should fail the test loudly.
+#![allow(clippy::unwrap_used)]
+
 use softleg_nets::{
     Activation, Layer, Net, NetError, NetFile, OutOfBoxCount, OutsidePolicy, Signal,
 };

@@ -1,0 +1,243 @@
+//! `softleg fit` and `softleg eval`: the paper's four nets, trained on a bench log and checked
+//! on any other.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+use softleg_bench::BenchLog;
+use softleg_fit::evaluate::{Metrics, metrics};
+use softleg_fit::paper::{PAPER_NETS, Quantity, ReportRow, dataset};
+use softleg_fit::{FitAllConfig, fit_all};
+use softleg_nets::NetFile;
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Bench log to train on (CSV; see `softleg bench`).
+    #[arg(long, value_name = "FILE.csv")]
+    data: PathBuf,
+    /// Directory for the model files (net_a.json ... net_d.json) and report.json.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Seed of the first initialisation; the same data and seed give identical files.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Initialisations per net; the one with the largest evidence is kept.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 3,
+        allow_negative_numbers = true
+    )]
+    restarts: usize,
+    /// Levenberg-Marquardt epoch limit.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 3000,
+        allow_negative_numbers = true
+    )]
+    epochs: usize,
+    /// Folds of the k-fold cross-validation in the report (0: none). It does not change the
+    /// model files.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 5,
+        allow_negative_numbers = true
+    )]
+    folds: usize,
+    /// Leave Net_D out of the cross-validation (it is by far the slowest to train).
+    #[arg(long)]
+    skip_net_d_cross_validation: bool,
+    /// Print the report as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Directory holding net_a.json ... net_d.json.
+    #[arg(long, value_name = "DIR")]
+    nets: PathBuf,
+    /// Bench log to evaluate on (all its rows).
+    #[arg(long, value_name = "FILE.csv")]
+    data: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// SHA-256 of a file's bytes, hex.
+pub fn sha256_hex(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+pub fn fit(args: FitArgs) -> Result<()> {
+    if args.restarts == 0 {
+        bail!("--restarts must be at least 1");
+    }
+    if args.folds == 1 {
+        bail!("--folds must be 0 (none) or at least 2");
+    }
+    let log = BenchLog::read_csv(&args.data)?;
+    let data_sha256 = sha256_hex(&args.data)?;
+    let mut config = FitAllConfig {
+        folds: args.folds,
+        cross_validate_net_d: !args.skip_net_d_cross_validation,
+        ..FitAllConfig::default()
+    };
+    config.train.seed = args.seed;
+    config.train.restarts = args.restarts;
+    config.train.epochs = args.epochs;
+    let started = Instant::now();
+    let fitted = fit_all(&log, &config)
+        .with_context(|| format!("fitting the nets to {}", args.data.display()))?;
+    let elapsed = started.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    for f in &fitted {
+        let path = args.out.join(format!("{}.json", f.spec.name));
+        f.to_file(&data_sha256, args.seed).save(&path)?;
+    }
+    let rows: Vec<ReportRow> = fitted.iter().map(|f| f.report_row()).collect();
+    let report = FitReport {
+        data: args.data.display().to_string(),
+        data_sha256,
+        config: &config,
+        nets: &rows,
+    };
+    let report_path = args.out.join("report.json");
+    let text = serde_json::to_string_pretty(&report).context("serialising the report")? + "\n";
+    std::fs::write(&report_path, &text)
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    if args.json {
+        print!("{text}");
+    } else {
+        print_fit_table(&rows);
+        println!(
+            "trained and evaluated in {elapsed:.1} s; wrote {} and report.json",
+            args.out.join("net_*.json").display()
+        );
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct FitReport<'a> {
+    data: String,
+    data_sha256: String,
+    config: &'a FitAllConfig,
+    nets: &'a [ReportRow],
+}
+
+fn print_fit_table(rows: &[ReportRow]) {
+    println!(
+        "| net | inputs -> outputs | hidden | params | gamma | epochs (paper) | train MSE (paper) | train R2 (paper) | held-out MSE | held-out R2 | held-out max err | CV MSE | CV R2 | monotonic |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in rows {
+        let names = |qs: &[Quantity]| {
+            qs.iter()
+                .map(|q| q.name_unit().0)
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let (cv_mse, cv_r2) = r
+            .cross_validation
+            .as_ref()
+            .map_or(("-".to_string(), "-".to_string()), |c| {
+                (format!("{:.4}", c.mse), format!("{:.5}", c.r2))
+            });
+        let violations: usize = r.monotonicity.trends.iter().map(|t| t.violations).sum();
+        let checks: usize = r.monotonicity.trends.iter().map(|t| t.checked).sum();
+        println!(
+            "| {} | [{}] -> [{}] | {:?} | {} | {:.1} | {} ({}) | {:.4} ({}) | {:.5} ({}) | {:.4} | {:.5} | {:.3} | {} | {} | {} |",
+            r.name,
+            names(&r.inputs),
+            names(&r.outputs),
+            r.hidden,
+            r.parameters,
+            r.gamma,
+            r.epochs,
+            r.paper.iterations,
+            r.training.mse,
+            r.paper.mse,
+            r.training.r2,
+            r.paper.r2,
+            r.held_out.mse,
+            r.held_out.r2,
+            r.held_out.max_abs_error,
+            cv_mse,
+            cv_r2,
+            if violations == 0 {
+                format!("yes ({checks} checks)")
+            } else {
+                format!("NO: {violations} of {checks}")
+            },
+        );
+    }
+}
+
+#[derive(Serialize)]
+struct EvalRow {
+    name: String,
+    metrics: Metrics,
+}
+
+pub fn eval(args: EvalArgs) -> Result<()> {
+    let log = BenchLog::read_csv(&args.data)?;
+    let mut rows = Vec::new();
+    for spec in &PAPER_NETS {
+        let path = args.nets.join(format!("{}.json", spec.name));
+        let (_, net) = NetFile::load(&path)?;
+        let quantities = |signals: &[softleg_nets::Signal]| -> Result<Vec<Quantity>> {
+            signals
+                .iter()
+                .map(|s| {
+                    Quantity::from_name(&s.name).with_context(|| {
+                        format!(
+                            "{}: signal {} is not a bench-log quantity",
+                            path.display(),
+                            s.name
+                        )
+                    })
+                })
+                .collect()
+        };
+        let data = dataset(
+            &log,
+            &quantities(net.inputs())?,
+            &quantities(net.outputs())?,
+        );
+        let m = metrics(&net, &data).with_context(|| format!("evaluating {}", path.display()))?;
+        rows.push(EvalRow {
+            name: spec.name.to_string(),
+            metrics: m,
+        });
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).context("serialising the evaluation")?
+        );
+    } else {
+        println!("{} ({} samples)", args.data.display(), log.rows.len());
+        println!("| net | MSE | R2 | max abs error |");
+        println!("|---|---|---|---|");
+        for r in &rows {
+            println!(
+                "| {} | {:.4} | {:.5} | {:.3} |",
+                r.name, r.metrics.mse, r.metrics.r2, r.metrics.max_abs_error
+            );
+        }
+    }
+    Ok(())
+}
