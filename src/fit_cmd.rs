@@ -53,6 +53,10 @@ pub struct FitArgs {
     /// Leave Net_D out of the cross-validation (it is by far the slowest to train).
     #[arg(long)]
     skip_net_d_cross_validation: bool,
+    /// Hidden layer sizes of one net, replacing the paper's Table 1: NAME=SIZES with sizes
+    /// joined by 'x', e.g. --hidden net_a=11 --hidden net_d=16x16. Repeatable.
+    #[arg(long, value_name = "NAME=SIZES")]
+    hidden: Vec<String>,
     /// Print the report as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -97,6 +101,13 @@ pub fn fit(args: FitArgs) -> Result<()> {
     config.train.seed = args.seed;
     config.train.restarts = args.restarts;
     config.train.epochs = args.epochs;
+    for spec in &args.hidden {
+        let (name, sizes) = parse_hidden(spec)?;
+        let Some(k) = PAPER_NETS.iter().position(|n| n.name == name) else {
+            bail!("--hidden {spec}: unknown net '{name}' (net_a, net_b, net_c or net_d)");
+        };
+        config.hidden[k] = sizes;
+    }
     let started = Instant::now();
     let fitted = fit_all(&log, &config)
         .with_context(|| format!("fitting the nets to {}", args.data.display()))?;
@@ -128,6 +139,24 @@ pub fn fit(args: FitArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `net_d=20x20` -> ("net_d", [20, 20]).
+fn parse_hidden(spec: &str) -> Result<(&str, Vec<usize>)> {
+    let Some((name, sizes)) = spec.split_once('=') else {
+        bail!("--hidden {spec}: expected NAME=SIZES, e.g. net_a=10 or net_d=20x20");
+    };
+    let sizes = sizes
+        .split('x')
+        .map(|n| match n.trim().parse::<usize>() {
+            Ok(v) if (1..=softleg_nets::MAX_WIDTH).contains(&v) => Ok(v),
+            _ => bail!(
+                "--hidden {spec}: '{n}' is not a layer size from 1 to {}",
+                softleg_nets::MAX_WIDTH
+            ),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((name, sizes))
 }
 
 #[derive(Serialize)]
