@@ -9,6 +9,7 @@ use clap::Parser;
 
 mod bench_cmd;
 mod fit_cmd;
+mod statics_cmd;
 
 /// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
 #[derive(Debug, Parser)]
@@ -28,6 +29,9 @@ enum Command {
     Fit(fit_cmd::FitArgs),
     /// Evaluate a directory of nets on a bench log: MSE, R-squared and largest error per net.
     Eval(fit_cmd::EvalArgs),
+    /// The torques that hold the leg still at a posture (the hip balancing the payload over
+    /// the paper's line of gravity), from the multibody, beside the paper's closed-form loads.
+    Statics(statics_cmd::StaticsArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +43,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench_cmd::run(args),
         Command::Fit(args) => fit_cmd::fit(args),
         Command::Eval(args) => fit_cmd::eval(args),
+        Command::Statics(args) => statics_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

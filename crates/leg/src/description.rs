@@ -1,0 +1,362 @@
+//! The leg's URDF, parsed and checked.
+
+use std::path::Path;
+
+use crate::LegError;
+
+/// A primitive shape of a link, in the link's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// Box with these full side lengths.
+    Box {
+        /// Side lengths along x, y, z, m.
+        size: [f64; 3],
+    },
+    /// Capsule along z: cylinder `length` plus two hemispheres.
+    Capsule {
+        /// Radius, m.
+        radius: f64,
+        /// Length of the cylindrical part, m.
+        length: f64,
+    },
+    /// Cylinder along z.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Length, m.
+        length: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+}
+
+/// A visual shape placed in its link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Visual {
+    /// Position of the shape's centre in the link frame, m.
+    pub xyz: [f64; 3],
+    /// Orientation, roll-pitch-yaw, rad.
+    pub rpy: [f64; 3],
+    /// The shape.
+    pub shape: Shape,
+}
+
+/// A link's mass properties and shapes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkSpec {
+    /// Name.
+    pub name: String,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Centre of mass in the link frame, m.
+    pub com_m: [f64; 3],
+    /// Inertia tensor about the centre of mass, in the link frame, kg m².
+    pub inertia: [[f64; 3]; 3],
+    /// Shapes to draw.
+    pub visuals: Vec<Visual>,
+}
+
+/// The kind of a joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis within limits.
+    Revolute,
+    /// Rotation about the axis without limits.
+    Continuous,
+    /// No motion.
+    Fixed,
+}
+
+/// A joint between two links.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpec {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: JointKind,
+    /// Parent link.
+    pub parent: String,
+    /// Child link.
+    pub child: String,
+    /// Position of the child frame in the parent frame at zero angle, m.
+    pub xyz: [f64; 3],
+    /// Orientation of the child frame in the parent frame at zero angle, roll-pitch-yaw, rad.
+    pub rpy: [f64; 3],
+    /// Rotation axis in the child frame, unit length.
+    pub axis: [f64; 3],
+    /// Lower and upper position limits, rad (revolute only).
+    pub limits: Option<[f64; 2]>,
+    /// Viscous damping, N m s/rad (URDF `<dynamics damping>`).
+    pub damping: f64,
+    /// Coulomb friction, N m (URDF `<dynamics friction>`).
+    pub friction: f64,
+    /// Effort limit, N m (URDF `<limit effort>`); servos are clamped to it.
+    pub effort_nm: f64,
+}
+
+/// A checked description: links and joints in tree order, the root first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegDescription {
+    /// Robot name.
+    pub name: String,
+    /// Links, each after its parent.
+    pub links: Vec<LinkSpec>,
+    /// Joints, each after the joint of its parent link.
+    pub joints: Vec<JointSpec>,
+}
+
+impl LegDescription {
+    /// The root link (fixed to the ground).
+    pub fn root(&self) -> &LinkSpec {
+        &self.links[0]
+    }
+    /// A link by name.
+    pub fn link(&self, name: &str) -> Option<&LinkSpec> {
+        self.links.iter().find(|l| l.name == name)
+    }
+    /// A joint by name.
+    pub fn joint(&self, name: &str) -> Option<&JointSpec> {
+        self.joints.iter().find(|j| j.name == name)
+    }
+}
+
+/// Reads and checks a URDF file.
+pub fn read_urdf(path: &Path) -> Result<LegDescription, LegError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LegError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    parse_urdf(&text, &path.display().to_string())
+}
+
+/// Parses and checks URDF text; `source_name` labels errors.
+pub fn parse_urdf(text: &str, source_name: &str) -> Result<LegDescription, LegError> {
+    let fail = |message: String| LegError::Urdf {
+        source_name: source_name.to_string(),
+        message,
+    };
+    let robot =
+        urdf_rs::read_from_string(text).map_err(|e| fail(format!("not a valid URDF: {e}")))?;
+    if robot.links.is_empty() {
+        return Err(fail("no links".into()));
+    }
+    for (k, link) in robot.links.iter().enumerate() {
+        if robot.links[..k].iter().any(|l| l.name == link.name) {
+            return Err(fail(format!("link '{}' is defined twice", link.name)));
+        }
+    }
+    // Tree structure: every joint's links exist, every link has at most one parent, one root.
+    for j in &robot.joints {
+        for (role, name) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !robot.links.iter().any(|l| &l.name == name) {
+                return Err(fail(format!(
+                    "joint '{}': {role} link '{name}' does not exist",
+                    j.name
+                )));
+            }
+        }
+        if robot
+            .joints
+            .iter()
+            .filter(|o| o.child.link == j.child.link)
+            .count()
+            > 1
+        {
+            return Err(fail(format!(
+                "link '{}' is the child of more than one joint",
+                j.child.link
+            )));
+        }
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .filter(|l| !robot.joints.iter().any(|j| j.child.link == l.name))
+        .map(|l| l.name.as_str())
+        .collect();
+    if roots.len() != 1 {
+        return Err(fail(format!(
+            "expected exactly one root link, found {}: {}",
+            roots.len(),
+            roots.join(", ")
+        )));
+    }
+    // Tree order from the root.
+    let mut order = vec![roots[0].to_string()];
+    let mut joints = Vec::new();
+    let mut k = 0;
+    while k < order.len() {
+        let parent = order[k].clone();
+        for j in robot.joints.iter().filter(|j| j.parent.link == parent) {
+            joints.push(joint_spec(j).map_err(fail)?);
+            order.push(j.child.link.clone());
+        }
+        k += 1;
+    }
+    if order.len() != robot.links.len() {
+        return Err(fail(
+            "the joints do not connect every link to the root (a cycle?)".into(),
+        ));
+    }
+    let links = order
+        .iter()
+        .filter_map(|name| robot.links.iter().find(|l| &l.name == name))
+        .map(|l| link_spec(l).map_err(fail))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(LegDescription {
+        name: robot.name,
+        links,
+        joints,
+    })
+}
+
+fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, String> {
+    let kind = match &j.joint_type {
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        other => {
+            return Err(format!(
+                "joint '{}': type {other:?} is not supported (revolute, continuous or fixed)",
+                j.name
+            ));
+        }
+    };
+    let a = j.axis.xyz.0;
+    let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    if kind != JointKind::Fixed && !(norm.is_finite() && norm > 1e-9) {
+        return Err(format!("joint '{}': axis {a:?} has no direction", j.name));
+    }
+    let axis = if norm > 1e-9 {
+        [a[0] / norm, a[1] / norm, a[2] / norm]
+    } else {
+        [1.0, 0.0, 0.0]
+    };
+    let limits = if kind == JointKind::Revolute {
+        let (lo, hi) = (j.limit.lower, j.limit.upper);
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(format!(
+                "joint '{}': limits [{lo}, {hi}] are not an interval",
+                j.name
+            ));
+        }
+        Some([lo, hi])
+    } else {
+        None
+    };
+    let (damping, friction) = j
+        .dynamics
+        .as_ref()
+        .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+    if !(damping.is_finite() && damping >= 0.0 && friction.is_finite() && friction >= 0.0) {
+        return Err(format!(
+            "joint '{}': damping {damping} and friction {friction} must be non-negative",
+            j.name
+        ));
+    }
+    let finite = |v: [f64; 3]| v.iter().all(|x| x.is_finite());
+    if !(finite(j.origin.xyz.0) && finite(j.origin.rpy.0)) {
+        return Err(format!("joint '{}': origin is not finite", j.name));
+    }
+    Ok(JointSpec {
+        name: j.name.clone(),
+        kind,
+        parent: j.parent.link.clone(),
+        child: j.child.link.clone(),
+        xyz: j.origin.xyz.0,
+        rpy: j.origin.rpy.0,
+        axis,
+        limits,
+        damping,
+        friction,
+        effort_nm: if j.limit.effort > 0.0 {
+            j.limit.effort
+        } else {
+            f64::INFINITY
+        },
+    })
+}
+
+fn link_spec(l: &urdf_rs::Link) -> Result<LinkSpec, String> {
+    let m = l.inertial.mass.value;
+    if !(m.is_finite() && m > 0.0) {
+        return Err(format!("link '{}': mass {m} kg must be positive", l.name));
+    }
+    let i = &l.inertial.inertia;
+    let local = [
+        [i.ixx, i.ixy, i.ixz],
+        [i.ixy, i.iyy, i.iyz],
+        [i.ixz, i.iyz, i.izz],
+    ];
+    let r = rotation_matrix(l.inertial.origin.rpy.0);
+    // Inertia in the link frame: R I R^T.
+    let mut inertia = [[0.0; 3]; 3];
+    for (a, row) in inertia.iter_mut().enumerate() {
+        for (b, v) in row.iter_mut().enumerate() {
+            *v = (0..3)
+                .map(|p| (0..3).map(|q| r[a][p] * local[p][q] * r[b][q]).sum::<f64>())
+                .sum();
+        }
+    }
+    let eigen = nalgebra::Matrix3::from_fn(|a, b| inertia[a][b]).symmetric_eigen();
+    let mut e: Vec<f64> = eigen.eigenvalues.iter().copied().collect();
+    e.sort_by(f64::total_cmp);
+    if !e.iter().all(|v| v.is_finite()) || e[0] <= 0.0 {
+        return Err(format!(
+            "link '{}': inertia is not positive definite (principal moments {e:?})",
+            l.name
+        ));
+    }
+    if e[0] + e[1] < e[2] * (1.0 - 1e-9) {
+        return Err(format!(
+            "link '{}': principal moments {:.6}, {:.6}, {:.6} break the triangle inequality (no body has them)",
+            l.name, e[0], e[1], e[2]
+        ));
+    }
+    let visuals = l
+        .visual
+        .iter()
+        .filter_map(|v| {
+            let shape = match &v.geometry {
+                urdf_rs::Geometry::Box { size } => Shape::Box { size: size.0 },
+                urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+                    radius: *radius,
+                    length: *length,
+                },
+                urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                },
+                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+                urdf_rs::Geometry::Mesh { .. } => return None,
+            };
+            Some(Visual {
+                xyz: v.origin.xyz.0,
+                rpy: v.origin.rpy.0,
+                shape,
+            })
+        })
+        .collect();
+    Ok(LinkSpec {
+        name: l.name.clone(),
+        mass_kg: m,
+        com_m: l.inertial.origin.xyz.0,
+        inertia,
+        visuals,
+    })
+}
+
+/// URDF roll-pitch-yaw to a rotation matrix: `Rz(yaw) Ry(pitch) Rx(roll)`.
+pub fn rotation_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+}

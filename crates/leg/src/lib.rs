@@ -1,0 +1,63 @@
+//! The leg: a tibia/femur chain with a payload, described in URDF and simulated as a Rapier
+//! reduced-coordinate multibody, with the interface through which actuators push on it.
+//!
+//! * [`description`]: the URDF, parsed with `urdf-rs` and checked (one root, positive masses,
+//!   physical inertias, known joint types).
+//! * [`Leg`]: the multibody built from it, with the foot fixed to the ground; joint angles and
+//!   velocities by name, torques applied as equal and opposite pairs on parent and child.
+//! * [`plugin`]: the joint-torque plugin trait and the map from a joint coordinate to an
+//!   actuator's bending angle.
+//! * [`wearer`]: the balance rule for the hip, and PD servos for the joints no actuator drives.
+//! * [`statics`]: the torques that hold a posture, from the multibody's own dynamics, beside the
+//!   paper's closed-form loads.
+//!
+//! Rapier 0.36 is single precision (its math types are glam's `f32`); this crate's interface is
+//! `f64` and SI, converting at the boundary.
+
+pub mod description;
+mod leg;
+pub mod paper;
+pub mod plugin;
+pub mod statics;
+pub mod wearer;
+
+pub use description::{LegDescription, parse_urdf, read_urdf};
+pub use leg::{JointId, Leg, LegConfig, LinkId};
+pub use plugin::{JointState, JointTorque, ThetaMap};
+
+/// What can go wrong building or driving the leg.
+#[derive(Debug, thiserror::Error)]
+pub enum LegError {
+    /// The URDF cannot be read.
+    #[error("cannot read {path}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The URDF is malformed or describes something this model cannot simulate.
+    #[error("{source_name}: {message}")]
+    Urdf {
+        /// File (or other source) name.
+        source_name: String,
+        /// What is wrong, naming the link or joint.
+        message: String,
+    },
+    /// A joint or link name that the model does not have.
+    #[error("no {kind} named '{name}' (the model has: {known})")]
+    UnknownName {
+        /// "joint" or "link".
+        kind: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        known: String,
+    },
+    /// An impossible configuration value.
+    #[error("leg configuration: {0}")]
+    Config(String),
+    /// A posture the wearer cannot balance.
+    #[error("balance: {0}")]
+    Balance(String),
+}

@@ -1,0 +1,36 @@
+//! The paper's postures and closed-form loads (Shi & Wijesundara 2026, Sec. 4.1, Eq. 25-31).
+
+/// Tibia length, L_T (m).
+pub const TIBIA_LENGTH_M: f64 = 0.344;
+/// Distance of the line of gravity in front of the ankle, x1 (m).
+pub const GRAVITY_LINE_X1_M: f64 = 0.048;
+/// Gravity in the paper's formulas (m/s²).
+pub const PAPER_G_M_S2: f64 = 9.8;
+/// Ankle-knee coupling slope S of Eq. 25.
+pub const COUPLING_S: f64 = 0.188;
+
+/// Eq. 25: the ankle angle beta (tibia to horizontal) that goes with a knee angle alpha,
+/// `beta = S (alpha - 40 deg) + 60 deg` (degrees in, degrees out).
+pub fn coupled_ankle_deg(knee_deg: f64) -> f64 {
+    COUPLING_S * (knee_deg - 40.0) + 60.0
+}
+
+/// Eq. 26/28: the knee's load torque for payload W (kg) at ankle angle beta (deg), N m.
+pub fn knee_load_nm(payload_kg: f64, ankle_deg: f64) -> f64 {
+    PAPER_G_M_S2 * payload_kg * (TIBIA_LENGTH_M * ankle_deg.to_radians().cos() - GRAVITY_LINE_X1_M)
+}
+
+/// Eq. 27/29: the knee's load inertia, kg m².
+pub fn knee_inertia_kg_m2(payload_kg: f64, ankle_deg: f64) -> f64 {
+    payload_kg * (TIBIA_LENGTH_M * ankle_deg.to_radians().cos() - GRAVITY_LINE_X1_M).powi(2)
+}
+
+/// Eq. 30: the ankle's load torque, N m.
+pub fn ankle_load_nm(payload_kg: f64) -> f64 {
+    PAPER_G_M_S2 * payload_kg * GRAVITY_LINE_X1_M
+}
+
+/// Eq. 31: the ankle's load inertia, kg m².
+pub fn ankle_inertia_kg_m2(payload_kg: f64) -> f64 {
+    payload_kg * GRAVITY_LINE_X1_M * GRAVITY_LINE_X1_M
+}

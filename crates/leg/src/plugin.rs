@@ -1,0 +1,70 @@
+//! The joint-torque plugin interface.
+
+/// What a plugin sees of its joint at each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState {
+    /// Joint coordinate, rad (URDF convention).
+    pub q_rad: f64,
+    /// Joint velocity, rad/s.
+    pub qdot_rad_s: f64,
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// The step about to be taken, s.
+    pub dt_s: f64,
+}
+
+/// Something that pushes on a joint: an actuator, a wearer's muscle, a test spring. It keeps
+/// its own internal state, and each step returns the torque (N m, in the joint coordinate's
+/// sense) to apply over that step.
+pub trait JointTorque {
+    /// The torque for this step.
+    fn torque(&mut self, joint: &JointState) -> f64;
+}
+
+impl<F: FnMut(&JointState) -> f64> JointTorque for F {
+    fn torque(&mut self, joint: &JointState) -> f64 {
+        self(joint)
+    }
+}
+
+/// The map from a joint coordinate `q` to an actuator's bending angle `theta = offset + sign q`
+/// (both rad). The actuator's torque reaches the joint as `tau_q = (d theta / d q) tau = sign tau`:
+/// where the bending angle falls as `q` grows, the sign flips.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThetaMap {
+    /// `theta` at `q = 0`, rad.
+    pub offset_rad: f64,
+    /// `d theta / d q`: +1 or -1.
+    pub sign: f64,
+}
+
+impl ThetaMap {
+    /// The knee actuator of `assets/leg.urdf`: the interior knee angle, `alpha = 180 deg + q`.
+    pub const KNEE: ThetaMap = ThetaMap {
+        offset_rad: std::f64::consts::PI,
+        sign: 1.0,
+    };
+    /// The ankle actuator of `assets/leg.urdf`: the tibia's angle to the horizontal,
+    /// `beta = 90 deg - q`.
+    pub const ANKLE: ThetaMap = ThetaMap {
+        offset_rad: std::f64::consts::FRAC_PI_2,
+        sign: -1.0,
+    };
+
+    /// Bending angle at this joint coordinate.
+    pub fn theta(&self, q_rad: f64) -> f64 {
+        self.offset_rad + self.sign * q_rad
+    }
+    /// Joint coordinate at this bending angle.
+    pub fn q(&self, theta_rad: f64) -> f64 {
+        (theta_rad - self.offset_rad) * self.sign
+    }
+    /// Bending rate at this joint rate.
+    pub fn theta_dot(&self, qdot_rad_s: f64) -> f64 {
+        self.sign * qdot_rad_s
+    }
+    /// The joint torque from an actuator torque (virtual work: `tau_q dq = tau dtheta`).
+    pub fn joint_torque(&self, actuator_torque_nm: f64) -> f64 {
+        self.sign * actuator_torque_nm
+    }
+}

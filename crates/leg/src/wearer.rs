@@ -1,0 +1,148 @@
+//! The wearer: the balance rule that sets the hip, and servos for the joints no actuator drives.
+//!
+//! The paper's loads assume the line of gravity stays `x1` in front of the ankle. A foot welded
+//! to the ground would take any moment, so here that line is a property of the posture: the hip
+//! leans the payload (the upper body) until the combined centre of mass of everything the foot
+//! carries is over the line.
+
+use crate::{JointId, Leg, LegError, LinkId};
+
+/// The balance rule: which joint leans which link, and where the centre of mass must be.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Balance {
+    /// The joint that leans the upper body (URDF name `hip`).
+    pub hip: JointId,
+    /// The link it leans (URDF name `payload`).
+    pub trunk: LinkId,
+    /// The joint the foot turns about (URDF name `ankle`).
+    pub ankle: JointId,
+    /// The ankle's link (the tibia, child of the ankle joint).
+    pub shank: LinkId,
+    /// Where the centre of mass must be, forward of the ankle, m (the paper's x1 = 0.048).
+    pub line_forward_of_ankle_m: f64,
+}
+
+impl Balance {
+    /// The rule for `assets/leg.urdf`'s names, with the paper's x1.
+    pub fn for_leg(leg: &Leg) -> Result<Balance, LegError> {
+        Ok(Balance {
+            hip: leg.joint("hip")?,
+            trunk: leg.link("payload")?,
+            ankle: leg.joint("ankle")?,
+            shank: leg.link("tibia")?,
+            line_forward_of_ankle_m: crate::paper::GRAVITY_LINE_X1_M,
+        })
+    }
+
+    /// The hip angle that puts the combined centre of mass over the line, for the leg's current
+    /// ankle and knee angles (the hip's own current angle does not matter). Errors when the
+    /// trunk cannot lean far enough, or the angle is outside the hip's limits.
+    pub fn hip_q(&self, leg: &Leg) -> Result<f64, LegError> {
+        let g = leg.description();
+        // Everything but the root and the trunk, at the current posture.
+        let (mut m_rest, mut mx_rest) = (0.0, 0.0);
+        for k in 1..g.links.len() {
+            if k != self.trunk.0 {
+                let m = leg.link_mass_kg(LinkId(k));
+                m_rest += m;
+                mx_rest += m * leg.link_com(LinkId(k))[0];
+            }
+        }
+        let m_trunk = leg.link_mass_kg(self.trunk);
+        let total = m_rest + m_trunk;
+        let ankle_x = leg.point_world(self.shank, [0.0; 3])[0];
+        let target_x = ankle_x + self.line_forward_of_ankle_m;
+        let (hip_origin, _) = leg.link_pose(self.trunk);
+        // Trunk centre of mass in its frame: x = hip_x + cx cos(phi) + cz sin(phi), with phi the
+        // trunk's absolute lean (every joint turns about +y).
+        let [cx, _, cz] = g.links[self.trunk.0].com_m;
+        let needed = (total * target_x - mx_rest) / m_trunk - hip_origin[0];
+        let reach = (cx * cx + cz * cz).sqrt();
+        if needed.abs() > reach {
+            return Err(LegError::Balance(format!(
+                "the upper body's centre of mass would have to be {needed:.3} m in front of the hip, \
+                 beyond its {reach:.3} m reach"
+            )));
+        }
+        let phi = (needed / reach).asin() - cx.atan2(cz);
+        // The trunk's lean is the femur's plus the hip angle.
+        let femur_lean = self.absolute_lean(leg) - leg.q(self.hip);
+        let hip_q = phi - femur_lean;
+        if let Some([lo, hi]) = leg.limits(self.hip)
+            && !(lo..=hi).contains(&hip_q)
+        {
+            return Err(LegError::Balance(format!(
+                "balance needs the hip at {:.1} deg, outside its limits [{:.1}, {:.1}] deg",
+                hip_q.to_degrees(),
+                lo.to_degrees(),
+                hi.to_degrees()
+            )));
+        }
+        Ok(hip_q)
+    }
+
+    /// The trunk's absolute lean from vertical, rad (positive forward).
+    pub fn absolute_lean(&self, leg: &Leg) -> f64 {
+        let (_, r) = leg.link_pose(self.trunk);
+        // The trunk's z axis is the third column; its lean is atan2(x, z).
+        r[0][2].atan2(r[2][2])
+    }
+
+    /// Centre of pressure forward of the ankle: the ankle's holding torque over the total weight
+    /// the foot carries (the torque in the URDF sign: negative holds a forward lean).
+    pub fn centre_of_pressure_m(leg: &Leg, ankle_holding_torque_nm: f64) -> f64 {
+        let (m, _) = leg.moving_com();
+        -ankle_holding_torque_nm / (m * leg.gravity_m_s2())
+    }
+}
+
+/// A PD servo that follows a commanded angle: `tau = kp (q* - q) + kd (q*' - q') + feedforward`,
+/// clamped to the joint's effort limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    /// Stiffness, N m/rad.
+    pub kp: f64,
+    /// Damping, N m s/rad.
+    pub kd: f64,
+    /// Largest torque, N m.
+    pub effort_limit_nm: f64,
+}
+
+impl Servo {
+    /// The torque toward `target_rad` (moving at `target_rate_rad_s`), plus `feedforward_nm`.
+    pub fn torque(
+        &self,
+        q: f64,
+        qdot: f64,
+        target_rad: f64,
+        target_rate_rad_s: f64,
+        feedforward_nm: f64,
+    ) -> f64 {
+        let tau =
+            self.kp * (target_rad - q) + self.kd * (target_rate_rad_s - qdot) + feedforward_nm;
+        tau.clamp(-self.effort_limit_nm, self.effort_limit_nm)
+    }
+}
+
+/// The wearer's hip: each step it solves the balance rule for the current knee and ankle and
+/// servos the hip to that angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BalanceController {
+    /// The rule.
+    pub balance: Balance,
+    /// The servo that follows it.
+    pub servo: Servo,
+}
+
+impl BalanceController {
+    /// The hip torque for this step, and the hip angle it aims at.
+    pub fn torque(&self, leg: &Leg) -> Result<(f64, f64), LegError> {
+        let target = self.balance.hip_q(leg)?;
+        let hip = self.balance.hip;
+        Ok((
+            self.servo
+                .torque(leg.q(hip), leg.qdot(hip), target, 0.0, 0.0),
+            target,
+        ))
+    }
+}

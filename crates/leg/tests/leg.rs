@@ -1,0 +1,396 @@
+//! The leg against independent answers: the paper's closed-form loads, energy conservation,
+//! virtual work, determinism, and refusals of bad URDFs.
+
+// Fixtures (the shipped URDF, fixed postures) are valid: failing to load one fails the test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use softleg_leg::wearer::Balance;
+use softleg_leg::{JointId, Leg, LegConfig, ThetaMap, paper, parse_urdf, statics};
+
+fn urdf_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/leg.urdf")
+}
+fn urdf_text() -> String {
+    std::fs::read_to_string(urdf_path()).unwrap()
+}
+
+/// The squat-to-stand range at the paper's coupling, up to the knee's zero-load angle.
+fn squat_to_stand() -> Vec<(f64, f64)> {
+    (0..=12)
+        .map(|k| 40.0 + (157.1 - 40.0) * k as f64 / 12.0)
+        .map(|knee| (knee, paper::coupled_ankle_deg(knee)))
+        .collect()
+}
+
+/// Balanced posture and the holding torques [ankle, knee, hip] there.
+fn statics_at(
+    config: &LegConfig,
+    knee_deg: f64,
+    ankle_deg: f64,
+) -> (Leg, [(JointId, f64); 3], Vec<f64>) {
+    let mut leg = Leg::from_urdf_file(&urdf_path(), config).unwrap();
+    let (a, k, h) = (
+        leg.joint("ankle").unwrap(),
+        leg.joint("knee").unwrap(),
+        leg.joint("hip").unwrap(),
+    );
+    let (qa, qk) = (
+        (90.0 - ankle_deg).to_radians(),
+        (knee_deg - 180.0).to_radians(),
+    );
+    leg.set_posture(&[(a, qa), (k, qk)]).unwrap();
+    let qh = Balance::for_leg(&leg).unwrap().hip_q(&leg).unwrap();
+    let posture = [(a, qa), (k, qk), (h, qh)];
+    let tau = statics::holding_torques(&mut leg, &posture).unwrap();
+    (leg, posture, tau)
+}
+
+#[test]
+fn with_near_massless_segments_the_multibody_gives_the_papers_closed_form_loads() {
+    // (a) Segments of 1e-3 of the payload, the paper's g, the centre of mass over x1.
+    let config = LegConfig {
+        limits: false,
+        gravity_m_s2: paper::PAPER_G_M_S2,
+        segment_mass_fraction_of_payload: Some(1e-3),
+        ..LegConfig::default()
+    };
+    for (knee, ankle) in squat_to_stand() {
+        let (leg, _, tau) = statics_at(&config, knee, ankle);
+        let (_, com) = leg.moving_com();
+        assert!(
+            (com[0] - paper::GRAVITY_LINE_X1_M).abs() < 1e-4,
+            "centre of mass at {} m",
+            com[0]
+        );
+        let knee_closed = paper::knee_load_nm(45.0, ankle);
+        let ankle_closed = -paper::ankle_load_nm(45.0);
+        println!(
+            "knee {knee:6.1} ankle {ankle:5.2}: knee {:8.3} vs {knee_closed:8.3}, ankle {:8.3} vs {ankle_closed:8.3}",
+            tau[1], tau[0]
+        );
+        assert!(
+            (tau[1] - knee_closed).abs() < 0.55,
+            "knee at {knee} deg: {} vs {knee_closed}",
+            tau[1]
+        );
+        assert!(
+            (tau[0] - ankle_closed).abs() < 0.55,
+            "ankle at {knee} deg: {} vs {ankle_closed}",
+            tau[0]
+        );
+    }
+}
+
+#[test]
+fn realistic_segments_add_to_the_load_and_the_difference_is_reported() {
+    // (b) The URDF's segment masses: reported, not asserted away.
+    let config = LegConfig {
+        limits: false,
+        gravity_m_s2: paper::PAPER_G_M_S2,
+        ..LegConfig::default()
+    };
+    println!(
+        "| knee (deg) | ankle (deg) | knee multibody | knee closed form | ankle multibody | ankle closed form |"
+    );
+    let mut deep_squat_extra = 0.0;
+    for (knee, ankle) in squat_to_stand() {
+        let (_, _, tau) = statics_at(&config, knee, ankle);
+        let (kc, ac) = (
+            paper::knee_load_nm(45.0, ankle),
+            -paper::ankle_load_nm(45.0),
+        );
+        println!(
+            "| {knee:.1} | {ankle:.2} | {:.2} | {kc:.2} | {:.2} | {ac:.2} |",
+            tau[1], tau[0]
+        );
+        if knee == 40.0 {
+            deep_squat_extra = tau[1] - kc;
+        }
+    }
+    // The thigh and shank weigh 11 kg: in the deep squat they add load at the knee.
+    assert!(deep_squat_extra > 2.0, "{deep_squat_extra}");
+}
+
+/// Largest joint drift (deg) while the holding torques are applied open loop for `seconds`.
+fn hold_drift_deg(knee: f64, seconds: f64) -> f64 {
+    let config = LegConfig {
+        limits: false,
+        ..LegConfig::default()
+    };
+    let (mut leg, posture, tau) = statics_at(&config, knee, paper::coupled_ankle_deg(knee));
+    let torques: Vec<(JointId, f64)> = posture
+        .iter()
+        .zip(&tau)
+        .map(|((j, _), t)| (*j, *t))
+        .collect();
+    for _ in 0..(seconds / leg.dt_s()).round() as usize {
+        leg.step(&torques);
+    }
+    posture
+        .iter()
+        .map(|(j, q0)| (leg.q(*j) - q0).to_degrees().abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_holding_torques_hold_the_posture_in_rapier() {
+    // Every posture with the payload balanced over the ankle is an inverted pendulum: an open
+    // loop hold only lasts until single-precision rounding has grown. In the squat it lasts
+    // well over a second; near the knee's zero-load angle (157.1 deg) the equilibrium is far
+    // more sensitive, and the drift is reported rather than asserted.
+    for knee in [40.0, 60.0, 80.0, 100.0, 120.0, 140.0] {
+        let drift = hold_drift_deg(knee, 1.0);
+        assert!(
+            drift < 0.05,
+            "knee {knee} deg: a joint drifted {drift} deg in 1 s"
+        );
+    }
+    {
+        let knee = 157.1;
+        println!(
+            "knee {knee} deg: drift {:.4} deg after 0.5 s, {:.3} deg after 1 s",
+            hold_drift_deg(knee, 0.5),
+            hold_drift_deg(knee, 1.0)
+        );
+    }
+}
+
+/// Released from a swing about the chain's hanging rest (limits off, no damping): the swing
+/// energy over 10 s.
+fn swing_energy_drift(dt_s: f64) -> (f64, f64) {
+    let pi = std::f64::consts::PI;
+    let rest = LegConfig {
+        initial_q: vec![("ankle".into(), pi)],
+        limits: false,
+        dt_s,
+        ..LegConfig::default()
+    };
+    let e_rest = Leg::from_urdf_file(&urdf_path(), &rest)
+        .unwrap()
+        .mechanical_energy_j();
+    let amp = 0.6;
+    let config = LegConfig {
+        initial_q: vec![
+            ("ankle".into(), pi - amp),
+            ("knee".into(), amp),
+            ("hip".into(), -amp),
+        ],
+        ..rest
+    };
+    let mut leg = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+    let e0 = leg.mechanical_energy_j() - e_rest;
+    let mut worst: f64 = 0.0;
+    for _ in 0..(10.0 / dt_s).round() as usize {
+        leg.step(&[]);
+        worst = worst.max((leg.mechanical_energy_j() - e_rest - e0).abs());
+    }
+    (e0, worst)
+}
+
+#[test]
+fn the_free_chain_keeps_its_energy_at_a_small_enough_step() {
+    // (c) Rapier's multibody treats the Coriolis terms semi-implicitly, which dissipates energy
+    // in proportion to dt: at 1 ms a swing loses about half its energy in 10 s; at 25 us the
+    // drift is under 1 %.
+    let (e0, worst) = swing_energy_drift(25e-6);
+    println!(
+        "dt 25 us: swing energy {e0:.2} J, largest drift {worst:.3} J ({:.2} %)",
+        100.0 * worst / e0
+    );
+    assert!(e0 > 50.0, "the swing must carry real energy: {e0} J");
+    assert!(worst < 0.01 * e0, "drift {worst} J of {e0} J");
+    let (e0, worst) = swing_energy_drift(1e-3);
+    println!(
+        "dt 1 ms: swing energy {e0:.2} J, largest drift {worst:.3} J ({:.1} %)",
+        100.0 * worst / e0
+    );
+}
+
+#[test]
+fn the_same_inputs_give_a_bit_identical_trajectory() {
+    // (d)
+    let run = || {
+        let config = LegConfig {
+            initial_q: vec![
+                ("ankle".into(), 0.3),
+                ("knee".into(), -1.2),
+                ("hip".into(), 1.0),
+            ],
+            ..LegConfig::default()
+        };
+        let mut leg = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+        let (a, k) = (leg.joint("ankle").unwrap(), leg.joint("knee").unwrap());
+        let mut trace = Vec::new();
+        for n in 0..3000 {
+            let tau = 30.0 * (n as f64 * 0.01).sin();
+            leg.step(&[(a, -tau), (k, 2.0 * tau)]);
+            trace.extend(
+                leg.joint_names()
+                    .iter()
+                    .map(|name| leg.q(leg.joint(name).unwrap()).to_bits()),
+            );
+        }
+        trace
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn torque_reaches_the_joint_by_virtual_work() {
+    // An ankle actuator pushing with 10 N m on its bending angle beta = 90 deg - q: the joint
+    // gets -10 N m, and with gravity off the kinetic energy gained equals the work
+    // integral of tau d(beta), which equals that of tau_q dq.
+    let config = LegConfig {
+        gravity_m_s2: 0.0,
+        limits: false,
+        initial_q: vec![
+            ("ankle".into(), 0.2),
+            ("knee".into(), -1.0),
+            ("hip".into(), 0.8),
+        ],
+        ..LegConfig::default()
+    };
+    let mut leg = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+    let ankle = leg.joint("ankle").unwrap();
+    let map = ThetaMap::ANKLE;
+    let tau_actuator = 10.0;
+    let mut work_theta = 0.0;
+    let mut work_q = 0.0;
+    let e0 = leg.mechanical_energy_j();
+    for _ in 0..200 {
+        let (q0, theta0) = (leg.q(ankle), map.theta(leg.q(ankle)));
+        let tau_q = map.joint_torque(tau_actuator);
+        leg.step(&[(ankle, tau_q)]);
+        work_theta += tau_actuator * (map.theta(leg.q(ankle)) - theta0);
+        work_q += tau_q * (leg.q(ankle) - q0);
+    }
+    let gained = leg.mechanical_energy_j() - e0;
+    assert!(map.joint_torque(1.0) == -1.0 && ThetaMap::KNEE.joint_torque(1.0) == 1.0);
+    assert!(
+        work_theta > 0.1,
+        "the actuator must open the ankle (beta up): {work_theta} J"
+    );
+    assert!((work_theta - work_q).abs() < 1e-12);
+    assert!(
+        (gained - work_q).abs() < 0.03 * work_q,
+        "kinetic energy {gained} J vs work {work_q} J"
+    );
+    // The map's own virtual-work identity at any angle.
+    for q in [-0.4, 0.0, 0.3] {
+        let dq = 1e-6;
+        let lhs = map.joint_torque(7.0) * dq;
+        let rhs = 7.0 * (map.theta(q + dq) - map.theta(q));
+        assert!((lhs - rhs).abs() < 1e-15);
+        assert!((map.q(map.theta(q)) - q).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn urdf_dynamics_damping_is_honoured() {
+    let damped = urdf_text().replace("<dynamics damping=\"0.0\"", "<dynamics damping=\"20.0\"");
+    let energy_after_1s = |text: &str| {
+        let description = parse_urdf(text, "leg").unwrap();
+        let config = LegConfig {
+            limits: false,
+            initial_q: vec![
+                ("ankle".into(), 0.2),
+                ("knee".into(), -1.0),
+                ("hip".into(), 0.8),
+            ],
+            ..LegConfig::default()
+        };
+        let mut leg = Leg::new(description, &config).unwrap();
+        let e0 = leg.mechanical_energy_j();
+        for _ in 0..300 {
+            leg.step(&[]);
+        }
+        leg.mechanical_energy_j() - e0
+    };
+    let (free, with_damping) = (energy_after_1s(&urdf_text()), energy_after_1s(&damped));
+    assert!(
+        with_damping < free - 5.0,
+        "damping must dissipate: {with_damping} J vs {free} J"
+    );
+}
+
+#[test]
+fn the_initial_posture_is_set_and_the_limits_stop_a_squat() {
+    let config = LegConfig {
+        initial_q: vec![
+            ("ankle".into(), std::f64::consts::FRAC_PI_6),
+            ("knee".into(), -2.443461),
+            ("hip".into(), 2.6),
+        ],
+        ..LegConfig::default()
+    };
+    let mut leg = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+    let (a, k) = (leg.joint("ankle").unwrap(), leg.joint("knee").unwrap());
+    assert!(
+        (leg.q(a) - std::f64::consts::FRAC_PI_6).abs() < 1e-6 && (leg.q(k) + 2.443461).abs() < 1e-6
+    );
+    // At the deepest squat with no help, the 45 kg load sits on the flexion stops.
+    for _ in 0..1000 {
+        leg.step(&[]);
+    }
+    assert!(
+        leg.q(a) < std::f64::consts::FRAC_PI_6 + 0.02,
+        "ankle went {} rad past its stop",
+        leg.q(a) - std::f64::consts::FRAC_PI_6
+    );
+    assert!(
+        leg.q(k) > -2.443461 - 0.02,
+        "knee went {} rad past its stop",
+        -2.443461 - leg.q(k)
+    );
+}
+
+#[test]
+fn bad_urdfs_and_names_are_refused_by_name() {
+    let good = urdf_text();
+    let cases = [
+        ("<robot name=\"x\"><link name=\"a\"".to_string(), "not a valid URDF"),
+        (good.replace("<mass value=\"7.5\"/>", "<mass value=\"0\"/>"), "link 'femur': mass 0 kg must be positive"),
+        (good.replace("<mass value=\"7.5\"/>", "<mass value=\"-2\"/>"), "link 'femur': mass -2 kg"),
+        (
+            good.replace("ixx=\"0.143834\" ixy=\"0\" ixz=\"0\" iyy=\"0.143834\"", "ixx=\"0.005\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\""),
+            "link 'femur': principal moments",
+        ),
+        (good.replace("izz=\"0.003531\"", "izz=\"-0.003531\""), "link 'tibia': inertia is not positive definite"),
+        (good.replace("<parent link=\"tibia\"/>", "<parent link=\"shin\"/>"), "joint 'knee': parent link 'shin' does not exist"),
+        (good.replace("type=\"revolute\">\n    <parent link=\"femur\"/>", "type=\"planar\">\n    <parent link=\"femur\"/>"), "joint 'hip': type Planar"),
+        (good.replace("<link name=\"payload\">", "<link name=\"spare\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n  <link name=\"payload\">"), "exactly one root"),
+    ];
+    for (text, expected) in cases {
+        let err = parse_urdf(&text, "bad.urdf").unwrap_err().to_string();
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+        assert!(err.starts_with("bad.urdf: "), "{err}");
+    }
+    let leg = Leg::from_urdf_file(&urdf_path(), &LegConfig::default()).unwrap();
+    let err = leg.joint("elbow").unwrap_err().to_string();
+    assert!(
+        err.contains("'elbow'") && err.contains("ankle, knee, hip"),
+        "{err}"
+    );
+    let err = Leg::from_urdf_file(
+        &urdf_path(),
+        &LegConfig {
+            payload_kg: Some(-5.0),
+            ..LegConfig::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("payload mass"), "{err}");
+    let err = Leg::from_urdf_file(
+        &urdf_path(),
+        &LegConfig {
+            initial_q: vec![("wrist".into(), 0.1)],
+            ..LegConfig::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("'wrist'"), "{err}");
+}
