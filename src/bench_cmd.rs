@@ -241,16 +241,7 @@ fn check(path: &Path) -> Result<()> {
     println!("  torque_nm    {}", range(|r| r.torque_nm));
     println!("  mass_g       {}", range(|r| r.mass_g));
     // Does the mass column follow from the others by Eq. 5?
-    let samples: Vec<FlowSample> = rows
-        .iter()
-        .map(|r| FlowSample {
-            time_s: r.time_s,
-            flow_m3_s: r.flow_dm3_s * 1e-3,
-            p_gauge_pa: r.p_gauge_kpa * 1e3,
-            p_atm_pa: r.p_atm_kpa * 1e3,
-            temp_k: celsius_to_kelvin(r.temp_c),
-        })
-        .collect();
+    let samples: Vec<FlowSample> = rows.iter().map(|r| r.flow_sample()).collect();
     let initial_kg = rows.first().map_or(0.0, |r| r.mass_g * 1e-3);
     let masses = integrate_mass(
         &samples,

@@ -3,44 +3,19 @@
 // Helpers outside #[test] functions: a failed set-up step should fail the test loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn softleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_softleg"))
-        .args(args)
-        .output()
-        .expect("the softleg binary runs")
-}
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{assert_refused, scratch, softleg};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("softleg-fit-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn path(p: &Path) -> &str {
     p.to_str().unwrap()
-}
-
-fn assert_refused(args: &[&str], expected: &str) {
-    let out = softleg(args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(
-        stderr.contains(expected),
-        "{args:?}: expected '{expected}' in: {stderr}"
-    );
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "{args:?}: one line, got: {stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
 /// The README's recipe for assets/: the bench data set, then the four nets, byte for byte.

@@ -3,15 +3,9 @@
 // Helpers outside #[test] functions: a failed set-up step should fail the test loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::{Command, Output};
+mod common;
 
-fn softleg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_softleg"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the softleg binary runs")
-}
+use common::{assert_refused, softleg};
 
 #[test]
 fn statics_json_gives_each_joint_beside_the_closed_form() {
@@ -98,13 +92,6 @@ fn statics_refuses_bad_input_on_one_line() {
         ),
         (vec!["statics", "--ankle-deg", "70"], "--knee-deg"),
     ] {
-        let out = softleg(&args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{args:?}");
-        assert!(
-            stderr.contains(expected),
-            "{args:?}: expected '{expected}' in {stderr}"
-        );
-        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert_refused(&args, expected);
     }
 }

@@ -67,6 +67,17 @@ pub const BOUNDS: [(&str, f64, f64); 8] = [
 ];
 
 impl BenchRow {
+    /// This row's pneumatic readings in SI, as the air-mass integrator takes them.
+    pub fn flow_sample(&self) -> softleg_pneumatics::FlowSample {
+        softleg_pneumatics::FlowSample {
+            time_s: self.time_s,
+            flow_m3_s: self.flow_dm3_s * 1e-3,
+            p_gauge_pa: self.p_gauge_kpa * 1e3,
+            p_atm_pa: self.p_atm_kpa * 1e3,
+            temp_k: softleg_pneumatics::units::celsius_to_kelvin(self.temp_c),
+        }
+    }
+
     fn values(&self) -> [f64; 8] {
         [
             self.time_s,
