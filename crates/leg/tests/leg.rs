@@ -142,6 +142,7 @@ fn the_holding_torques_hold_the_posture_in_rapier() {
     // more sensitive, and the drift is reported rather than asserted.
     for knee in [40.0, 60.0, 80.0, 100.0, 120.0, 140.0] {
         let drift = hold_drift_deg(knee, 1.0);
+        println!("knee {knee} deg: drift {drift:.2e} deg after 1 s");
         assert!(
             drift < 0.05,
             "knee {knee} deg: a joint drifted {drift} deg in 1 s"
