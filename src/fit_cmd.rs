@@ -1,7 +1,7 @@
 //! `softleg fit` and `softleg eval`: the paper's four nets, trained on a bench log and checked
 //! on any other.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -75,13 +75,12 @@ pub struct EvalArgs {
     json: bool,
 }
 
-/// SHA-256 of a file's bytes, hex.
-pub fn sha256_hex(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(Sha256::digest(&bytes)
+/// SHA-256 of some bytes, hex.
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
-        .collect())
+        .collect()
 }
 
 pub fn fit(args: FitArgs) -> Result<()> {
@@ -91,8 +90,13 @@ pub fn fit(args: FitArgs) -> Result<()> {
     if args.folds == 1 {
         bail!("--folds must be 0 (none) or at least 2");
     }
-    let log = BenchLog::read_csv(&args.data)?;
-    let data_sha256 = sha256_hex(&args.data)?;
+    // Read once: the bytes that are hashed are the bytes that are parsed.
+    let bytes = std::fs::read(&args.data)
+        .with_context(|| format!("cannot read {}", args.data.display()))?;
+    let text = std::str::from_utf8(&bytes)
+        .with_context(|| format!("{} is not UTF-8 text", args.data.display()))?;
+    let log = BenchLog::parse_csv(text, &args.data.display().to_string())?;
+    let data_sha256 = sha256_hex(&bytes);
     let mut config = FitAllConfig {
         folds: args.folds,
         cross_validate_net_d: !args.skip_net_d_cross_validation,

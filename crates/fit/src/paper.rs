@@ -2,7 +2,6 @@
 
 use serde::Serialize;
 use softleg_bench::{BenchLog, BenchRow};
-use softleg_nets::Net;
 
 use crate::FitError;
 use crate::evaluate::{Metrics, Monotonicity, check_trends, metrics};
@@ -287,11 +286,6 @@ fn cross_validate(
         r2 += m.r2 / folds as f64;
     }
     Ok(CrossValidation { folds, mse, r2 })
-}
-
-/// The nets, keyed by spec name, from a fit.
-pub fn nets(fitted: &[FittedNet]) -> Vec<(&'static str, &Net)> {
-    fitted.iter().map(|f| (f.spec.name, &f.fit.net)).collect()
 }
 
 /// The paper's Table 2 for one net: training iterations, MSE and R-squared.

@@ -97,10 +97,6 @@ impl Scaling {
     pub fn reverse(&self, y: f64) -> f64 {
         (y + 1.0) / self.gain + self.offset
     }
-    /// d(physical)/d(scaled).
-    pub fn reverse_slope(&self) -> f64 {
-        1.0 / self.gain
-    }
 }
 
 /// A feed-forward network with its input and output scaling.
