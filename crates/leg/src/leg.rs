@@ -102,6 +102,18 @@ pub struct Leg {
     steps: u64,
 }
 
+/// Position of `name` among `names`, or an error that lists the names there are.
+fn find_by_name(kind: &'static str, names: Vec<&str>, name: &str) -> Result<usize, LegError> {
+    names
+        .iter()
+        .position(|n| *n == name)
+        .ok_or_else(|| LegError::UnknownName {
+            kind,
+            name: name.to_string(),
+            known: names.join(", "),
+        })
+}
+
 fn v3(a: [f64; 3]) -> Vector {
     Vector::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
@@ -370,38 +382,12 @@ impl Leg {
 
     /// A joint by URDF name.
     pub fn joint(&self, name: &str) -> Result<JointId, LegError> {
-        self.joints
-            .iter()
-            .position(|j| j.name == name)
-            .map(JointId)
-            .ok_or_else(|| LegError::UnknownName {
-                kind: "joint",
-                name: name.to_string(),
-                known: self
-                    .joints
-                    .iter()
-                    .map(|j| j.name.clone())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        find_by_name("joint", self.joint_names(), name).map(JointId)
     }
 
     /// A link by URDF name.
     pub fn link(&self, name: &str) -> Result<LinkId, LegError> {
-        self.links
-            .iter()
-            .position(|l| l.name == name)
-            .map(LinkId)
-            .ok_or_else(|| LegError::UnknownName {
-                kind: "link",
-                name: name.to_string(),
-                known: self
-                    .links
-                    .iter()
-                    .map(|l| l.name.clone())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        find_by_name("link", self.link_names(), name).map(LinkId)
     }
 
     /// Names of the moving joints, in tree order.
