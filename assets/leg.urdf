@@ -104,7 +104,7 @@
     <child link="payload"/>
     <origin xyz="0 0 0.42875" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.5235988" upper="2.7925268" effort="500" velocity="10"/>
+    <limit lower="-0.5235988" upper="3.0543262" effort="500" velocity="10"/>
     <dynamics damping="0.0" friction="0.0"/>
   </joint>
 </robot>

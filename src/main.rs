@@ -9,6 +9,7 @@ use clap::Parser;
 
 mod bench_cmd;
 mod fit_cmd;
+mod run_cmd;
 mod statics_cmd;
 
 /// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
@@ -32,6 +33,8 @@ enum Command {
     /// The torques that hold the leg still at a posture (the hip balancing the payload over
     /// the paper's line of gravity), from the multibody, beside the paper's closed-form loads.
     Statics(statics_cmd::StaticsArgs),
+    /// Runs a scenario: the soft actuators on the leg under sensorless PID control.
+    Run(run_cmd::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => fit_cmd::fit(args),
         Command::Eval(args) => fit_cmd::eval(args),
         Command::Statics(args) => statics_cmd::run(args),
+        Command::Run(args) => run_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

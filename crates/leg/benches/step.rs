@@ -42,7 +42,7 @@ fn step(c: &mut Criterion) {
     let mut ankle_plugin = |s: &JointState| -26.0 + 300.0 * (0.35 - s.q_rad) - 20.0 * s.qdot_rad_s;
     c.bench_function("leg step: 2 plugins + balance controller", |b| {
         b.iter(|| {
-            let (hip_tau, _) = controller.torque(&leg).unwrap_or((0.0, 0.0));
+            let (hip_tau, _) = controller.torque(&leg);
             let hip = controller.balance.hip;
             let applied = leg.step_with_plugins(
                 &mut [(knee, &mut knee_plugin), (ankle, &mut ankle_plugin)],

@@ -576,6 +576,43 @@ impl Leg {
         self.links[link.0].mass_kg
     }
 
+    /// The torque gravity exerts about a joint's axis (N m, in the joint coordinate's sense)
+    /// from every link beyond it, at the current posture. A servo that adds its negative holds
+    /// the posture against gravity when nothing moves (quasi-static gravity compensation).
+    pub fn gravity_torque_nm(&self, joint: JointId) -> f64 {
+        let j = &self.joints[joint.0];
+        let (origin, r) = self.link_pose(LinkId(j.child));
+        let axis = [0, 1, 2].map(|a| (0..3).map(|b| r[a][b] * j.axis_child[b]).sum::<f64>());
+        let g = self.gravity_m_s2;
+        let mut tau = 0.0;
+        for k in 1..self.links.len() {
+            // Is link k at or beyond the joint's child? Walk up its parents.
+            let mut at = k;
+            let beyond = loop {
+                if at == j.child {
+                    break true;
+                }
+                match self.joints.iter().find(|p| p.child == at) {
+                    Some(p) => at = p.parent,
+                    None => break false,
+                }
+            };
+            if !beyond {
+                continue;
+            }
+            let c = self.link_com(LinkId(k));
+            let d = [c[0] - origin[0], c[1] - origin[1], c[2] - origin[2]];
+            let f = [0.0, 0.0, -self.links[k].mass_kg * g];
+            let moment = [
+                d[1] * f[2] - d[2] * f[1],
+                d[2] * f[0] - d[0] * f[2],
+                d[0] * f[1] - d[1] * f[0],
+            ];
+            tau += (0..3).map(|a| moment[a] * axis[a]).sum::<f64>();
+        }
+        tau
+    }
+
     /// Mass and centre of mass of every link but the root (what the foot carries).
     pub fn moving_com(&self) -> (f64, [f64; 3]) {
         let mut m = 0.0;

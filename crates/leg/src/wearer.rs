@@ -38,6 +38,16 @@ impl Balance {
     /// ankle and knee angles (the hip's own current angle does not matter). Errors when the
     /// trunk cannot lean far enough, or the angle is outside the hip's limits.
     pub fn hip_q(&self, leg: &Leg) -> Result<f64, LegError> {
+        let target = self.hip_target(leg);
+        match target.shortfall {
+            None => Ok(target.q_rad),
+            Some(message) => Err(LegError::Balance(message)),
+        }
+    }
+
+    /// As [`Balance::hip_q`], but when the balance is out of reach the nearest achievable hip
+    /// angle (the trunk at its furthest lean, or the hip at its limit), with what fell short.
+    pub fn hip_target(&self, leg: &Leg) -> HipTarget {
         let g = leg.description();
         // Everything but the root and the trunk, at the current posture.
         let (mut m_rest, mut mx_rest) = (0.0, 0.0);
@@ -58,27 +68,36 @@ impl Balance {
         let [cx, _, cz] = g.links[self.trunk.0].com_m;
         let needed = (total * target_x - mx_rest) / m_trunk - hip_origin[0];
         let reach = (cx * cx + cz * cz).sqrt();
+        let mut shortfall = None;
         if needed.abs() > reach {
-            return Err(LegError::Balance(format!(
+            shortfall = Some(format!(
                 "the upper body's centre of mass would have to be {needed:.3} m in front of the hip, \
                  beyond its {reach:.3} m reach"
-            )));
+            ));
         }
-        let phi = (needed / reach).asin() - cx.atan2(cz);
+        let phi = (needed.clamp(-reach, reach) / reach).asin() - cx.atan2(cz);
         // The trunk's lean is the femur's plus the hip angle.
         let femur_lean = self.absolute_lean(leg) - leg.q(self.hip);
-        let hip_q = phi - femur_lean;
+        // Angles from atan2 wrap at +-180 deg: bring the hip angle into one turn about zero.
+        let mut hip_q = (phi - femur_lean + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
         if let Some([lo, hi]) = leg.limits(self.hip)
             && !(lo..=hi).contains(&hip_q)
         {
-            return Err(LegError::Balance(format!(
-                "balance needs the hip at {:.1} deg, outside its limits [{:.1}, {:.1}] deg",
-                hip_q.to_degrees(),
-                lo.to_degrees(),
-                hi.to_degrees()
-            )));
+            if shortfall.is_none() {
+                shortfall = Some(format!(
+                    "balance needs the hip at {:.1} deg, outside its limits [{:.1}, {:.1}] deg",
+                    hip_q.to_degrees(),
+                    lo.to_degrees(),
+                    hi.to_degrees()
+                ));
+            }
+            hip_q = hip_q.clamp(lo, hi);
         }
-        Ok(hip_q)
+        HipTarget {
+            q_rad: hip_q,
+            shortfall,
+        }
     }
 
     /// The trunk's absolute lean from vertical, rad (positive forward).
@@ -94,6 +113,15 @@ impl Balance {
         let (m, _) = leg.moving_com();
         -ankle_holding_torque_nm / (m * leg.gravity_m_s2())
     }
+}
+
+/// The hip angle the balance rule asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HipTarget {
+    /// The hip angle, rad (within the hip's limits).
+    pub q_rad: f64,
+    /// Why the centre of mass cannot be put over the line, if it cannot.
+    pub shortfall: Option<String>,
 }
 
 /// A PD servo that follows a commanded angle: `tau = kp (q* - q) + kd (q*' - q') + feedforward`,
@@ -135,14 +163,21 @@ pub struct BalanceController {
 }
 
 impl BalanceController {
-    /// The hip torque for this step, and the hip angle it aims at.
-    pub fn torque(&self, leg: &Leg) -> Result<(f64, f64), LegError> {
-        let target = self.balance.hip_q(leg)?;
+    /// The hip torque for this step toward the balance rule's hip angle (saturated at what
+    /// the trunk and the hip's limits allow), with the payload's weight compensated
+    /// ([`Leg::gravity_torque_nm`]), and that target.
+    pub fn torque(&self, leg: &Leg) -> (f64, HipTarget) {
+        let target = self.balance.hip_target(leg);
         let hip = self.balance.hip;
-        Ok((
-            self.servo
-                .torque(leg.q(hip), leg.qdot(hip), target, 0.0, 0.0),
+        (
+            self.servo.torque(
+                leg.q(hip),
+                leg.qdot(hip),
+                target.q_rad,
+                0.0,
+                -leg.gravity_torque_nm(hip),
+            ),
             target,
-        ))
+        )
     }
 }

@@ -395,3 +395,24 @@ fn bad_urdfs_and_names_are_refused_by_name() {
     .to_string();
     assert!(err.contains("'wrist'"), "{err}");
 }
+
+#[test]
+fn gravity_compensation_equals_the_probed_holding_torques() {
+    // The analytic moment of the links' weights about each joint against the holding torques
+    // the statics probe gets out of the multibody's own step.
+    let config = LegConfig {
+        limits: false,
+        ..LegConfig::default()
+    };
+    for (knee, ankle) in [(40.0, 60.0), (98.5, 71.0), (150.0, 80.7)] {
+        let (leg, posture, tau) = statics_at(&config, knee, ankle);
+        for (k, (joint, _)) in posture.iter().enumerate() {
+            let compensation = -leg.gravity_torque_nm(*joint);
+            assert!(
+                (compensation - tau[k]).abs() < 0.02 * tau[k].abs().max(5.0),
+                "knee {knee}, joint {k}: {compensation} vs probed {}",
+                tau[k]
+            );
+        }
+    }
+}

@@ -117,26 +117,7 @@ impl MassIntegrator {
     }
 
     fn increment_kg(&self, previous: &FlowSample, sample: &FlowSample, dt_s: f64) -> f64 {
-        let sigma = sample.flow_m3_s;
-        match self.reference {
-            FlowReference::Standard { density_kg_m3 } => density_kg_m3 * sigma * dt_s,
-            FlowReference::LinePressure => {
-                let pa_sum = absolute_pa(sample.p_gauge_pa, sample.p_atm_pa)
-                    + absolute_pa(previous.p_gauge_pa, previous.p_atm_pa);
-                let mu = AIR_MOLAR_MASS_KG_PER_MOL;
-                let r = GAS_CONSTANT_J_PER_MOL_K;
-                match self.thermal {
-                    // Eq. 32: M(n+1) = M(n) + mu sigma(n) dt (Pa(n) + Pa(n-1)) / (2 R T)
-                    Thermal::Isothermal { temp_k } => {
-                        mu * sigma * dt_s * pa_sum / (2.0 * r * temp_k)
-                    }
-                    // Eq. 5: M(n+1) = M(n) + mu sigma(n) dt (Pa(n) + Pa(n-1)) / (R (T(n) + T(n-1)))
-                    Thermal::Measured => {
-                        mu * sigma * dt_s * pa_sum / (r * (sample.temp_k + previous.temp_k))
-                    }
-                }
-            }
-        }
+        mass_increment_kg(previous, sample, dt_s, self.thermal, self.reference)
     }
 
     fn validate(&self, index: usize, s: &FlowSample) -> Result<(), PneumaticsError> {
@@ -180,6 +161,39 @@ impl MassIntegrator {
             }
         }
         Ok(())
+    }
+}
+
+/// The air mass one period adds: `sample` carries the flow over the `dt_s` that ends at it, and
+/// the density is taken at the mean of the two samples' absolute pressures (and, for
+/// [`Thermal::Measured`], temperatures). This is the step of Eq. 32 (or Eq. 5) on its own, for
+/// a plant that advances its mass before the next pressure is known: pass the current and the
+/// previous pressure, as the paper's `M(n+1) = M(n) + mu sigma(n) dt (Pa(n) + Pa(n-1)) / (2 R T)`
+/// does. The inputs are not checked; [`MassIntegrator::push`] checks them.
+pub fn mass_increment_kg(
+    previous: &FlowSample,
+    sample: &FlowSample,
+    dt_s: f64,
+    thermal: Thermal,
+    reference: FlowReference,
+) -> f64 {
+    let sigma = sample.flow_m3_s;
+    match reference {
+        FlowReference::Standard { density_kg_m3 } => density_kg_m3 * sigma * dt_s,
+        FlowReference::LinePressure => {
+            let pa_sum = absolute_pa(sample.p_gauge_pa, sample.p_atm_pa)
+                + absolute_pa(previous.p_gauge_pa, previous.p_atm_pa);
+            let mu = AIR_MOLAR_MASS_KG_PER_MOL;
+            let r = GAS_CONSTANT_J_PER_MOL_K;
+            match thermal {
+                // Eq. 32: M(n+1) = M(n) + mu sigma(n) dt (Pa(n) + Pa(n-1)) / (2 R T)
+                Thermal::Isothermal { temp_k } => mu * sigma * dt_s * pa_sum / (2.0 * r * temp_k),
+                // Eq. 5: M(n+1) = M(n) + mu sigma(n) dt (Pa(n) + Pa(n-1)) / (R (T(n) + T(n-1)))
+                Thermal::Measured => {
+                    mu * sigma * dt_s * pa_sum / (r * (sample.temp_k + previous.temp_k))
+                }
+            }
+        }
     }
 }
 

@@ -35,7 +35,9 @@ mod predictor;
 pub mod units;
 
 pub use gas::{AIR_MOLAR_MASS_KG_PER_MOL, GAS_CONSTANT_J_PER_MOL_K, STANDARD_ATMOSPHERE_PA};
-pub use integrator::{FlowReference, FlowSample, MassIntegrator, Thermal, integrate_mass};
+pub use integrator::{
+    FlowReference, FlowSample, MassIntegrator, Thermal, integrate_mass, mass_increment_kg,
+};
 pub use predictor::BackwardDifference;
 
 /// What can go wrong when turning sensor samples into air mass.

@@ -1,0 +1,179 @@
+//! The controller's sensorless estimate of angle and torque.
+
+use std::sync::Arc;
+
+use softleg_bench::rng::SeededRng;
+use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
+use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
+
+use crate::ActuatorError;
+
+/// Errors of the controller's flow and pressure sensors (all zero: ideal sensors).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorErrors {
+    /// Standard deviation of the white noise on each pressure reading, Pa.
+    pub pressure_noise_pa: f64,
+    /// Constant offset of the pressure sensor, Pa.
+    pub pressure_bias_pa: f64,
+    /// Offset growth of the pressure sensor, Pa/s.
+    pub pressure_drift_pa_s: f64,
+    /// Standard deviation of the white noise on each flow reading, m^3/s.
+    pub flow_noise_m3_s: f64,
+    /// Constant offset of the flow sensor, m^3/s.
+    pub flow_bias_m3_s: f64,
+    /// Offset growth of the flow sensor, m^3/s per s.
+    pub flow_drift_m3_s2: f64,
+}
+
+impl SensorErrors {
+    fn validate(&self) -> Result<(), ActuatorError> {
+        let fields = [
+            ("pressure noise", self.pressure_noise_pa, true),
+            ("pressure bias", self.pressure_bias_pa, false),
+            ("pressure drift", self.pressure_drift_pa_s, false),
+            ("flow noise", self.flow_noise_m3_s, true),
+            ("flow bias", self.flow_bias_m3_s, false),
+            ("flow drift", self.flow_drift_m3_s2, false),
+        ];
+        for (name, v, non_negative) in fields {
+            if !v.is_finite() || (non_negative && v < 0.0) {
+                return Err(ActuatorError::Config(format!(
+                    "sensor {name} must be finite{}, got {v}",
+                    if non_negative { " and >= 0" } else { "" }
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One control period's estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    /// Sample time, s.
+    pub time_s: f64,
+    /// The flow reading (mean over the period), m^3/s.
+    pub flow_m3_s: f64,
+    /// The pressure reading, gauge Pa.
+    pub p_gauge_pa: f64,
+    /// The integrated air mass `M_hat`, kg.
+    pub mass_kg: f64,
+    /// `theta_hat = Net_C(M_hat, P)`, rad.
+    pub theta_rad: f64,
+    /// `tau_hat = Net_B(M_hat, P)`, N m.
+    pub torque_nm: f64,
+}
+
+/// The sensorless estimator of one actuator: it knows only its sensors' readings and the start
+/// mass, as the paper's controller does.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    integrator: MassIntegrator,
+    net_c: Arc<Net>,
+    net_b: Arc<Net>,
+    errors: SensorErrors,
+    rng: SeededRng,
+    p_atm_pa: f64,
+    temp_k: f64,
+    policy: OutsidePolicy,
+    count: OutOfBoxCount,
+    last: Option<Estimate>,
+}
+
+impl Estimator {
+    /// An estimator that starts from a known air mass, assumes an isothermal gas at `temp_k`
+    /// (Eq. 32), and draws its sensor noise from `seed`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        net_c: Arc<Net>,
+        net_b: Arc<Net>,
+        initial_mass_kg: f64,
+        temp_k: f64,
+        p_atm_pa: f64,
+        errors: SensorErrors,
+        policy: OutsidePolicy,
+        seed: u64,
+    ) -> Result<Estimator, ActuatorError> {
+        errors.validate()?;
+        let names =
+            |n: &Net| -> Vec<String> { n.inputs().iter().map(|s| s.name.clone()).collect() };
+        for (net, what, out) in [
+            (&net_c, "Net_C", "angle_deg"),
+            (&net_b, "Net_B", "torque_nm"),
+        ] {
+            let outs: Vec<String> = net.outputs().iter().map(|s| s.name.clone()).collect();
+            if names(net) != ["mass_g", "pressure_kpa"] || outs != [out] {
+                return Err(ActuatorError::Config(format!(
+                    "{what} must map [mass_g, pressure_kpa] to [{out}], this one maps {:?} to {outs:?}",
+                    names(net)
+                )));
+            }
+        }
+        Ok(Estimator {
+            integrator: MassIntegrator::new(initial_mass_kg, Thermal::Isothermal { temp_k }),
+            net_c,
+            net_b,
+            errors,
+            rng: SeededRng::new(seed),
+            p_atm_pa,
+            temp_k,
+            policy,
+            count: OutOfBoxCount::default(),
+            last: None,
+        })
+    }
+
+    /// Guarded net evaluations so far, and how many were outside the box.
+    pub fn out_of_box(&self) -> OutOfBoxCount {
+        self.count
+    }
+
+    /// The last estimate.
+    pub fn last(&self) -> Option<&Estimate> {
+        self.last.as_ref()
+    }
+
+    /// Takes the sensor readings at `time_s`: the true mean flow over the period that ends now
+    /// and the true gauge pressure now. Adds the sensors' errors, integrates the mass and
+    /// evaluates the nets.
+    pub fn sample(
+        &mut self,
+        time_s: f64,
+        true_mean_flow_m3_s: f64,
+        true_p_gauge_pa: f64,
+    ) -> Result<Estimate, ActuatorError> {
+        let e = self.errors;
+        let p = true_p_gauge_pa
+            + e.pressure_bias_pa
+            + e.pressure_drift_pa_s * time_s
+            + e.pressure_noise_pa * self.rng.normal();
+        let flow = true_mean_flow_m3_s
+            + e.flow_bias_m3_s
+            + e.flow_drift_m3_s2 * time_s
+            + e.flow_noise_m3_s * self.rng.normal();
+        let mass_kg = self.integrator.push(&FlowSample {
+            time_s,
+            flow_m3_s: flow,
+            p_gauge_pa: p,
+            p_atm_pa: self.p_atm_pa,
+            temp_k: self.temp_k,
+        })?;
+        let input = [mass_kg * 1e3, p * 1e-3];
+        let mut out = [0.0];
+        self.net_c
+            .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
+        let theta_rad = out[0].to_radians();
+        self.net_b
+            .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
+        let estimate = Estimate {
+            time_s,
+            flow_m3_s: flow,
+            p_gauge_pa: p,
+            mass_kg,
+            theta_rad,
+            torque_nm: out[0],
+        };
+        self.last = Some(estimate);
+        Ok(estimate)
+    }
+}

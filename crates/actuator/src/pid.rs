@@ -1,0 +1,163 @@
+//! A sampled PID controller with anti-windup, derivative on the measurement and output limits.
+
+use crate::ActuatorError;
+
+/// Gains and limits, in the controller's own units (here: angle in rad in, flow in m^3/s out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains {
+    /// Proportional gain.
+    pub kp: f64,
+    /// Integral gain (per second).
+    pub ki: f64,
+    /// Derivative gain (seconds).
+    pub kd: f64,
+    /// Time constant of the first-order filter on the derivative, s (0: unfiltered).
+    pub derivative_filter_s: f64,
+    /// Lowest output.
+    pub out_min: f64,
+    /// Highest output.
+    pub out_max: f64,
+}
+
+impl PidGains {
+    /// Checks the gains; the message names the bad value.
+    pub fn validate(&self) -> Result<(), ActuatorError> {
+        for (name, v) in [
+            ("kp", self.kp),
+            ("ki", self.ki),
+            ("kd", self.kd),
+            ("derivative_filter_s", self.derivative_filter_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ActuatorError::Config(format!(
+                    "PID {name} must be >= 0, got {v}"
+                )));
+            }
+        }
+        if !(self.out_min.is_finite() && self.out_max.is_finite() && self.out_min < self.out_max) {
+            return Err(ActuatorError::Config(format!(
+                "PID output limits must be finite with min < max, got [{}, {}]",
+                self.out_min, self.out_max
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The controller: `u = kp e + I - kd y'` with `e = r - y`, clamped to the output limits.
+///
+/// - The derivative acts on the measurement `y`, not on the error, so a step in the set-point
+///   gives no derivative kick; it is filtered with a first-order lag.
+/// - Anti-windup by conditional integration: while the output is saturated, the integral only
+///   takes error that drives the output back inside the limits, and it is held within them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pid {
+    gains: PidGains,
+    integral: f64,
+    previous_measurement: Option<f64>,
+    derivative: f64,
+}
+
+impl Pid {
+    /// A controller at rest.
+    pub fn new(gains: PidGains) -> Result<Pid, ActuatorError> {
+        gains.validate()?;
+        Ok(Pid {
+            gains,
+            integral: 0.0,
+            previous_measurement: None,
+            derivative: 0.0,
+        })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &PidGains {
+        &self.gains
+    }
+
+    /// The integral term now.
+    pub fn integral(&self) -> f64 {
+        self.integral
+    }
+
+    /// One sample: set-point, measurement, and the time since the last sample (> 0).
+    pub fn update(&mut self, setpoint: f64, measurement: f64, dt_s: f64) -> f64 {
+        let g = self.gains;
+        let error = setpoint - measurement;
+        if let Some(previous) = self.previous_measurement {
+            let raw = (measurement - previous) / dt_s;
+            let a = dt_s / (g.derivative_filter_s + dt_s);
+            self.derivative += a * (raw - self.derivative);
+        }
+        self.previous_measurement = Some(measurement);
+        let without_integral = g.kp * error - g.kd * self.derivative;
+        let candidate = self.integral + g.ki * error * dt_s;
+        let unsaturated = without_integral + candidate;
+        let winding_up =
+            (unsaturated > g.out_max && error > 0.0) || (unsaturated < g.out_min && error < 0.0);
+        if !winding_up {
+            self.integral = candidate.clamp(g.out_min, g.out_max);
+        }
+        (without_integral + self.integral).clamp(g.out_min, g.out_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gains() -> PidGains {
+        PidGains {
+            kp: 2.0,
+            ki: 1.0,
+            kd: 0.0,
+            derivative_filter_s: 0.0,
+            out_min: -1.0,
+            out_max: 1.0,
+        }
+    }
+
+    #[test]
+    fn proportional_and_integral_terms_add_up_by_hand() {
+        let mut pid = Pid::new(PidGains {
+            out_min: -100.0,
+            out_max: 100.0,
+            ..gains()
+        })
+        .unwrap();
+        // e = 1: u = 2*1 + 1*1*0.1 = 2.1, then 2 + 0.2 = 2.2.
+        assert!((pid.update(1.0, 0.0, 0.1) - 2.1).abs() < 1e-12);
+        assert!((pid.update(1.0, 0.0, 0.1) - 2.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_set_point_step_gives_no_derivative_kick() {
+        let mut pid = Pid::new(PidGains {
+            kp: 0.0,
+            ki: 0.0,
+            kd: 5.0,
+            out_min: -100.0,
+            out_max: 100.0,
+            ..gains()
+        })
+        .unwrap();
+        assert_eq!(pid.update(0.0, 0.0, 0.05), 0.0);
+        assert_eq!(pid.update(10.0, 0.0, 0.05), 0.0);
+        // The measurement moving up by 0.1 in 0.05 s: -kd * 2 = -10.
+        assert!((pid.update(10.0, 0.1, 0.05) + 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_integral_does_not_wind_up_while_saturated() {
+        let mut pid = Pid::new(gains()).unwrap();
+        for _ in 0..1000 {
+            assert_eq!(pid.update(10.0, 0.0, 0.05), 1.0);
+        }
+        // A windup-free integral is at most the output limit: once the error reverses the
+        // output leaves saturation at once.
+        assert!(pid.integral() <= 1.0);
+        let u = pid.update(-1.0, 0.0, 0.05);
+        assert!(u < 1.0, "output {u} stayed saturated");
+        // A plain integral would have reached 10 * 1000 * 0.05 = 500 and stay saturated.
+    }
+}

@@ -1,0 +1,229 @@
+//! What turns air mass and bending angle into pressure and torque.
+
+use std::sync::Arc;
+
+use softleg_bench::{Actuator, GasConditions};
+use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
+use softleg_pneumatics::BackwardDifference;
+
+use crate::ActuatorError;
+
+/// The physics behind the actuator.
+#[derive(Debug, Clone)]
+pub enum PlantModel {
+    /// The paper's plant: pressure `P = Net_A(M, theta)`, torque `tau = Net_B(M, P)`.
+    Nets {
+        /// Net_A: (mass_g, angle_deg) -> pressure_kpa.
+        net_a: Arc<Net>,
+        /// Net_B: (mass_g, pressure_kpa) -> torque_nm.
+        net_b: Arc<Net>,
+    },
+    /// The calibrated physical surrogate of the bench crate (ideal gas in a chamber whose
+    /// volume follows angle and pressure, torque from virtual work). The nets then only
+    /// estimate, as they would on a real actuator.
+    Surrogate(Actuator),
+}
+
+/// How pressure and torque follow the state within a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Prediction {
+    /// Evaluated at the current mass and angle.
+    #[default]
+    Direct,
+    /// The paper's first-order backward-difference form (Eq. 14-15): `x(n+1) = 2 f(n) - f(n-1)`.
+    BackwardDifference,
+}
+
+/// A plant: a model, the gas it holds, how far its nets may be trusted, and the prediction form.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    model: PlantModel,
+    gas: GasConditions,
+    policy: OutsidePolicy,
+    prediction: Prediction,
+    predict_p: BackwardDifference,
+    predict_tau: BackwardDifference,
+}
+
+fn check_nets(net_a: &Net, net_b: &Net) -> Result<(), ActuatorError> {
+    let names = |n: &Net| -> (Vec<String>, Vec<String>) {
+        (
+            n.inputs().iter().map(|s| s.name.clone()).collect(),
+            n.outputs().iter().map(|s| s.name.clone()).collect(),
+        )
+    };
+    let expect = |n: &Net, what: &str, ins: &[&str], outs: &[&str]| {
+        let (i, o) = names(n);
+        if i != ins || o != outs {
+            return Err(ActuatorError::Config(format!(
+                "{what} must map {ins:?} to {outs:?}, this one maps {i:?} to {o:?}"
+            )));
+        }
+        Ok(())
+    };
+    expect(net_a, "Net_A", &["mass_g", "angle_deg"], &["pressure_kpa"])?;
+    expect(net_b, "Net_B", &["mass_g", "pressure_kpa"], &["torque_nm"])
+}
+
+impl Plant {
+    /// A plant from a model. Net plants are checked for the inputs and outputs they need.
+    pub fn new(
+        model: PlantModel,
+        gas: GasConditions,
+        policy: OutsidePolicy,
+        prediction: Prediction,
+    ) -> Result<Plant, ActuatorError> {
+        if let PlantModel::Nets { net_a, net_b } = &model {
+            check_nets(net_a, net_b)?;
+        }
+        if !(gas.temp_k > 0.0 && gas.p_atm_pa > 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "gas conditions must be positive, got {} K and {} Pa",
+                gas.temp_k, gas.p_atm_pa
+            )));
+        }
+        Ok(Plant {
+            model,
+            gas,
+            policy,
+            prediction,
+            predict_p: BackwardDifference::default(),
+            predict_tau: BackwardDifference::default(),
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &PlantModel {
+        &self.model
+    }
+
+    /// The gas conditions (temperature and atmosphere).
+    pub fn gas(&self) -> GasConditions {
+        self.gas
+    }
+
+    /// Gauge pressure (Pa) and torque (N m) at this mass and bending angle, evaluated now,
+    /// with no prediction and no history. Net evaluations are counted in `count`.
+    pub fn evaluate(
+        &self,
+        mass_kg: f64,
+        theta_rad: f64,
+        count: &mut OutOfBoxCount,
+    ) -> Result<(f64, f64), ActuatorError> {
+        match &self.model {
+            PlantModel::Nets { net_a, net_b } => {
+                let mass_g = mass_kg * 1e3;
+                let mut out = [0.0];
+                net_a.eval_guarded(
+                    &[mass_g, theta_rad.to_degrees()],
+                    &mut out,
+                    self.policy,
+                    count,
+                )?;
+                let p_kpa = out[0];
+                net_b.eval_guarded(&[mass_g, p_kpa], &mut out, self.policy, count)?;
+                Ok((p_kpa * 1e3, out[0]))
+            }
+            PlantModel::Surrogate(actuator) => {
+                let s = actuator.state(mass_kg, theta_rad, self.gas)?;
+                Ok((s.p_gauge_pa, s.torque_nm))
+            }
+        }
+    }
+
+    /// As [`Plant::evaluate`], then through the prediction form; call once per step.
+    pub fn step(
+        &mut self,
+        mass_kg: f64,
+        theta_rad: f64,
+        count: &mut OutOfBoxCount,
+    ) -> Result<(f64, f64), ActuatorError> {
+        let (p, tau) = self.evaluate(mass_kg, theta_rad, count)?;
+        Ok(match self.prediction {
+            Prediction::Direct => (p, tau),
+            Prediction::BackwardDifference => (self.predict_p.push(p), self.predict_tau.push(tau)),
+        })
+    }
+
+    /// Forgets the prediction history (after a relief valve changed the mass abruptly).
+    pub fn reset_prediction(&mut self) {
+        self.predict_p.reset();
+        self.predict_tau.reset();
+    }
+
+    /// The air mass at which the gauge pressure is `p_gauge_pa` at this angle (for the relief
+    /// valve). Exact for the surrogate; bisection on the monotonic Net_A otherwise, with the
+    /// mass held inside the net's box. Not counted as guarded evaluations.
+    pub fn mass_at_pressure_kg(
+        &self,
+        theta_rad: f64,
+        p_gauge_pa: f64,
+        mass_hi_kg: f64,
+    ) -> Result<f64, ActuatorError> {
+        match &self.model {
+            PlantModel::Surrogate(actuator) => {
+                Ok(actuator.mass_kg(theta_rad, p_gauge_pa, self.gas))
+            }
+            PlantModel::Nets { net_a, .. } => {
+                let [m_box, a_box] = [&net_a.inputs()[0], &net_a.inputs()[1]];
+                let angle = theta_rad.to_degrees().clamp(a_box.min, a_box.max);
+                let p_kpa = |m_g: f64| net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle]);
+                let target = p_gauge_pa * 1e-3;
+                let (mut lo, mut hi) = (m_box.min, (mass_hi_kg * 1e3).min(m_box.max));
+                if p_kpa(lo)? >= target {
+                    return Ok(lo * 1e-3);
+                }
+                if p_kpa(hi)? <= target {
+                    return Ok(hi * 1e-3);
+                }
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if p_kpa(mid)? > target {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                Ok(0.5 * (lo + hi) * 1e-3)
+            }
+        }
+    }
+
+    /// The pre-inflated free state: the air mass at which the plant's torque is zero at this
+    /// angle (the paper's start states: 1.2 g at 60 deg, 0.77 g at 40 deg).
+    pub fn free_mass_kg(&self, theta_rad: f64) -> Result<f64, ActuatorError> {
+        match &self.model {
+            PlantModel::Surrogate(actuator) => {
+                Ok(actuator.equilibrium(theta_rad, 0.0, self.gas)?.mass_kg)
+            }
+            PlantModel::Nets { net_a, net_b } => {
+                let m_box = &net_a.inputs()[0];
+                let angle_deg = theta_rad.to_degrees();
+                // Plain evaluation: clamping the pressure to the box edge would move the root.
+                let torque = |m_g: f64| -> Result<f64, ActuatorError> {
+                    let p_kpa = net_a.eval1(&[m_g, angle_deg])?;
+                    Ok(net_b.eval1(&[m_g, p_kpa])?)
+                };
+                let (mut lo, mut hi) = (m_box.min, m_box.max);
+                if torque(lo)? > 0.0 || torque(hi)? < 0.0 {
+                    return Err(ActuatorError::Config(format!(
+                        "the plant has no free (zero-torque) state at {:.1} deg inside the nets' \
+                         mass range {:.3}..{:.3} g; give the initial mass",
+                        theta_rad.to_degrees(),
+                        m_box.min,
+                        m_box.max
+                    )));
+                }
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if torque(mid)? > 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                Ok(0.5 * (lo + hi) * 1e-3)
+            }
+        }
+    }
+}

@@ -1,0 +1,348 @@
+//! The actuator itself: air mass, valve, plant, relief valve, air ledger, push-only torque.
+
+use softleg_leg::{JointState, JointTorque, ThetaMap};
+use softleg_nets::OutOfBoxCount;
+use softleg_pneumatics::{FlowReference, FlowSample, Thermal, mass_increment_kg};
+
+use crate::{ActuatorError, Plant, Valve, ValveConfig};
+
+/// How the actuator is built, beyond its plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoftActuatorConfig {
+    /// From the joint coordinate to the bending angle, and the torque back.
+    pub theta_map: ThetaMap,
+    /// The proportional valve.
+    pub valve: ValveConfig,
+    /// The relief valve opens above this gauge pressure (default 72 kPa, the top of the
+    /// paper's confidence range).
+    pub relief_gauge_pa: f64,
+    /// A leak to atmosphere that the flow sensor does not see: volumetric flow (at actuator
+    /// pressure) per pascal of gauge pressure, m^3/(s Pa). Zero: airtight.
+    pub leak_m3_s_per_pa: f64,
+    /// The air mass the actuator starts with.
+    pub initial_mass_kg: f64,
+}
+
+impl SoftActuatorConfig {
+    /// The defaults (0.2 s valve delay, +-70 dm^3/min, 72 kPa relief, airtight) on a joint.
+    pub fn new(theta_map: ThetaMap, initial_mass_kg: f64) -> Self {
+        SoftActuatorConfig {
+            theta_map,
+            valve: ValveConfig::default(),
+            relief_gauge_pa: 72_000.0,
+            leak_m3_s_per_pa: 0.0,
+            initial_mass_kg,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ActuatorError> {
+        self.valve.validate()?;
+        if !(self.relief_gauge_pa.is_finite() && self.relief_gauge_pa > 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "relief pressure must be > 0, got {} Pa",
+                self.relief_gauge_pa
+            )));
+        }
+        if !(self.leak_m3_s_per_pa.is_finite() && self.leak_m3_s_per_pa >= 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "leak must be >= 0, got {} m3/(s Pa)",
+                self.leak_m3_s_per_pa
+            )));
+        }
+        if !(self.initial_mass_kg.is_finite() && self.initial_mass_kg > 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "initial air mass must be > 0, got {} kg",
+                self.initial_mass_kg
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Where the air went, kg. `initial + supplied - drawn - vented - leaked = current` holds to
+/// rounding.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AirLedger {
+    /// Mass at the start.
+    pub initial_kg: f64,
+    /// Brought in by the valve (positive flow).
+    pub supplied_kg: f64,
+    /// Drawn out by the valve (negative flow).
+    pub drawn_kg: f64,
+    /// Let out by the relief valve.
+    pub vented_kg: f64,
+    /// Lost through the leak.
+    pub leaked_kg: f64,
+}
+
+impl AirLedger {
+    /// What the ledger says the mass should be.
+    pub fn balance_kg(&self) -> f64 {
+        self.initial_kg + self.supplied_kg - self.drawn_kg - self.vented_kg - self.leaked_kg
+    }
+}
+
+/// Something that happened to the actuator.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActuatorEvent {
+    /// The relief valve opened.
+    ReliefOpened {
+        /// When.
+        time_s: f64,
+        /// The pressure the plant would have reached, gauge Pa.
+        p_gauge_pa: f64,
+    },
+    /// The relief valve closed again.
+    ReliefClosed {
+        /// When.
+        time_s: f64,
+        /// Mass vented while it was open.
+        vented_kg: f64,
+    },
+    /// The valve tried to draw more air than the actuator holds; the flow was cut.
+    Empty {
+        /// When.
+        time_s: f64,
+    },
+}
+
+/// The actuator's state at the start of its last step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Readout {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Bending angle, rad.
+    pub theta_rad: f64,
+    /// Air mass, kg.
+    pub mass_kg: f64,
+    /// Gauge pressure, Pa.
+    pub p_gauge_pa: f64,
+    /// The plant's torque, N m (negative: the airbag would have to pull, i.e. it has lost
+    /// contact).
+    pub plant_torque_nm: f64,
+    /// The torque applied: the plant's, floored at zero (an airbag only pushes).
+    pub torque_nm: f64,
+    /// Flow delivered by the valve over the step, m^3/s.
+    pub flow_m3_s: f64,
+}
+
+/// A soft pneumatic bending actuator on one joint.
+///
+/// Each step it takes the bending angle from the joint, evaluates its plant at its current air
+/// mass, applies the relief valve, returns the push-only torque, and advances the air mass by
+/// the delivered flow with Eq. 32 (density at the mean of this step's and the last step's
+/// absolute pressure, as in the paper). As a [`JointTorque`] it returns the torque in the joint's
+/// coordinate; a failure of the plant (a net refusing its input, the surrogate leaving its
+/// domain) makes it push nothing from then on and is kept in [`SoftActuator::fault`].
+#[derive(Debug, Clone)]
+pub struct SoftActuator {
+    config: SoftActuatorConfig,
+    plant: Plant,
+    valve: Valve,
+    mass_kg: f64,
+    previous_p_gauge_pa: Option<f64>,
+    ledger: AirLedger,
+    events: Vec<ActuatorEvent>,
+    count: OutOfBoxCount,
+    readout: Readout,
+    venting: Option<f64>,
+    flow_volume_m3: f64,
+    flow_time_s: f64,
+    fault: Option<ActuatorError>,
+    empty: bool,
+}
+
+impl SoftActuator {
+    /// An actuator holding `config.initial_mass_kg` of air.
+    pub fn new(config: SoftActuatorConfig, plant: Plant) -> Result<SoftActuator, ActuatorError> {
+        config.validate()?;
+        Ok(SoftActuator {
+            valve: Valve::new(config.valve)?,
+            mass_kg: config.initial_mass_kg,
+            ledger: AirLedger {
+                initial_kg: config.initial_mass_kg,
+                ..AirLedger::default()
+            },
+            config,
+            plant,
+            previous_p_gauge_pa: None,
+            events: Vec::new(),
+            count: OutOfBoxCount::default(),
+            readout: Readout::default(),
+            venting: None,
+            flow_volume_m3: 0.0,
+            flow_time_s: 0.0,
+            fault: None,
+            empty: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SoftActuatorConfig {
+        &self.config
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// Air mass now, kg.
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// The state at the start of the last step.
+    pub fn readout(&self) -> &Readout {
+        &self.readout
+    }
+
+    /// Where the air went.
+    pub fn ledger(&self) -> &AirLedger {
+        &self.ledger
+    }
+
+    /// Relief and empty events so far.
+    pub fn events(&self) -> &[ActuatorEvent] {
+        &self.events
+    }
+
+    /// Guarded net evaluations of the plant so far, and how many were outside the box.
+    pub fn out_of_box(&self) -> OutOfBoxCount {
+        self.count
+    }
+
+    /// The first plant failure, if any.
+    pub fn fault(&self) -> Option<&ActuatorError> {
+        self.fault.as_ref()
+    }
+
+    /// The valve (commanded flow, configuration).
+    pub fn valve(&self) -> &Valve {
+        &self.valve
+    }
+
+    /// Commands a flow at `time_s` (it arrives after the valve's delay); returns it saturated.
+    pub fn command_flow(&mut self, time_s: f64, flow_m3_s: f64) -> f64 {
+        self.valve.command(time_s, flow_m3_s)
+    }
+
+    /// The gauge pressure a sensor on the actuator reads at this bending angle now (evaluated,
+    /// not predicted; counted as a guarded evaluation).
+    pub fn sense_pressure_pa(&mut self, theta_rad: f64) -> Result<f64, ActuatorError> {
+        Ok(self
+            .plant
+            .evaluate(self.mass_kg, theta_rad, &mut self.count)?
+            .0)
+    }
+
+    /// The mean delivered flow since the last call (what a flow meter averaging over its sample
+    /// period reports), m^3/s; zero if no time has passed.
+    pub fn take_mean_flow_m3_s(&mut self) -> f64 {
+        let mean = if self.flow_time_s > 0.0 {
+            self.flow_volume_m3 / self.flow_time_s
+        } else {
+            0.0
+        };
+        self.flow_volume_m3 = 0.0;
+        self.flow_time_s = 0.0;
+        mean
+    }
+
+    /// One step of `dt_s` starting at `time_s` with the joint at bending angle `theta_rad`:
+    /// returns the actuator torque (>= 0, in the bending sense) to apply over the step.
+    pub fn step(&mut self, theta_rad: f64, time_s: f64, dt_s: f64) -> Result<f64, ActuatorError> {
+        let (mut p, mut tau) = self.plant.step(self.mass_kg, theta_rad, &mut self.count)?;
+        let cap = self.config.relief_gauge_pa;
+        if p > cap {
+            let m_cap = self
+                .plant
+                .mass_at_pressure_kg(theta_rad, cap, self.mass_kg)?
+                .min(self.mass_kg);
+            let vented = self.mass_kg - m_cap;
+            self.ledger.vented_kg += vented;
+            self.mass_kg = m_cap;
+            if self.venting.is_none() {
+                self.events.push(ActuatorEvent::ReliefOpened {
+                    time_s,
+                    p_gauge_pa: p,
+                });
+            }
+            *self.venting.get_or_insert(0.0) += vented;
+            self.plant.reset_prediction();
+            (p, tau) = self.plant.step(self.mass_kg, theta_rad, &mut self.count)?;
+            p = p.min(cap);
+        } else if let Some(vented_kg) = self.venting.take() {
+            self.events
+                .push(ActuatorEvent::ReliefClosed { time_s, vented_kg });
+        }
+        let applied = tau.max(0.0);
+
+        let flow = self.valve.delivered_m3_s(time_s);
+        let gas = self.plant.gas();
+        let thermal = Thermal::Isothermal { temp_k: gas.temp_k };
+        let sample = |flow_m3_s: f64, p_gauge_pa: f64| FlowSample {
+            time_s,
+            flow_m3_s,
+            p_gauge_pa,
+            p_atm_pa: gas.p_atm_pa,
+            temp_k: gas.temp_k,
+        };
+        let previous = sample(0.0, self.previous_p_gauge_pa.unwrap_or(p));
+        let reference = FlowReference::LinePressure;
+        let mut dm_flow = mass_increment_kg(&previous, &sample(flow, p), dt_s, thermal, reference);
+        let leak_flow = -self.config.leak_m3_s_per_pa * p.max(0.0);
+        let dm_leak = mass_increment_kg(&previous, &sample(leak_flow, p), dt_s, thermal, reference);
+        // The valve cannot draw out air that is not there: keep a tenth of the start mass.
+        let floor = 0.1 * self.config.initial_mass_kg;
+        let mut delivered = flow;
+        let empty = self.mass_kg + dm_flow + dm_leak < floor;
+        if empty {
+            let allowed = (floor - self.mass_kg - dm_leak).min(0.0);
+            if dm_flow < 0.0 {
+                delivered = flow * (allowed / dm_flow).clamp(0.0, 1.0);
+                dm_flow = allowed;
+            }
+            if !self.empty {
+                self.events.push(ActuatorEvent::Empty { time_s });
+            }
+        }
+        self.empty = empty;
+        if dm_flow >= 0.0 {
+            self.ledger.supplied_kg += dm_flow;
+        } else {
+            self.ledger.drawn_kg -= dm_flow;
+        }
+        self.ledger.leaked_kg -= dm_leak;
+        self.readout = Readout {
+            time_s,
+            theta_rad,
+            mass_kg: self.mass_kg,
+            p_gauge_pa: p,
+            plant_torque_nm: tau,
+            torque_nm: applied,
+            flow_m3_s: delivered,
+        };
+        self.mass_kg += dm_flow + dm_leak;
+        self.previous_p_gauge_pa = Some(p);
+        self.flow_volume_m3 += delivered * dt_s;
+        self.flow_time_s += dt_s;
+        Ok(applied)
+    }
+}
+
+impl JointTorque for SoftActuator {
+    fn torque(&mut self, joint: &JointState) -> f64 {
+        if self.fault.is_some() {
+            return 0.0;
+        }
+        let map = self.config.theta_map;
+        match self.step(map.theta(joint.q_rad), joint.time_s, joint.dt_s) {
+            Ok(tau) => map.joint_torque(tau),
+            Err(e) => {
+                self.fault = Some(e);
+                0.0
+            }
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! The proportional valve: output saturation and a pure transport delay.
+
+use std::collections::VecDeque;
+
+use crate::ActuatorError;
+
+/// How the valve behaves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValveConfig {
+    /// Time from a command to the flow it sets (the paper: 0.2 s).
+    pub delay_s: f64,
+    /// Largest flow into the actuator, m^3/s (positive).
+    pub max_flow_m3_s: f64,
+    /// Largest flow out of it, m^3/s (negative or zero).
+    pub min_flow_m3_s: f64,
+}
+
+impl Default for ValveConfig {
+    /// 0.2 s delay and +-70 dm^3/min.
+    fn default() -> Self {
+        ValveConfig {
+            delay_s: 0.2,
+            max_flow_m3_s: crate::dm3_min_to_m3_s(70.0),
+            min_flow_m3_s: crate::dm3_min_to_m3_s(-70.0),
+        }
+    }
+}
+
+impl ValveConfig {
+    /// Checks the values; the message names the bad one.
+    pub fn validate(&self) -> Result<(), ActuatorError> {
+        if !(self.delay_s.is_finite() && self.delay_s >= 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "valve delay_s must be >= 0, got {}",
+                self.delay_s
+            )));
+        }
+        if !(self.max_flow_m3_s.is_finite() && self.max_flow_m3_s > 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "valve max flow must be > 0, got {} m3/s",
+                self.max_flow_m3_s
+            )));
+        }
+        if !(self.min_flow_m3_s.is_finite() && self.min_flow_m3_s <= 0.0) {
+            return Err(ActuatorError::Config(format!(
+                "valve min flow must be <= 0, got {} m3/s",
+                self.min_flow_m3_s
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Tolerance on time comparisons: commands and physics steps fall on grids that are sums of
+/// floating-point periods.
+const TIME_EPS_S: f64 = 1e-9;
+
+/// A valve with a transport delay: a command issued at `t` sets the delivered flow from
+/// `t + delay` until the next command takes over. Before the first command arrives it is shut.
+#[derive(Debug, Clone)]
+pub struct Valve {
+    config: ValveConfig,
+    /// Pending and current commands: (time they take effect, saturated flow).
+    queue: VecDeque<(f64, f64)>,
+    last_command_m3_s: f64,
+}
+
+impl Valve {
+    /// A shut valve.
+    pub fn new(config: ValveConfig) -> Result<Valve, ActuatorError> {
+        config.validate()?;
+        Ok(Valve {
+            config,
+            queue: VecDeque::with_capacity(16),
+            last_command_m3_s: 0.0,
+        })
+    }
+
+    /// Its configuration.
+    pub fn config(&self) -> &ValveConfig {
+        &self.config
+    }
+
+    /// Issues a command at `time_s`; returns the flow after saturation. Commands must come in
+    /// time order.
+    pub fn command(&mut self, time_s: f64, flow_m3_s: f64) -> f64 {
+        let flow = if flow_m3_s.is_finite() {
+            flow_m3_s.clamp(self.config.min_flow_m3_s, self.config.max_flow_m3_s)
+        } else {
+            0.0
+        };
+        self.last_command_m3_s = flow;
+        self.queue.push_back((time_s + self.config.delay_s, flow));
+        flow
+    }
+
+    /// The last command after saturation (what the controller asked for, before the delay).
+    pub fn commanded_m3_s(&self) -> f64 {
+        self.last_command_m3_s
+    }
+
+    /// The flow delivered at `time_s` (times must not go backwards between calls).
+    pub fn delivered_m3_s(&mut self, time_s: f64) -> f64 {
+        while self.queue.len() > 1 && self.queue[1].0 <= time_s + TIME_EPS_S {
+            self.queue.pop_front();
+        }
+        match self.queue.front() {
+            Some(&(start, flow)) if start <= time_s + TIME_EPS_S => flow,
+            _ => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_command_arrives_after_the_delay_and_is_saturated() {
+        let mut v = Valve::new(ValveConfig {
+            delay_s: 0.2,
+            max_flow_m3_s: 1.0,
+            min_flow_m3_s: -0.5,
+        })
+        .unwrap();
+        assert_eq!(v.command(0.0, 3.0), 1.0);
+        assert_eq!(v.command(0.05, -2.0), -0.5);
+        assert_eq!(v.delivered_m3_s(0.0), 0.0);
+        assert_eq!(v.delivered_m3_s(0.199), 0.0);
+        assert_eq!(v.delivered_m3_s(0.2), 1.0);
+        assert_eq!(v.delivered_m3_s(0.249), 1.0);
+        assert_eq!(v.delivered_m3_s(0.25), -0.5);
+        assert_eq!(v.delivered_m3_s(10.0), -0.5);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let bad = ValveConfig {
+            delay_s: -1.0,
+            ..ValveConfig::default()
+        };
+        assert!(Valve::new(bad).unwrap_err().to_string().contains("delay_s"));
+    }
+}

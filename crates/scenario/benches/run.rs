@@ -1,0 +1,24 @@
+//! A 16 s scenario end to end, without recording.
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use softleg_scenario::{LoadMode, Scenario};
+
+fn run(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scenario_16s");
+    group.sample_size(20);
+    for (name, load) in [
+        ("knee_45kg", LoadMode::Multibody),
+        ("squat_to_stand_45kg", LoadMode::Multibody),
+        ("knee_45kg", LoadMode::ClosedForm),
+    ] {
+        let mut scenario = Scenario::shipped(name).unwrap();
+        scenario.file.load = load;
+        let label = format!("{name}/{load:?}");
+        group.bench_function(label, |b| b.iter(|| scenario.run().unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, run);
+criterion_main!(benches);

@@ -1,0 +1,70 @@
+//! Scenario files and their runs.
+//!
+//! A scenario (TOML, see `scenarios/` and [`file::ScenarioFile`]) puts one or two soft
+//! actuators on the knee and ankle of the leg, gives each a command and a PID, and says what
+//! they push on: the Rapier multibody leg with its wearer (`load = "multibody"`), or the paper's
+//! closed-form loads (`load = "closed-form"`). [`Scenario::run`] runs it and returns the time
+//! series and the [`Summary`].
+//!
+//! ```
+//! let scenario = softleg_scenario::Scenario::shipped("knee_45kg").unwrap();
+//! let mut short = scenario.clone();
+//! short.file.duration_s = 0.5;
+//! let out = short.run().unwrap();
+//! assert_eq!(out.summary.steps, 250);
+//! ```
+#![warn(missing_docs)]
+
+pub mod file;
+pub mod mechanics;
+mod run;
+mod series;
+pub mod shipped;
+mod summary;
+
+pub use file::{Feedback, LoadMode, PlantKind, ScenarioFile};
+pub use run::{Assets, RunOutput, Scenario, sha256_hex, theta_map};
+pub use series::Series;
+pub use summary::{ActuatorSummary, Event, Provenance, Summary};
+
+/// What can go wrong loading or running a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// A file cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The scenario is not valid TOML or does not match the schema.
+    #[error("{source_name}{location}: {message}")]
+    Parse {
+        /// File (or other source) name.
+        source_name: String,
+        /// " line N", or empty.
+        location: String,
+        /// The parser's message (names the field).
+        message: String,
+    },
+    /// A field has an impossible value.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// Dotted path of the field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The leg or a net file is unusable.
+    #[error("{0}")]
+    Asset(String),
+    /// The run failed partway.
+    #[error("at t = {time_s:.3} s: {message}")]
+    Run {
+        /// Simulated time.
+        time_s: f64,
+        /// What happened.
+        message: String,
+    },
+}

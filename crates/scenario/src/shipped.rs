@@ -1,0 +1,39 @@
+//! The assets built into the library, so a run needs no files: the leg, the four nets, and the
+//! shipped scenarios (byte for byte the files under `assets/` and `scenarios/`).
+
+/// `assets/leg.urdf`.
+pub const LEG_URDF: &str = include_str!("../../../assets/leg.urdf");
+/// `assets/nets/net_a.json`.
+pub const NET_A: &str = include_str!("../../../assets/nets/net_a.json");
+/// `assets/nets/net_b.json`.
+pub const NET_B: &str = include_str!("../../../assets/nets/net_b.json");
+/// `assets/nets/net_c.json`.
+pub const NET_C: &str = include_str!("../../../assets/nets/net_c.json");
+
+/// The shipped scenarios: (name, file text).
+pub const SCENARIOS: [(&str, &str); 4] = [
+    (
+        "squat_to_stand_45kg",
+        include_str!("../../../scenarios/squat_to_stand_45kg.toml"),
+    ),
+    (
+        "knee_45kg",
+        include_str!("../../../scenarios/knee_45kg.toml"),
+    ),
+    (
+        "ankle_45kg",
+        include_str!("../../../scenarios/ankle_45kg.toml"),
+    ),
+    (
+        "squat_cycles_45kg",
+        include_str!("../../../scenarios/squat_cycles_45kg.toml"),
+    ),
+];
+
+/// The scenario `softleg run` runs when given none.
+pub const DEFAULT_SCENARIO: &str = "squat_to_stand_45kg";
+
+/// A shipped scenario's text by name.
+pub fn scenario(name: &str) -> Option<&'static str> {
+    SCENARIOS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
