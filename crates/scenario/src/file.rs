@@ -244,8 +244,8 @@ pub struct Wearer {
 impl Default for Wearer {
     fn default() -> Self {
         Wearer {
-            servo_kp_nm_per_rad: 3000.0,
-            servo_kd_nm_s_per_rad: 300.0,
+            servo_kp_nm_per_rad: 1000.0,
+            servo_kd_nm_s_per_rad: 200.0,
             hip_kp_nm_per_rad: 3000.0,
             hip_kd_nm_s_per_rad: 150.0,
             reaction_lag_s: 0.0,
@@ -411,7 +411,7 @@ impl ScenarioFile {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
             let message = e.message().replace('\n', " ");
             ScenarioError::Parse {
                 source_name: source.to_string(),

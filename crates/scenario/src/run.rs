@@ -950,6 +950,14 @@ impl Channel {
             .iter()
             .position(|t| (t.theta_rad - self.start_rad) * direction > 0.5f64.to_radians());
         let stage1 = leaves.map(|k| self.ticks[k.saturating_sub(1)]);
+        let at_target = self
+            .ticks
+            .iter()
+            .find(|t| {
+                (t.theta_rad - self.target_rad).abs() <= tol_rad
+                    || (direction != 0.0 && (t.theta_rad - self.target_rad) * direction > 0.0)
+            })
+            .copied();
         // Settled: from this tick on the angle stays within the band of the target.
         let mut settle = None;
         for t in self.ticks.iter().rev() {
@@ -971,6 +979,9 @@ impl Channel {
             stage1_end_s: stage1.map(|t| t.time_s),
             stage1_mass_g: stage1.map(|t| t.mass_kg * 1e3),
             stage1_pressure_kpa: stage1.map(|t| t.p_pa * 1e-3),
+            at_target_s: at_target.map(|t| t.time_s),
+            at_target_mass_g: at_target.map(|t| t.mass_kg * 1e3),
+            at_target_pressure_kpa: at_target.map(|t| t.p_pa * 1e-3),
             peak_pressure_kpa: self.peak_p_pa * 1e-3,
             final_pressure_kpa: last.p_pa * 1e-3,
             final_mass_g: last.mass_kg * 1e3,

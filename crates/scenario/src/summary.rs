@@ -31,6 +31,12 @@ pub struct ActuatorSummary {
     pub stage1_mass_g: Option<f64>,
     /// Gauge pressure at the end of stage 1, kPa.
     pub stage1_pressure_kpa: Option<f64>,
+    /// First control sample at the target (within the completion band) or past it, s.
+    pub at_target_s: Option<f64>,
+    /// Air mass then, g.
+    pub at_target_mass_g: Option<f64>,
+    /// Gauge pressure then, kPa.
+    pub at_target_pressure_kpa: Option<f64>,
     /// Highest gauge pressure, kPa.
     pub peak_pressure_kpa: f64,
     /// Gauge pressure at the end, kPa.

@@ -1,0 +1,123 @@
+//! The paper-mode mechanics and a run's bookkeeping against independent answers.
+#![allow(clippy::unwrap_used)]
+
+use softleg_scenario::Scenario;
+use softleg_scenario::mechanics::{ClosedFormJoint, LoadLaw};
+
+fn ankle(payload_kg: f64, c: f64, k: f64) -> ClosedFormJoint {
+    ClosedFormJoint {
+        law: LoadLaw::Ankle,
+        payload_kg,
+        damping_nm_s_per_rad: c,
+        stiffness_nm_per_rad: k,
+        stop_rad: 0.0,
+        upper_stop_rad: std::f64::consts::PI,
+        theta_rad: 1.0,
+        omega_rad_s: 0.0,
+    }
+}
+
+#[test]
+fn a_constant_drive_gives_the_exact_first_order_velocity() {
+    // J w' + c w = F with J = W x1^2, F = tau - 9.8 W x1: w(t) = F/c (1 - exp(-c t / J)).
+    let mut j = ankle(45.0, 1.0, 0.0);
+    let inertia = j.inertia_kg_m2();
+    let drive = 30.0 - j.load_nm();
+    let dt = 1e-5;
+    for _ in 0..20_000 {
+        j.step(30.0, dt);
+    }
+    let t: f64 = 0.2;
+    let exact_w = drive / 1.0 * (1.0 - (-t / inertia).exp());
+    assert!(
+        (j.omega_rad_s - exact_w).abs() < 1e-3 * exact_w,
+        "{} vs {exact_w}",
+        j.omega_rad_s
+    );
+    let exact_theta = 1.0 + drive * (t - inertia * (1.0 - (-t / inertia).exp()));
+    assert!((j.theta_rad - exact_theta).abs() < 1e-3 * (exact_theta - 1.0));
+}
+
+#[test]
+fn with_no_inertia_the_motion_is_first_order_and_stable_at_any_step() {
+    // The knee's inertia vanishes at 157.1 deg; with J = 0 the step must stay stable and give
+    // c theta' = F - k theta, whose solution relaxes to F/k.
+    let mut j = ankle(0.0, 2.5, 20.0);
+    let (f, c, k) = (10.0, 2.5, 20.0);
+    let theta0 = j.theta_rad;
+    for dt in [1e-3, 0.05, 1.0] {
+        let mut jj = j.clone();
+        for _ in 0..(2.0 / dt) as usize {
+            jj.step(f, dt);
+        }
+        assert!(jj.theta_rad.is_finite() && (jj.theta_rad - f / k).abs() < (theta0 - f / k).abs());
+    }
+    let dt = 1e-5;
+    for _ in 0..10_000 {
+        j.step(f, dt);
+    }
+    let exact = f / k + (theta0 - f / k) * (-k / c * 0.1f64).exp();
+    assert!((j.theta_rad - exact).abs() < 1e-4, "{} vs {exact}", j.theta_rad);
+}
+
+#[test]
+fn the_stop_holds_a_joint_whose_torque_is_below_its_load() {
+    let mut j = ankle(45.0, 1.0, 0.0);
+    j.stop_rad = 1.0;
+    for _ in 0..1000 {
+        j.step(0.5 * j.load_nm(), 1e-3);
+    }
+    assert_eq!(j.theta_rad, 1.0);
+    assert_eq!(j.omega_rad_s, 0.0);
+}
+
+#[test]
+fn a_run_accounts_for_all_its_air() {
+    // Inflow, outflow, relief and a leak: start + supplied - drawn - vented - leaked = end.
+    for name in ["knee_45kg", "squat_cycles_45kg"] {
+        let mut s = Scenario::shipped(name).unwrap();
+        s.file.load = softleg_scenario::LoadMode::ClosedForm;
+        s.file.actuators[0].relief_kpa = 40.0;
+        s.file.actuators[0].leak_dm3_min_per_kpa = 0.05;
+        let out = s.run().unwrap();
+        for (joint, a) in &out.summary.actuators {
+            let ledger = a.air_initial_g + a.air_supplied_g
+                - a.air_drawn_g
+                - a.air_vented_g
+                - a.air_leaked_g;
+            let mass = out.series.column(&format!("{joint}_mass_g")).unwrap();
+            let end = *mass.last().unwrap();
+            assert!((ledger - end).abs() < 1e-9, "{name}/{joint}: {ledger} vs {end}");
+            if joint == "knee" {
+                assert!(a.air_vented_g > 0.0 && a.relief_openings > 0, "{a:?}");
+                // The relief acts at the start of each physics step: one step of inflow can
+                // take the pressure a little over the cap before it vents again.
+                assert!(a.peak_pressure_kpa <= 40.0 * 1.01, "{}", a.peak_pressure_kpa);
+                assert!(a.air_leaked_g > 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn with_ideal_sensors_the_estimate_follows_the_plant() {
+    // The estimator's mass differs from the plant's only by sampling (0.05 s against the
+    // physics step), so the estimate error stays small on the ankle scenario.
+    let mut s = Scenario::shipped("ankle_45kg").unwrap();
+    s.file.load = softleg_scenario::LoadMode::ClosedForm;
+    let out = s.run().unwrap();
+    let m = out.series.column("ankle_mass_g").unwrap();
+    let m_hat = out.series.column("ankle_mass_estimate_g").unwrap();
+    let worst = m
+        .iter()
+        .zip(&m_hat)
+        .map(|(a, b)| (a - b).abs() / a)
+        .fold(0.0, f64::max);
+    assert!(worst < 0.01, "mass estimate off by {:.3} %", worst * 100.0);
+    // A biased pressure sensor makes it worse: the test can fail.
+    s.file.sensors.pressure_bias_kpa = 3.0;
+    let biased = s.run().unwrap();
+    let a0 = &out.summary.actuators["ankle"];
+    let a1 = &biased.summary.actuators["ankle"];
+    assert!(a1.rms_estimate_error_deg > 2.0 * a0.rms_estimate_error_deg, "{a0:?} {a1:?}");
+}

@@ -1,0 +1,140 @@
+//! `softleg run` from outside: the paper's closed-form scenarios against the paper's numbers,
+//! byte-identical reruns, and one-line refusals of bad scenario files.
+
+mod common;
+
+use common::{assert_refused, scratch, softleg};
+use serde_json::Value;
+
+fn run(args: &[&str], name: &str, tag: &str) -> Value {
+    let dir = scratch(tag);
+    let out = dir.to_str().unwrap();
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", out]);
+    let o = softleg(&all);
+    assert!(
+        o.status.success(),
+        "{all:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join(format!("{name}.summary.json"))).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} missing or null in {v}"))
+}
+
+fn within(got: f64, paper: f64, rel: f64, what: &str) {
+    assert!(
+        (got - paper).abs() <= rel * paper.abs(),
+        "{what}: {got:.3} vs the paper's {paper} (tolerance {:.0} %)",
+        rel * 100.0
+    );
+}
+
+#[test]
+fn closed_form_ankle_reproduces_the_papers_operating_points() {
+    // Paper, Sec. 4.3: blocked at 60 deg until 1.6 s with 2.1 g and 23.7 kPa; 86 deg with
+    // 2.8 g and 27.1 kPa at the end.
+    let s = run(
+        &["scenarios/ankle_45kg.toml", "--load", "closed-form"],
+        "ankle_45kg",
+        "ankle-cf",
+    );
+    let a = &s["actuators"]["ankle"];
+    assert!((num(a, "final_angle_deg") - 86.0).abs() <= 1.0, "{a}");
+    within(num(a, "final_mass_g"), 2.8, 0.15, "final mass");
+    within(num(a, "final_pressure_kpa"), 27.1, 0.15, "final pressure");
+    within(num(a, "stage1_mass_g"), 2.1, 0.20, "end-of-stage-1 mass");
+    within(num(a, "stage1_pressure_kpa"), 23.7, 0.20, "end-of-stage-1 pressure");
+    assert_eq!(s["completed"], Value::Bool(true));
+    assert_eq!(s["load"], "closed-form");
+    assert!(s["provenance"]["nets_sha256"]["net_a.json"].is_string());
+}
+
+#[test]
+fn closed_form_knee_matches_stage_one_then_runs_on_to_its_extension_stop() {
+    // Paper, Sec. 4.4: blocked at 40 deg until 1.3 s with 2.23 g and 51 kPa, pressure never above
+    // 60 kPa. Past 157.1 deg the load pulls the knee open and a push-only actuator cannot pull it
+    // back: the knee ends on the 180 deg stop (see the README), not at 157.1 deg.
+    let s = run(
+        &["scenarios/knee_45kg.toml", "--load", "closed-form"],
+        "knee_45kg",
+        "knee-cf",
+    );
+    let a = &s["actuators"]["knee"];
+    within(num(a, "stage1_mass_g"), 2.23, 0.20, "end-of-stage-1 mass");
+    within(num(a, "stage1_pressure_kpa"), 51.0, 0.20, "end-of-stage-1 pressure");
+    assert!(num(a, "peak_pressure_kpa") < 60.0, "{a}");
+    assert!(num(a, "time_to_95_s") < 5.0, "{a}");
+    assert!(num(a, "final_angle_deg") > 179.0, "{a}");
+    assert_eq!(s["completed"], Value::Bool(true));
+}
+
+#[test]
+fn estimated_and_measured_feedback_end_within_two_degrees() {
+    let est = run(
+        &["scenarios/ankle_45kg.toml", "--load", "closed-form", "--feedback", "estimated"],
+        "ankle_45kg",
+        "fb-est",
+    );
+    let meas = run(
+        &["scenarios/ankle_45kg.toml", "--load", "closed-form", "--feedback", "measured"],
+        "ankle_45kg",
+        "fb-meas",
+    );
+    let f = |s: &Value| num(&s["actuators"]["ankle"], "final_angle_deg");
+    assert!((f(&est) - f(&meas)).abs() < 2.0, "{} vs {}", f(&est), f(&meas));
+    assert_eq!(meas["feedback"], "measured");
+}
+
+#[test]
+fn the_same_scenario_gives_byte_identical_series_and_summaries() {
+    let dirs = [scratch("det-1"), scratch("det-2")];
+    for d in &dirs {
+        let o = softleg(&[
+            "run",
+            "scenarios/squat_to_stand_45kg.toml",
+            "--load",
+            "closed-form",
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success());
+    }
+    let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    let csv = "squat_to_stand_45kg.csv";
+    assert_eq!(read(&dirs[0], csv), read(&dirs[1], csv));
+    // The summaries differ only in the wall time.
+    let strip = |d: &std::path::Path| {
+        let mut v: Value =
+            serde_json::from_str(&read(d, "squat_to_stand_45kg.summary.json")).unwrap();
+        v["wall_s"] = Value::Null;
+        v
+    };
+    assert_eq!(strip(&dirs[0]), strip(&dirs[1]));
+}
+
+#[test]
+fn bad_scenarios_are_refused_with_the_field_named() {
+    let dir = scratch("bad-scenarios");
+    let base = std::fs::read_to_string("scenarios/knee_45kg.toml").unwrap();
+    let cases = [
+        (base.replace("payload_kg = 45.0", "payload_kg = 45.0\nwarp = 1"), "unknown field `warp`"),
+        (base.replace("duration_s = 16.0\n", ""), "duration_s"),
+        (base.replace("payload_kg = 45.0", "payload_kg = -3.0"), "payload_kg"),
+        (base.replace("payload_kg = 45.0", "payload_kg = 45.0\n[physics]\ndt_s = 0.0"), "physics.dt_s"),
+        (base.replace("target_deg = 157.1", "target_deg = 200.0"), "actuators[0].command.target_deg"),
+        (base.replace("\"step\"", "\"jump\""), "jump"),
+    ];
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        assert_refused(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], expected);
+    }
+    assert_refused(&["run", "no/such/file.toml"], "no/such/file.toml");
+}
