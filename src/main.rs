@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 mod bench_cmd;
+mod estimate_cmd;
 mod fit_cmd;
 mod run_cmd;
 mod statics_cmd;
@@ -35,6 +36,9 @@ enum Command {
     Statics(statics_cmd::StaticsArgs),
     /// Runs a scenario: the soft actuators on the leg under sensorless PID control.
     Run(run_cmd::RunArgs),
+    /// Replays a bench log through the sensorless estimator (angle and torque from flow and
+    /// pressure) and writes the estimates beside the measured values.
+    Estimate(estimate_cmd::EstimateArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +52,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => fit_cmd::eval(args),
         Command::Statics(args) => statics_cmd::run(args),
         Command::Run(args) => run_cmd::run(args),
+        Command::Estimate(args) => estimate_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

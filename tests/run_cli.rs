@@ -1,6 +1,9 @@
 //! `softleg run` from outside: the paper's closed-form scenarios against the paper's numbers,
 //! byte-identical reruns, and one-line refusals of bad scenario files.
 
+// Helpers outside #[test] functions: a failed set-up step should fail the test loudly.
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use common::{assert_refused, scratch, softleg};
@@ -50,7 +53,12 @@ fn closed_form_ankle_reproduces_the_papers_operating_points() {
     within(num(a, "final_mass_g"), 2.8, 0.15, "final mass");
     within(num(a, "final_pressure_kpa"), 27.1, 0.15, "final pressure");
     within(num(a, "stage1_mass_g"), 2.1, 0.20, "end-of-stage-1 mass");
-    within(num(a, "stage1_pressure_kpa"), 23.7, 0.20, "end-of-stage-1 pressure");
+    within(
+        num(a, "stage1_pressure_kpa"),
+        23.7,
+        0.20,
+        "end-of-stage-1 pressure",
+    );
     assert_eq!(s["completed"], Value::Bool(true));
     assert_eq!(s["load"], "closed-form");
     assert!(s["provenance"]["nets_sha256"]["net_a.json"].is_string());
@@ -68,7 +76,12 @@ fn closed_form_knee_matches_stage_one_then_runs_on_to_its_extension_stop() {
     );
     let a = &s["actuators"]["knee"];
     within(num(a, "stage1_mass_g"), 2.23, 0.20, "end-of-stage-1 mass");
-    within(num(a, "stage1_pressure_kpa"), 51.0, 0.20, "end-of-stage-1 pressure");
+    within(
+        num(a, "stage1_pressure_kpa"),
+        51.0,
+        0.20,
+        "end-of-stage-1 pressure",
+    );
     assert!(num(a, "peak_pressure_kpa") < 60.0, "{a}");
     assert!(num(a, "time_to_95_s") < 5.0, "{a}");
     assert!(num(a, "final_angle_deg") > 179.0, "{a}");
@@ -78,17 +91,34 @@ fn closed_form_knee_matches_stage_one_then_runs_on_to_its_extension_stop() {
 #[test]
 fn estimated_and_measured_feedback_end_within_two_degrees() {
     let est = run(
-        &["scenarios/ankle_45kg.toml", "--load", "closed-form", "--feedback", "estimated"],
+        &[
+            "scenarios/ankle_45kg.toml",
+            "--load",
+            "closed-form",
+            "--feedback",
+            "estimated",
+        ],
         "ankle_45kg",
         "fb-est",
     );
     let meas = run(
-        &["scenarios/ankle_45kg.toml", "--load", "closed-form", "--feedback", "measured"],
+        &[
+            "scenarios/ankle_45kg.toml",
+            "--load",
+            "closed-form",
+            "--feedback",
+            "measured",
+        ],
         "ankle_45kg",
         "fb-meas",
     );
     let f = |s: &Value| num(&s["actuators"]["ankle"], "final_angle_deg");
-    assert!((f(&est) - f(&meas)).abs() < 2.0, "{} vs {}", f(&est), f(&meas));
+    assert!(
+        (f(&est) - f(&meas)).abs() < 2.0,
+        "{} vs {}",
+        f(&est),
+        f(&meas)
+    );
     assert_eq!(meas["feedback"], "measured");
 }
 
@@ -124,17 +154,80 @@ fn bad_scenarios_are_refused_with_the_field_named() {
     let dir = scratch("bad-scenarios");
     let base = std::fs::read_to_string("scenarios/knee_45kg.toml").unwrap();
     let cases = [
-        (base.replace("payload_kg = 45.0", "payload_kg = 45.0\nwarp = 1"), "unknown field `warp`"),
+        (
+            base.replace("payload_kg = 45.0", "payload_kg = 45.0\nwarp = 1"),
+            "unknown field `warp`",
+        ),
         (base.replace("duration_s = 16.0\n", ""), "duration_s"),
-        (base.replace("payload_kg = 45.0", "payload_kg = -3.0"), "payload_kg"),
-        (base.replace("payload_kg = 45.0", "payload_kg = 45.0\n[physics]\ndt_s = 0.0"), "physics.dt_s"),
-        (base.replace("target_deg = 157.1", "target_deg = 200.0"), "actuators[0].command.target_deg"),
+        (
+            base.replace("payload_kg = 45.0", "payload_kg = -3.0"),
+            "payload_kg",
+        ),
+        (
+            base.replace(
+                "payload_kg = 45.0",
+                "payload_kg = 45.0\n[physics]\ndt_s = 0.0",
+            ),
+            "physics.dt_s",
+        ),
+        (
+            base.replace("target_deg = 157.1", "target_deg = 200.0"),
+            "actuators[0].command.target_deg",
+        ),
         (base.replace("\"step\"", "\"jump\""), "jump"),
     ];
     for (k, (text, expected)) in cases.iter().enumerate() {
         let path = dir.join(format!("bad{k}.toml"));
         std::fs::write(&path, text).unwrap();
-        assert_refused(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], expected);
+        assert_refused(
+            &[
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+            ],
+            expected,
+        );
     }
     assert_refused(&["run", "no/such/file.toml"], "no/such/file.toml");
+}
+
+#[test]
+fn estimate_replays_a_bench_log_through_the_estimator() {
+    let dir = scratch("estimate");
+    let out = dir.join("est.csv");
+    let o = softleg(&[
+        "estimate",
+        "--data",
+        "assets/bench/bench.csv",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("time_s,mass_estimate_g,angle_estimate_deg")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 128);
+    // Net_C was fitted to this log with a held-out RMS near 0.9 deg; the replay integrates its
+    // own mass from the flow and pressure columns, so it lands close to that.
+    let rms = (rows.iter().map(|r| r[6] * r[6]).sum::<f64>() / rows.len() as f64).sqrt();
+    assert!(rms < 1.5, "angle error RMS {rms}");
+    assert_refused(
+        &[
+            "estimate",
+            "--data",
+            "no_such.csv",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "no_such.csv",
+    );
 }

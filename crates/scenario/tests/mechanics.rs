@@ -57,7 +57,11 @@ fn with_no_inertia_the_motion_is_first_order_and_stable_at_any_step() {
         j.step(f, dt);
     }
     let exact = f / k + (theta0 - f / k) * (-k / c * 0.1f64).exp();
-    assert!((j.theta_rad - exact).abs() < 1e-4, "{} vs {exact}", j.theta_rad);
+    assert!(
+        (j.theta_rad - exact).abs() < 1e-4,
+        "{} vs {exact}",
+        j.theta_rad
+    );
 }
 
 #[test]
@@ -87,13 +91,20 @@ fn a_run_accounts_for_all_its_air() {
                 - a.air_leaked_g;
             let mass = out.series.column(&format!("{joint}_mass_g")).unwrap();
             let end = *mass.last().unwrap();
-            assert!((ledger - end).abs() < 1e-9, "{name}/{joint}: {ledger} vs {end}");
+            assert!(
+                (ledger - end).abs() < 1e-9,
+                "{name}/{joint}: {ledger} vs {end}"
+            );
             if joint == "knee" {
                 assert!(a.air_vented_g > 0.0 && a.relief_openings > 0, "{a:?}");
                 // The relief acts at the start of each physics step: one step of inflow can
                 // take the pressure a little over the cap before it vents again (here at most
                 // 2 % at 70 dm3/min and 2 ms steps).
-                assert!(a.peak_pressure_kpa <= 40.0 * 1.03, "{}", a.peak_pressure_kpa);
+                assert!(
+                    a.peak_pressure_kpa <= 40.0 * 1.03,
+                    "{}",
+                    a.peak_pressure_kpa
+                );
                 assert!(a.air_leaked_g > 0.0);
             }
         }
@@ -120,5 +131,8 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
     let biased = s.run().unwrap();
     let a0 = &out.summary.actuators["ankle"];
     let a1 = &biased.summary.actuators["ankle"];
-    assert!(a1.rms_estimate_error_deg > 2.0 * a0.rms_estimate_error_deg, "{a0:?} {a1:?}");
+    assert!(
+        a1.rms_estimate_error_deg > 2.0 * a0.rms_estimate_error_deg,
+        "{a0:?} {a1:?}"
+    );
 }

@@ -1,0 +1,96 @@
+//! `softleg estimate`: a bench log through the sensorless estimator, as a lab would check it.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use softleg_bench::BenchLog;
+use softleg_nets::{Net, NetFile, OutOfBoxCount, OutsidePolicy};
+use softleg_pneumatics::{MassIntegrator, Thermal};
+
+#[derive(Debug, Args)]
+pub struct EstimateArgs {
+    /// Bench log (the CSV schema of `softleg bench`).
+    #[arg(long)]
+    data: PathBuf,
+    /// Directory with net_b.json and net_c.json (default: assets/nets).
+    #[arg(long, default_value = "assets/nets")]
+    nets: PathBuf,
+    /// Output CSV.
+    #[arg(long)]
+    out: PathBuf,
+    /// Assume a fixed temperature (Eq. 32) instead of the logged one (Eq. 5), deg C.
+    #[arg(long, allow_negative_numbers = true)]
+    isothermal_c: Option<f64>,
+}
+
+fn load(dir: &std::path::Path, file: &str) -> Result<Net> {
+    let path = dir.join(file);
+    Ok(NetFile::load(&path)?.1)
+}
+
+pub fn run(args: EstimateArgs) -> Result<()> {
+    let log = BenchLog::read_csv(&args.data)?;
+    let Some(first) = log.rows.first() else {
+        bail!("{}: the log has no rows", args.data.display());
+    };
+    let (net_b, net_c) = (
+        load(&args.nets, "net_b.json")?,
+        load(&args.nets, "net_c.json")?,
+    );
+    let thermal = match args.isothermal_c {
+        Some(c) if c.is_finite() && c > -273.15 => Thermal::Isothermal {
+            temp_k: softleg_pneumatics::units::celsius_to_kelvin(c),
+        },
+        Some(c) => bail!("--isothermal-c must be above -273.15, got {c}"),
+        None => Thermal::Measured,
+    };
+    // The estimator knows the start mass, as the paper's controller does; from then on only
+    // the flow and pressure readings.
+    let mut integrator = MassIntegrator::new(first.mass_g * 1e-3, thermal);
+    let mut count = OutOfBoxCount::default();
+    let mut out = String::from(
+        "time_s,mass_estimate_g,angle_estimate_deg,torque_estimate_nm,angle_deg,torque_nm,angle_error_deg,torque_error_nm\n",
+    );
+    let (mut sq_angle, mut sq_torque) = (0.0, 0.0);
+    for (k, row) in log.rows.iter().enumerate() {
+        let mass_kg = integrator
+            .push(&row.flow_sample())
+            .with_context(|| format!("{}: row {}", args.data.display(), k + 1))?;
+        let input = [mass_kg * 1e3, row.p_gauge_kpa];
+        let mut y = [0.0];
+        net_c.eval_guarded(&input, &mut y, OutsidePolicy::Flag, &mut count)?;
+        let angle = y[0];
+        net_b.eval_guarded(&input, &mut y, OutsidePolicy::Flag, &mut count)?;
+        let torque = y[0];
+        let (ea, et) = (angle - row.angle_deg, torque - row.torque_nm);
+        sq_angle += ea * ea;
+        sq_torque += et * et;
+        writeln!(
+            out,
+            "{:.4},{:.5},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            row.time_s,
+            mass_kg * 1e3,
+            angle,
+            torque,
+            row.angle_deg,
+            row.torque_nm,
+            ea,
+            et
+        )?;
+    }
+    std::fs::write(&args.out, out)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    let n = log.rows.len() as f64;
+    println!(
+        "{} samples: angle error RMS {:.3} deg, torque error RMS {:.3} N m; {} of {} net evaluations outside the confidence box; wrote {}",
+        log.rows.len(),
+        (sq_angle / n).sqrt(),
+        (sq_torque / n).sqrt(),
+        count.outside,
+        count.evaluations,
+        args.out.display()
+    );
+    Ok(())
+}
