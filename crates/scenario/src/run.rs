@@ -780,7 +780,12 @@ impl<'a> Runner<'a> {
                         },
                     });
                 }
-                let q_before: Vec<f64> = m.torques.iter().map(|(j, _)| leg.q(*j)).collect();
+                // The joint angles before the step, for the work done over it (no allocation in
+                // the step loop: a leg has a handful of torque entries).
+                let mut q_before = [0.0; 16];
+                for (q0, (j, _)) in q_before.iter_mut().zip(&m.torques) {
+                    *q0 = leg.q(*j);
+                }
                 m.leg.step(&m.torques);
                 for (k, ((j, tau), q0)) in m.torques.iter().zip(&q_before).enumerate() {
                     let dq = m.leg.q(*j) - q0;
