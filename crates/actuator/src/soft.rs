@@ -227,13 +227,11 @@ impl SoftActuator {
         self.valve.command(time_s, flow_m3_s)
     }
 
-    /// The gauge pressure a sensor on the actuator reads at this bending angle now (evaluated,
-    /// not predicted; counted as a guarded evaluation).
-    pub fn sense_pressure_pa(&mut self, theta_rad: f64) -> Result<f64, ActuatorError> {
-        Ok(self
-            .plant
-            .evaluate(self.mass_kg, theta_rad, &mut self.count)?
-            .0)
+    /// The gauge pressure (Pa) a sensor on the actuator reads at this bending angle now, and the
+    /// plant's torque (N m) there: evaluated, not predicted; counted as guarded evaluations.
+    pub fn sense(&mut self, theta_rad: f64) -> Result<(f64, f64), ActuatorError> {
+        self.plant
+            .evaluate(self.mass_kg, theta_rad, &mut self.count)
     }
 
     /// The mean delivered flow since the last call (what a flow meter averaging over its sample

@@ -405,6 +405,23 @@ pub struct ClosedFormSpec {
     pub stop_deg: Option<f64>,
 }
 
+impl CommandSpec {
+    /// The final target (deg) and the time from which the command holds it (s), for a command
+    /// of its own; `None` for `coupled-to-knee`, whose target is the knee's.
+    pub fn own_target(&self) -> Option<(f64, f64)> {
+        match self {
+            CommandSpec::Step { target_deg } => Some((*target_deg, 0.0)),
+            CommandSpec::Ramp {
+                target_deg,
+                start_s,
+                duration_s,
+            } => Some((*target_deg, start_s + duration_s)),
+            CommandSpec::Waypoints { points } => points.last().map(|p| (p[1], p[0])),
+            CommandSpec::CoupledToKnee => None,
+        }
+    }
+}
+
 impl ScenarioFile {
     /// Parses a scenario; `source` names it in messages.
     pub fn parse(text: &str, source: &str) -> Result<ScenarioFile, ScenarioError> {
@@ -549,15 +566,12 @@ impl ScenarioFile {
                     }
                 }
                 CommandSpec::CoupledToKnee => {
-                    let knee = self.actuators.iter().find(|b| b.joint == "knee");
-                    let follows = matches!(
-                        knee.map(|k| &k.command),
-                        Some(
-                            CommandSpec::Step { .. }
-                                | CommandSpec::Ramp { .. }
-                                | CommandSpec::Waypoints { .. }
-                        )
-                    );
+                    let follows = self
+                        .actuators
+                        .iter()
+                        .find(|b| b.joint == "knee")
+                        .and_then(|k| k.command.own_target())
+                        .is_some();
                     if a.joint == "knee" || !follows {
                         return bad(
                             &f("command.kind"),

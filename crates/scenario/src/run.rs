@@ -361,19 +361,13 @@ impl<'a> Runner<'a> {
                     )
                 }
                 CommandSpec::CoupledToKnee => {
-                    let knee = f.actuators.iter().find(|b| b.joint == "knee");
-                    let (knee_target, knee_settled) = match knee.map(|k| &k.command) {
-                        Some(CommandSpec::Step { target_deg }) => (*target_deg, 0.0),
-                        Some(CommandSpec::Ramp {
-                            target_deg,
-                            start_s,
-                            duration_s,
-                        }) => (*target_deg, start_s + duration_s),
-                        Some(CommandSpec::Waypoints { points }) => {
-                            points.last().map_or((40.0, 0.0), |p| (p[1], p[0]))
-                        }
-                        _ => (40.0, 0.0),
-                    };
+                    // Validation made sure the knee has a command of its own.
+                    let (knee_target, knee_settled) = f
+                        .actuators
+                        .iter()
+                        .find(|b| b.joint == "knee")
+                        .and_then(|k| k.command.own_target())
+                        .unwrap_or((40.0, 0.0));
                     (
                         Setpoint::CoupledToKnee,
                         paper::coupled_ankle_deg(knee_target),
@@ -654,9 +648,9 @@ impl<'a> Runner<'a> {
             if let Some(e) = ch.actuator.fault() {
                 return Err(at(t, &format!("actuator on '{}': {e}", ch.joint)));
             }
-            let p_true = ch
+            let (p_true, plant_torque) = ch
                 .actuator
-                .sense_pressure_pa(theta)
+                .sense(theta)
                 .map_err(|e| at(t, &format!("actuator on '{}': {e}", ch.joint)))?;
             let flow_mean = ch.actuator.take_mean_flow_m3_s();
             let est = ch
@@ -696,11 +690,7 @@ impl<'a> Runner<'a> {
                 mass_kg: mass,
                 p_pa: p_true,
             });
-            let torque = ch
-                .actuator
-                .plant()
-                .evaluate(mass, theta, &mut softleg_nets::OutOfBoxCount::default())
-                .map_or(f64::NAN, |(_, tau)| tau.max(0.0));
+            let torque = plant_torque.max(0.0);
             row.extend_from_slice(&[
                 setpoint.to_degrees(),
                 theta.to_degrees(),
