@@ -75,6 +75,9 @@ struct JointInfo {
     axis_child: [f64; 3],
     limits: Option<[f64; 2]>,
     effort_nm: f64,
+    /// The implicit spring (stiffness, rest) and damping Rapier integrates on this dof.
+    spring: (f64, f64),
+    damping: f64,
 }
 
 impl std::fmt::Debug for Leg {
@@ -316,6 +319,12 @@ impl Leg {
                 axis_child: j.axis,
                 limits: if config.limits { j.limits } else { None },
                 effort_nm: j.effort_nm,
+                spring: (0.0, 0.0),
+                damping: if config.joint_dynamics {
+                    j.damping
+                } else {
+                    0.0
+                },
             });
         }
         let mut leg = Leg {
@@ -538,6 +547,37 @@ impl Leg {
         torques.extend_from_slice(extra);
         self.step(&torques);
         applied
+    }
+
+    /// Puts a spring on a joint, `tau = -stiffness (q - rest)`, that Rapier integrates
+    /// implicitly with the multibody (stable on a light link at any stiffness, where the same
+    /// spring applied as a torque would need a small step). Stiffness 0 removes it.
+    pub fn set_joint_spring(&mut self, joint: JointId, stiffness_nm_per_rad: f64, rest_q_rad: f64) {
+        let j = &mut self.joints[joint.0];
+        j.spring = (stiffness_nm_per_rad, rest_q_rad);
+        let link_id = j.link_id;
+        if let Some(link) = self.multibody_mut().and_then(|mb| mb.link_mut(link_id)) {
+            link.joint
+                .set_spring(3, stiffness_nm_per_rad as f32, rest_q_rad as f32);
+        }
+    }
+
+    /// Sets a joint's viscous damping (N m s/rad), integrated implicitly by Rapier. This
+    /// replaces the URDF's `<dynamics>` damping on that joint.
+    pub fn set_joint_damping(&mut self, joint: JointId, damping_nm_s_per_rad: f64) {
+        let j = &mut self.joints[joint.0];
+        j.damping = damping_nm_s_per_rad;
+        let dof = j.dof;
+        if let Some(mb) = self.multibody_mut() {
+            mb.damping_mut()[dof] = damping_nm_s_per_rad as f32;
+        }
+    }
+
+    /// The torque the joint's implicit spring and damping exert at the current state, N m.
+    pub fn spring_damper_torque_nm(&self, joint: JointId) -> f64 {
+        let j = &self.joints[joint.0];
+        let (k, rest) = j.spring;
+        -k * (self.q(joint) - rest) - j.damping * self.qdot(joint)
     }
 
     /// World pose of a link frame: position (m) and rotation matrix (columns are the link's axes).

@@ -416,3 +416,42 @@ fn gravity_compensation_equals_the_probed_holding_torques() {
         }
     }
 }
+
+#[test]
+fn an_implicit_joint_spring_holds_a_light_link_where_the_same_explicit_torque_diverges() {
+    // The tibia alone (everything above it nearly massless, gravity off) on a stiff spring at
+    // a 2 ms step: the explicit spring torque overshoots and grows; Rapier's implicit spring
+    // settles on its rest angle, and reports the torque it exerts.
+    let config = LegConfig {
+        gravity_m_s2: 0.0,
+        limits: false,
+        dt_s: 2e-3,
+        segment_mass_fraction_of_payload: Some(1e-3),
+        payload_kg: Some(1e-3),
+        ..LegConfig::default()
+    };
+    let (k, d, rest) = (2.0e4, 50.0, 0.1);
+    let mut implicit = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+    let ankle = implicit.joint("ankle").unwrap();
+    implicit.set_joint_spring(ankle, k, rest);
+    implicit.set_joint_damping(ankle, d);
+    let mut explicit = Leg::from_urdf_file(&urdf_path(), &config).unwrap();
+    for _ in 0..500 {
+        implicit.step(&[]);
+        let tau = k * (rest - explicit.q(ankle)) - d * explicit.qdot(ankle);
+        explicit.step(&[(ankle, tau)]);
+    }
+    assert!(
+        (implicit.q(ankle) - rest).abs() < 1e-3,
+        "implicit at {}",
+        implicit.q(ankle)
+    );
+    assert!(implicit.spring_damper_torque_nm(ankle).abs() < 1.0);
+    // The explicit one has blown up (about 1e26 rad when this was written).
+    let drift = (explicit.q(ankle) - rest).abs();
+    assert!(
+        drift > 1.0 || !drift.is_finite(),
+        "the explicit spring should have diverged: {}",
+        explicit.q(ankle)
+    );
+}
