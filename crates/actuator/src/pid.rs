@@ -82,7 +82,29 @@ impl Pid {
 
     /// One sample: set-point, measurement, and the time since the last sample (> 0).
     pub fn update(&mut self, setpoint: f64, measurement: f64, dt_s: f64) -> f64 {
-        let g = self.gains;
+        self.update_within(
+            setpoint,
+            measurement,
+            dt_s,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+        )
+    }
+
+    /// As [`Pid::update`], with the output limits narrowed to `[lo, hi]` for this sample: what
+    /// the actuator can deliver now (a full bag takes no more air, an empty one gives none).
+    /// The anti-windup treats the narrowed limits as saturation.
+    pub fn update_within(
+        &mut self,
+        setpoint: f64,
+        measurement: f64,
+        dt_s: f64,
+        lo: f64,
+        hi: f64,
+    ) -> f64 {
+        let mut g = self.gains;
+        g.out_min = g.out_min.max(lo.min(g.out_max));
+        g.out_max = g.out_max.min(hi.max(g.out_min));
         let error = setpoint - measurement;
         if let Some(previous) = self.previous_measurement {
             let raw = (measurement - previous) / dt_s;
@@ -96,7 +118,16 @@ impl Pid {
         let winding_up =
             (unsaturated > g.out_max && error > 0.0) || (unsaturated < g.out_min && error < 0.0);
         if !winding_up {
-            self.integral = candidate.clamp(g.out_min, g.out_max);
+            self.integral = candidate.clamp(self.gains.out_min, self.gains.out_max);
+        }
+        // Narrowed limits (a full or empty actuator) also empty the integral's store on that
+        // side: a full bag has no use for a stored push, so the output follows the error at once
+        // when it turns.
+        if g.out_max < self.gains.out_max {
+            self.integral = self.integral.min(0.0);
+        }
+        if g.out_min > self.gains.out_min {
+            self.integral = self.integral.max(0.0);
         }
         (without_integral + self.integral).clamp(g.out_min, g.out_max)
     }
@@ -145,6 +176,24 @@ mod tests {
         assert_eq!(pid.update(10.0, 0.0, 0.05), 0.0);
         // The measurement moving up by 0.1 in 0.05 s: -kd * 2 = -10.
         assert!((pid.update(10.0, 0.1, 0.05) + 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_narrowed_limit_stops_the_integral_too() {
+        let mut pid = Pid::new(PidGains {
+            out_min: -100.0,
+            out_max: 100.0,
+            ..gains()
+        })
+        .unwrap();
+        // A full actuator: nothing more can go in, so the error must not pile up.
+        for _ in 0..100 {
+            assert_eq!(pid.update_within(1.0, 0.0, 0.1, -100.0, 0.0), 0.0);
+        }
+        assert!(pid.integral() <= 0.0, "integral {}", pid.integral());
+        // Once it can deliver again, the output is the plain P + I of a fresh error.
+        let u = pid.update(1.0, 0.0, 0.1);
+        assert!((u - 2.1).abs() < 1e-9, "{u}");
     }
 
     #[test]

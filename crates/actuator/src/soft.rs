@@ -21,6 +21,9 @@ pub struct SoftActuatorConfig {
     pub leak_m3_s_per_pa: f64,
     /// The air mass the actuator starts with.
     pub initial_mass_kg: f64,
+    /// The bag is full at this mass: the valve delivers no more (for a neural plant, the largest
+    /// mass its nets were fitted on; beyond it they would only extrapolate). `None`: no limit.
+    pub max_mass_kg: Option<f64>,
 }
 
 impl SoftActuatorConfig {
@@ -32,6 +35,7 @@ impl SoftActuatorConfig {
             relief_gauge_pa: 72_000.0,
             leak_m3_s_per_pa: 0.0,
             initial_mass_kg,
+            max_mass_kg: None,
         }
     }
 
@@ -104,6 +108,11 @@ pub enum ActuatorEvent {
         /// When.
         time_s: f64,
     },
+    /// The bag reached its largest mass; inflow was cut.
+    Full {
+        /// When.
+        time_s: f64,
+    },
 }
 
 /// The actuator's state at the start of its last step.
@@ -150,6 +159,7 @@ pub struct SoftActuator {
     flow_time_s: f64,
     fault: Option<ActuatorError>,
     empty: bool,
+    full: bool,
 }
 
 impl SoftActuator {
@@ -174,6 +184,7 @@ impl SoftActuator {
             flow_time_s: 0.0,
             fault: None,
             empty: false,
+            full: false,
         })
     }
 
@@ -215,6 +226,16 @@ impl SoftActuator {
     /// The first plant failure, if any.
     pub fn fault(&self) -> Option<&ActuatorError> {
         self.fault.as_ref()
+    }
+
+    /// Whether the last step found the bag empty (outflow cut).
+    pub fn is_empty(&self) -> bool {
+        self.empty
+    }
+
+    /// Whether the last step found the bag full (inflow cut).
+    pub fn is_full(&self) -> bool {
+        self.full
     }
 
     /// The valve (commanded flow, configuration).
@@ -306,6 +327,26 @@ impl SoftActuator {
             }
         }
         self.empty = empty;
+        let full = self
+            .config
+            .max_mass_kg
+            .is_some_and(|max| self.mass_kg + dm_flow + dm_leak > max);
+        if full {
+            let max = self.config.max_mass_kg.unwrap_or(f64::INFINITY);
+            let allowed = (max - self.mass_kg - dm_leak).max(0.0);
+            if dm_flow > allowed {
+                delivered = if dm_flow > 0.0 {
+                    flow * (allowed / dm_flow)
+                } else {
+                    flow
+                };
+                dm_flow = allowed;
+            }
+            if !self.full {
+                self.events.push(ActuatorEvent::Full { time_s });
+            }
+        }
+        self.full = full;
         if dm_flow >= 0.0 {
             self.ledger.supplied_kg += dm_flow;
         } else {

@@ -249,16 +249,16 @@ impl Default for Wearer {
             hip_kp_nm_per_rad: 3000.0,
             hip_kd_nm_s_per_rad: 150.0,
             reaction_lag_s: 0.0,
-            assist_kp_nm_per_rad: 0.0,
-            assist_kd_nm_s_per_rad: 0.0,
+            assist_kp_nm_per_rad: 300.0,
+            assist_kd_nm_s_per_rad: 600.0,
         }
     }
 }
 
 /// `[completion]`: a run is completed when every actuator's true angle is within
-/// `tolerance_deg` of its final target (or, with `extension_stop_counts`, beyond the target on
-/// the way to the joint's extension stop) for `hold_s` without a break, after its command has
-/// reached that target.
+/// `tolerance_deg` of its final target (or, with `extension_stop_counts`, past the target and
+/// within 1 deg of the joint's extension stop) for `hold_s` without a break, after its command
+/// has reached that target.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Completion {
@@ -266,8 +266,8 @@ pub struct Completion {
     pub tolerance_deg: f64,
     /// How long the band must be held, s.
     pub hold_s: f64,
-    /// Beyond the target counts too (a push-only knee past its zero-load angle extends to its
-    /// stop).
+    /// Resting on the extension stop past the target counts too (a push-only knee past its
+    /// zero-load angle extends to its stop).
     pub extension_stop_counts: bool,
 }
 
@@ -339,9 +339,30 @@ pub enum CommandSpec {
         /// The points.
         points: Vec<[f64; 2]>,
     },
-    /// The ankle's command follows the knee actuator's command through the paper's coupling
-    /// `beta = S (alpha - 40 deg) + 60 deg` (Eq. 25).
-    CoupledToKnee,
+    /// The command follows the other actuator's joint through the paper's coupling
+    /// `beta = S (alpha - 40 deg) + 60 deg` (Eq. 25): an ankle follows the knee, a knee the
+    /// ankle.
+    Coupled {
+        /// The joint followed: `knee` or `ankle`; it must have an actuator with a command of
+        /// its own.
+        to: String,
+        /// Follow that joint's command (`command`, default) or the angle its controller feeds
+        /// back (`feedback`: true or estimated, as the scenario's `feedback` says; taken one
+        /// control period late).
+        #[serde(default)]
+        follows: CouplingSource,
+    },
+}
+
+/// What a coupled command follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CouplingSource {
+    /// The other joint's set-point.
+    #[default]
+    Command,
+    /// The other joint's fed-back angle.
+    Feedback,
 }
 
 /// `[actuators.pid]`: gains in flow per angle.
@@ -407,7 +428,7 @@ pub struct ClosedFormSpec {
 
 impl CommandSpec {
     /// The final target (deg) and the time from which the command holds it (s), for a command
-    /// of its own; `None` for `coupled-to-knee`, whose target is the knee's.
+    /// of its own; `None` for `coupled`, whose target is the other joint's.
     pub fn own_target(&self) -> Option<(f64, f64)> {
         match self {
             CommandSpec::Step { target_deg } => Some((*target_deg, 0.0)),
@@ -417,7 +438,7 @@ impl CommandSpec {
                 duration_s,
             } => Some((*target_deg, start_s + duration_s)),
             CommandSpec::Waypoints { points } => points.last().map(|p| (p[1], p[0])),
-            CommandSpec::CoupledToKnee => None,
+            CommandSpec::Coupled { .. } => None,
         }
     }
 }
@@ -565,18 +586,24 @@ impl ScenarioFile {
                         last = *t;
                     }
                 }
-                CommandSpec::CoupledToKnee => {
+                CommandSpec::Coupled { to, .. } => {
                     let follows = self
                         .actuators
                         .iter()
-                        .find(|b| b.joint == "knee")
+                        .find(|b| &b.joint == to)
                         .and_then(|k| k.command.own_target())
                         .is_some();
-                    if a.joint == "knee" || !follows {
+                    let pair = matches!(
+                        (a.joint.as_str(), to.as_str()),
+                        ("ankle", "knee") | ("knee", "ankle")
+                    );
+                    if !pair || !follows {
                         return bad(
-                            &f("command.kind"),
-                            "coupled-to-knee needs another actuator on joint 'knee' with its own command"
-                                .into(),
+                            &f("command.to"),
+                            format!(
+                                "a coupled '{}' must follow the other of knee and ankle, which needs an actuator with a command of its own; got '{to}'",
+                                a.joint
+                            ),
                         );
                     }
                 }

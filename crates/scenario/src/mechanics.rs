@@ -1,7 +1,7 @@
 //! What the actuators push on: the Rapier leg with its wearer, or the paper's closed-form loads.
 
 use softleg_leg::paper;
-use softleg_leg::wearer::{Balance, BalanceController, Servo};
+use softleg_leg::wearer::{Balance, Servo};
 use softleg_leg::{JointId, Leg, ThetaMap};
 
 use crate::ScenarioError;
@@ -121,12 +121,12 @@ impl CouplingServo {
         self.lagged = Some((next, rate));
     }
 
-    /// The servo's torque now.
-    pub fn torque(&self, leg: &Leg) -> f64 {
+    /// The joint angle the servo aims at now and its rate (rad, rad/s).
+    pub fn target(&self, leg: &Leg) -> (f64, f64) {
         let (lead_q, lead_qdot) = self
             .lagged
             .unwrap_or((leg.q(self.leader), leg.qdot(self.leader)));
-        let (target_q, target_rate) = if self.ankle_follows_knee {
+        if self.ankle_follows_knee {
             let alpha = ThetaMap::KNEE.theta(lead_q).to_degrees();
             let beta = paper::coupled_ankle_deg(alpha).to_radians();
             (
@@ -140,30 +140,35 @@ impl CouplingServo {
                 ThetaMap::KNEE.q(alpha.to_radians()),
                 ThetaMap::KNEE.sign * ThetaMap::ANKLE.theta_dot(lead_qdot) / paper::COUPLING_S,
             )
-        };
-        self.servo.torque(
-            leg.q(self.joint),
-            leg.qdot(self.joint),
-            target_q,
-            target_rate,
-            -leg.gravity_torque_nm(self.joint),
-        )
+        }
     }
 }
 
 /// The leg and the wearer around the actuators.
+///
+/// The wearer's servos are PD laws whose stiffness and damping Rapier integrates implicitly (a
+/// joint spring toward the target and joint damping, [`Leg::set_joint_spring`]); only the
+/// gravity compensation is applied as a torque. Explicit PD torques on
+/// the light tibia need a step under 1 ms to stay stable; the implicit ones do not, and they
+/// carry no effort limit.
 pub struct Multibody {
     /// The leg.
     pub leg: Leg,
-    /// The hip's balance servo.
-    pub balance: BalanceController,
+    /// The balance rule for the hip.
+    pub balance: Balance,
+    /// Stiffness and damping of the hip's balance servo.
+    pub hip_servo: Servo,
     /// Servos on the joints no actuator drives.
     pub servos: Vec<CouplingServo>,
-    /// Scratch buffer of joint torques.
-    pub torques: Vec<(JointId, f64)>,
     /// The wearer's own effort on the actuated joints: a PD toward the actuator's set-point,
     /// with no gravity compensation, so it fades as the actuator's integral action takes the load.
     pub assist: Servo,
+    /// The actuated joints, in the order of the scenario's actuators.
+    pub actuated: Vec<JointId>,
+    /// Explicit torques of this step: actuators first, then the wearer's explicit parts.
+    pub torques: Vec<(JointId, f64)>,
+    /// Why the balance is out of reach this step, if it is.
+    pub balance_shortfall: Option<String>,
 }
 
 impl std::fmt::Debug for Multibody {
@@ -179,7 +184,7 @@ impl Multibody {
     /// The wearer for the shipped leg's joint names: the hip balances; a knee or ankle without
     /// an actuator follows the other through the coupling.
     pub fn new(
-        leg: Leg,
+        mut leg: Leg,
         actuated: &[&str],
         servo: Servo,
         hip_servo: Servo,
@@ -187,37 +192,22 @@ impl Multibody {
         assist: Servo,
     ) -> Result<Multibody, ScenarioError> {
         let asset = |e: softleg_leg::LegError| ScenarioError::Asset(e.to_string());
-        let balance = BalanceController {
-            balance: Balance::for_leg(&leg).map_err(asset)?,
-            servo: hip_servo,
-        };
+        let balance = Balance::for_leg(&leg).map_err(asset)?;
         let knee = leg.joint("knee").map_err(asset)?;
         let ankle = leg.joint("ankle").map_err(asset)?;
         let mut servos = Vec::new();
         let has = |name: &str| actuated.contains(&name);
+        let coupled = |joint, leader, ankle_follows_knee| CouplingServo {
+            joint,
+            leader,
+            ankle_follows_knee,
+            servo,
+            lag_s,
+            lagged: None,
+        };
         match (has("knee"), has("ankle")) {
-            (true, false) => servos.push(CouplingServo {
-                joint: ankle,
-                leader: knee,
-                ankle_follows_knee: true,
-                servo: Servo {
-                    effort_limit_nm: leg.effort_limit_nm(ankle),
-                    ..servo
-                },
-                lag_s,
-                lagged: None,
-            }),
-            (false, true) => servos.push(CouplingServo {
-                joint: knee,
-                leader: ankle,
-                ankle_follows_knee: false,
-                servo: Servo {
-                    effort_limit_nm: leg.effort_limit_nm(knee),
-                    ..servo
-                },
-                lag_s,
-                lagged: None,
-            }),
+            (true, false) => servos.push(coupled(ankle, knee, true)),
+            (false, true) => servos.push(coupled(knee, ankle, false)),
             (true, true) => {}
             (false, false) => {
                 return Err(ScenarioError::Invalid {
@@ -226,12 +216,80 @@ impl Multibody {
                 });
             }
         }
+        let actuated: Vec<JointId> = actuated
+            .iter()
+            .map(|n| leg.joint(n))
+            .collect::<Result<_, _>>()
+            .map_err(asset)?;
+        for s in &servos {
+            leg.set_joint_damping(s.joint, s.servo.kd);
+        }
+        leg.set_joint_damping(balance.hip, hip_servo.kd);
+        for j in &actuated {
+            leg.set_joint_damping(*j, assist.kd);
+        }
         Ok(Multibody {
             leg,
             balance,
+            hip_servo,
             servos,
-            torques: Vec::with_capacity(8),
             assist,
+            actuated,
+            torques: Vec::with_capacity(8),
+            balance_shortfall: None,
         })
+    }
+
+    /// Sets the wearer's springs for the coming step and appends the wearer's explicit torques
+    /// (gravity compensation) to [`Multibody::torques`], after the
+    /// actuators'. `setpoints_q` are the actuated joints' set-points (joint coordinates).
+    pub fn prepare_wearer(&mut self, setpoints_q: &[f64], dt_s: f64) {
+        for k in 0..self.servos.len() {
+            self.servos[k].track(&self.leg, dt_s);
+            let s = &self.servos[k];
+            // The target's rate is left out: taken from a joint resting on its stop, it
+            // chatters with the stop and the servo would feed that back.
+            let (target, _rate) = s.target(&self.leg);
+            let joint = s.joint;
+            self.leg.set_joint_spring(joint, s.servo.kp, target);
+            let explicit = -self.leg.gravity_torque_nm(joint);
+            self.torques.push((joint, explicit));
+        }
+        let target = self.balance.hip_target(&self.leg);
+        self.balance_shortfall = target.shortfall;
+        let hip = self.balance.hip;
+        self.leg
+            .set_joint_spring(hip, self.hip_servo.kp, target.q_rad);
+        let explicit = -self.leg.gravity_torque_nm(hip);
+        self.torques.push((hip, explicit));
+        if self.assist.kp > 0.0 {
+            for (j, q) in self.actuated.iter().zip(setpoints_q) {
+                self.leg.set_joint_spring(*j, self.assist.kp, *q);
+            }
+        }
+    }
+
+    /// The wearer's whole torque on a joint now: its explicit part from the last step plus
+    /// its implicit spring and damping at the current state.
+    pub fn wearer_torque_nm(&self, joint: JointId) -> f64 {
+        let explicit: f64 = self
+            .torques
+            .iter()
+            .skip(self.actuated.len())
+            .filter(|(j, _)| *j == joint)
+            .map(|(_, t)| t)
+            .sum();
+        explicit + self.leg.spring_damper_torque_nm(joint)
+    }
+
+    /// The joints the wearer acts on: coupled servos, the hip, and (with an assist) the
+    /// actuated joints.
+    pub fn wearer_joints(&self) -> Vec<JointId> {
+        let mut j: Vec<JointId> = self.servos.iter().map(|s| s.joint).collect();
+        j.push(self.balance.hip);
+        if self.assist.kp > 0.0 || self.assist.kd > 0.0 {
+            j.extend_from_slice(&self.actuated);
+        }
+        j
     }
 }

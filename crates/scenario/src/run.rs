@@ -17,8 +17,8 @@ use softleg_nets::{Net, NetFile, OutsidePolicy};
 use softleg_pneumatics::units::{celsius_to_kelvin, dm3_min_to_m3_s, m3_s_to_dm3_min};
 
 use crate::file::{
-    CommandSpec, Feedback, LoadMode, OutsidePolicySpec, PlantKind, PredictionSpec, ScenarioFile,
-    Segments,
+    CommandSpec, CouplingSource, Feedback, LoadMode, OutsidePolicySpec, PlantKind, PredictionSpec,
+    ScenarioFile, Segments,
 };
 use crate::mechanics::{ClosedFormJoint, LoadLaw, Multibody};
 use crate::series::Series;
@@ -187,7 +187,22 @@ pub fn theta_map(joint: &str) -> Option<ThetaMap> {
 
 enum Setpoint {
     Own(Command),
-    CoupledToKnee,
+    /// Follows channel `leader` through the paper's coupling.
+    Coupled {
+        leader: usize,
+        source: CouplingSource,
+    },
+}
+
+/// The paper's coupling (Eq. 25) from one joint's bending angle to the other's, rad.
+fn couple(leader_joint: &str, leader_rad: f64) -> f64 {
+    let deg = leader_rad.to_degrees();
+    let follower = if leader_joint == "knee" {
+        paper::coupled_ankle_deg(deg)
+    } else {
+        (40.0 + (deg - 60.0) / paper::COUPLING_S).clamp(40.0, 180.0)
+    };
+    follower.to_radians()
 }
 
 struct Channel {
@@ -202,6 +217,9 @@ struct Channel {
     estimator: Estimator,
     pid: Pid,
     setpoint_rad: f64,
+    feedback_rad: f64,
+    /// The largest bending angle the joint can reach (its extension stop), rad.
+    extension_stop_rad: f64,
     // Statistics over physics steps.
     peak_p_pa: f64,
     max_flow_m3_s: f64,
@@ -360,18 +378,20 @@ impl<'a> Runner<'a> {
                         last[0],
                     )
                 }
-                CommandSpec::CoupledToKnee => {
-                    // Validation made sure the knee has a command of its own.
-                    let (knee_target, knee_settled) = f
-                        .actuators
-                        .iter()
-                        .find(|b| b.joint == "knee")
-                        .and_then(|k| k.command.own_target())
-                        .unwrap_or((40.0, 0.0));
+                CommandSpec::Coupled { to, follows } => {
+                    // Validation made sure the leader has a command of its own.
+                    let leader = f.actuators.iter().position(|b| &b.joint == to).unwrap_or(0);
+                    let (lead_target, lead_settled) = f.actuators[leader]
+                        .command
+                        .own_target()
+                        .unwrap_or((f.actuators[leader].start_deg, 0.0));
                     (
-                        Setpoint::CoupledToKnee,
-                        paper::coupled_ankle_deg(knee_target),
-                        knee_settled,
+                        Setpoint::Coupled {
+                            leader,
+                            source: *follows,
+                        },
+                        couple(to, lead_target.to_radians()).to_degrees(),
+                        lead_settled,
                     )
                 }
             };
@@ -394,6 +414,12 @@ impl<'a> Runner<'a> {
                 relief_gauge_pa: a.relief_kpa * 1e3,
                 leak_m3_s_per_pa: dm3_min_to_m3_s(a.leak_dm3_min_per_kpa) * 1e-3,
                 initial_mass_kg,
+                // A neural plant knows nothing past its largest training mass: the bag is full
+                // there. The surrogate has its relief valve and its own domain.
+                max_mass_kg: match f.plant {
+                    PlantKind::Nn => Some(assets.nets[0].1.inputs()[0].max * 1e-3),
+                    PlantKind::Bench => None,
+                },
             };
             let actuator = SoftActuator::new(config, plant)
                 .map_err(|e| invalid(field("valve"), e.to_string()))?;
@@ -431,6 +457,8 @@ impl<'a> Runner<'a> {
                 estimator,
                 pid,
                 setpoint_rad: start_rad,
+                feedback_rad: start_rad,
+                extension_stop_rad: range_deg[1].to_radians(),
                 peak_p_pa: f64::NEG_INFINITY,
                 max_flow_m3_s: 0.0,
                 min_flow_m3_s: 0.0,
@@ -628,14 +656,16 @@ impl<'a> Runner<'a> {
             time_s,
             message: e.to_string(),
         };
-        let knee_command = self
-            .channels
-            .iter()
-            .find(|c| c.joint == "knee")
-            .and_then(|c| match &c.setpoint {
-                Setpoint::Own(cmd) => Some(cmd.setpoint_rad(t, c.start_rad)),
-                Setpoint::CoupledToKnee => None,
-            });
+        // Each channel's own set-point now, and the angle it fed back last period (for the
+        // coupled ones; at most 4 channels).
+        let mut own = [None; 4];
+        let mut fed_back = [None; 4];
+        for (k, c) in self.channels.iter().enumerate().take(4) {
+            if let Setpoint::Own(cmd) = &c.setpoint {
+                own[k] = Some(cmd.setpoint_rad(t, c.start_rad));
+            }
+            fed_back[k] = Some(c.feedback_rad);
+        }
         let period = self.scenario.file.control.period_s;
         let feedback = self.scenario.file.feedback;
         for i in 0..self.channels.len() {
@@ -659,15 +689,31 @@ impl<'a> Runner<'a> {
                 .map_err(|e| at(t, &format!("estimator of '{}': {e}", ch.joint)))?;
             let setpoint = match &ch.setpoint {
                 Setpoint::Own(cmd) => cmd.setpoint_rad(t, ch.start_rad),
-                Setpoint::CoupledToKnee => knee_command.map_or(ch.start_rad, |a| {
-                    paper::coupled_ankle_deg(a.to_degrees()).to_radians()
-                }),
+                Setpoint::Coupled { leader, source } => {
+                    let lead = match source {
+                        CouplingSource::Command => own.get(*leader).copied().flatten(),
+                        CouplingSource::Feedback => fed_back.get(*leader).copied().flatten(),
+                    };
+                    let lead_joint = self.scenario.file.actuators[*leader].joint.as_str();
+                    lead.map_or(ch.start_rad, |a| couple(lead_joint, a))
+                }
             };
             let measured = match feedback {
                 Feedback::Measured => theta,
                 Feedback::Estimated => est.theta_rad,
             };
-            let u = ch.pid.update(setpoint, measured, period);
+            ch.feedback_rad = measured;
+            let hi = if ch.actuator.is_full() {
+                0.0
+            } else {
+                f64::INFINITY
+            };
+            let lo = if ch.actuator.is_empty() {
+                0.0
+            } else {
+                f64::NEG_INFINITY
+            };
+            let u = ch.pid.update_within(setpoint, measured, period, lo, hi);
             ch.setpoint_rad = setpoint;
             let commanded = ch.actuator.command_flow(t, u);
             let outside = ch.actuator.out_of_box().outside + ch.estimator.out_of_box().outside;
@@ -708,9 +754,9 @@ impl<'a> Runner<'a> {
         }
         if let Mechanics::Multibody(m) = &self.mechanics {
             for s in &m.servos {
-                row.push(s.torque(&m.leg));
+                row.push(m.wearer_torque_nm(s.joint));
             }
-            row.push(m.balance.torque(&m.leg).0);
+            row.push(m.wearer_torque_nm(m.balance.hip));
         }
         Ok(())
     }
@@ -736,56 +782,54 @@ impl<'a> Runner<'a> {
             }
             Mechanics::Multibody(m) => {
                 m.torques.clear();
-                let leg = &m.leg;
-                for ch in self.channels.iter_mut() {
+                // The set-points of the actuated joints (for the wearer's assist), at most 4.
+                let mut setpoints_q = [0.0; 4];
+                for (k, ch) in self.channels.iter_mut().enumerate() {
                     let Some(id) = ch.joint_id else { continue };
                     let tau = ch
                         .actuator
-                        .step(ch.map.theta(leg.q(id)), t, dt)
+                        .step(ch.map.theta(m.leg.q(id)), t, dt)
                         .map_err(|e| run_error(&format!("actuator on '{}': {e}", ch.joint)))?;
                     m.torques.push((id, ch.map.joint_torque(tau)));
+                    if let Some(q) = setpoints_q.get_mut(k) {
+                        *q = ch.map.q(ch.setpoint_rad);
+                    }
                     ch.note_step();
                 }
-                let actuated = m.torques.len();
-                for ch in &self.channels {
-                    let Some(id) = ch.joint_id else { continue };
-                    let q_target = ch.map.q(ch.setpoint_rad);
-                    let tau = m.assist.kp * (q_target - leg.q(id)) - m.assist.kd * leg.qdot(id);
-                    m.torques.push((id, tau));
-                }
-                for s in &mut m.servos {
-                    s.track(leg, dt);
-                    m.torques.push((s.joint, s.torque(leg)));
-                }
-                let (hip_tau, target) = m.balance.torque(leg);
-                m.torques.push((m.balance.balance.hip, hip_tau));
-                if target.shortfall.is_some() != self.balance_short {
-                    self.balance_short = target.shortfall.is_some();
+                let n = self.channels.len().min(setpoints_q.len());
+                m.prepare_wearer(&setpoints_q[..n], dt);
+                if m.balance_shortfall.is_some() != self.balance_short {
+                    self.balance_short = m.balance_shortfall.is_some();
                     self.events.push(Event {
                         time_s: t,
                         joint: "hip".into(),
-                        what: match target.shortfall {
+                        what: match &m.balance_shortfall {
                             Some(why) => format!("balance out of reach: {why}"),
                             None => "balance restored".into(),
                         },
                     });
                 }
-                // The joint angles before the step, for the work done over it (no allocation in
-                // the step loop: a leg has a handful of torque entries).
-                let mut q_before = [0.0; 16];
+                // Joint angles before the step, for the work done over it (on the stack: the
+                // leg has a handful of joints).
+                let joints = m.wearer_joints();
+                let mut q_before = [0.0; 8];
                 for (q0, (j, _)) in q_before.iter_mut().zip(&m.torques) {
-                    *q0 = leg.q(*j);
+                    *q0 = m.leg.q(*j);
+                }
+                let mut wearer_q_before = [0.0; 8];
+                for (q0, j) in wearer_q_before.iter_mut().zip(&joints) {
+                    *q0 = m.leg.q(*j);
                 }
                 m.leg.step(&m.torques);
-                for (k, ((j, tau), q0)) in m.torques.iter().zip(&q_before).enumerate() {
-                    let dq = m.leg.q(*j) - q0;
-                    if k < actuated {
-                        self.channels[k].work_j += tau * dq;
-                    } else {
-                        self.wearer_work_j += tau * dq;
+                for (k, ch) in self.channels.iter_mut().enumerate() {
+                    if let (Some((j, tau)), Some(q0)) = (m.torques.get(k), q_before.get(k)) {
+                        ch.work_j += tau * (m.leg.q(*j) - q0);
                     }
                 }
-                if !m.leg.q(m.balance.balance.hip).is_finite() {
+                for (j, q0) in joints.iter().zip(&wearer_q_before) {
+                    self.wearer_work_j += m.wearer_torque_nm(*j) * (m.leg.q(*j) - q0);
+                }
+                if !m.leg.q(m.balance.hip).is_finite() {
                     return Err(run_error(
                         &"the multibody diverged (non-finite joint angle)",
                     ));
@@ -802,7 +846,9 @@ impl<'a> Runner<'a> {
         let ok = |ch: &Channel, tick: &Tick| {
             tick.time_s >= ch.settled_from_s - 1e-9
                 && ((tick.theta_rad - ch.target_rad).abs() <= tol
-                    || (c.extension_stop_counts && tick.theta_rad > ch.target_rad))
+                    || (c.extension_stop_counts
+                        && tick.theta_rad > ch.target_rad
+                        && tick.theta_rad >= ch.extension_stop_rad - 1f64.to_radians()))
         };
         // Completed: every actuator inside its band for hold_s without a break.
         let n = self.channels.first().map_or(0, |ch| ch.ticks.len());
@@ -840,6 +886,11 @@ impl<'a> Runner<'a> {
                         time_s: *time_s,
                         joint: ch.joint.clone(),
                         what: "the valve drew the actuator empty; outflow cut".into(),
+                    },
+                    ActuatorEvent::Full { time_s } => Event {
+                        time_s: *time_s,
+                        joint: ch.joint.clone(),
+                        what: "the bag is full (the nets' largest mass); inflow cut".into(),
                     },
                 });
             }
