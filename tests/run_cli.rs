@@ -231,3 +231,46 @@ fn estimate_replays_a_bench_log_through_the_estimator() {
         "no_such.csv",
     );
 }
+
+#[test]
+fn multibody_squat_to_stand_completes_with_the_45_kg_payload() {
+    // On the Rapier leg, both actuators under estimated feedback, the wearer balancing at the
+    // hip and assisting on the actuated joints.
+    let s = run(
+        &["scenarios/squat_to_stand_45kg.toml"],
+        "squat_to_stand_45kg",
+        "sts-mb",
+    );
+    assert_eq!(s["load"], "multibody");
+    assert_eq!(s["feedback"], "estimated");
+    assert_eq!(s["payload_kg"].as_f64(), Some(45.0));
+    assert_eq!(s["completed"], Value::Bool(true), "{s}");
+    for (joint, target) in [("knee", 157.1), ("ankle", 82.01)] {
+        let a = &s["actuators"][joint];
+        assert!(
+            (num(a, "final_angle_deg") - target).abs() <= 2.0,
+            "{joint}: {a}"
+        );
+        // The actuators lift: positive work, and a real part of the joint torque.
+        assert!(num(a, "actuator_work_j") > 5.0, "{joint}: {a}");
+        assert!(num(a, "actuator_share") > 0.3, "{joint}: {a}");
+    }
+    // The same with the true angle fed back ends within 2 deg.
+    let m = run(
+        &[
+            "scenarios/squat_to_stand_45kg.toml",
+            "--feedback",
+            "measured",
+        ],
+        "squat_to_stand_45kg",
+        "sts-mb-meas",
+    );
+    assert_eq!(m["completed"], Value::Bool(true));
+    for joint in ["knee", "ankle"] {
+        let (e, t) = (
+            num(&s["actuators"][joint], "final_angle_deg"),
+            num(&m["actuators"][joint], "final_angle_deg"),
+        );
+        assert!((e - t).abs() < 2.0, "{joint}: {e} vs {t}");
+    }
+}

@@ -239,6 +239,9 @@ pub struct Wearer {
     pub assist_kp_nm_per_rad: f64,
     /// Damping of that PD, N m s/rad.
     pub assist_kd_nm_s_per_rad: f64,
+    /// The wearer's own movement: the assist aims at the command, except that a step becomes a
+    /// minimum-jerk movement over this many seconds (nobody stands up in an instant), s.
+    pub movement_s: f64,
 }
 
 impl Default for Wearer {
@@ -251,6 +254,7 @@ impl Default for Wearer {
             reaction_lag_s: 0.0,
             assist_kp_nm_per_rad: 300.0,
             assist_kd_nm_s_per_rad: 600.0,
+            movement_s: 3.0,
         }
     }
 }
@@ -535,6 +539,7 @@ impl ScenarioFile {
         non_negative("wearer.reaction_lag_s", w.reaction_lag_s)?;
         non_negative("wearer.assist_kp_nm_per_rad", w.assist_kp_nm_per_rad)?;
         non_negative("wearer.assist_kd_nm_s_per_rad", w.assist_kd_nm_s_per_rad)?;
+        positive("wearer.movement_s", w.movement_s)?;
         positive("completion.tolerance_deg", self.completion.tolerance_deg)?;
         non_negative("completion.hold_s", self.completion.hold_s)?;
         if self.actuators.is_empty() {

@@ -217,6 +217,10 @@ struct Channel {
     estimator: Estimator,
     pid: Pid,
     setpoint_rad: f64,
+    /// The wearer's own intent for this joint (the assist's target): the command, with a step
+    /// replaced by a minimum-jerk movement of `[wearer] movement_s`. `None` for coupled ones.
+    intent: Option<Command>,
+    intent_rad: f64,
     feedback_rad: f64,
     /// The largest bending angle the joint can reach (its extension stop), rad.
     extension_stop_rad: f64,
@@ -225,6 +229,10 @@ struct Channel {
     max_flow_m3_s: f64,
     min_flow_m3_s: f64,
     work_j: f64,
+    /// Work of the wearer's assist on this joint, J, and the two torques' |impulses|, N m s.
+    wearer_work_j: f64,
+    actuator_impulse_nm_s: f64,
+    wearer_impulse_nm_s: f64,
     // Control-tick trajectory.
     ticks: Vec<Tick>,
     outside_before: u64,
@@ -445,6 +453,16 @@ impl<'a> Runner<'a> {
                 out_max: dm3_min_to_m3_s(a.valve.max_flow_dm3_min),
             })
             .map_err(|e| invalid(field("pid"), e.to_string()))?;
+            let intent = match &setpoint {
+                Setpoint::Own(Command::Step { target_rad }) => Some(Command::ramp(
+                    start_rad,
+                    *target_rad,
+                    0.0,
+                    f.wearer.movement_s,
+                )),
+                Setpoint::Own(cmd) => Some(cmd.clone()),
+                Setpoint::Coupled { .. } => None,
+            };
             channels.push(Channel {
                 joint: a.joint.clone(),
                 map,
@@ -457,12 +475,17 @@ impl<'a> Runner<'a> {
                 estimator,
                 pid,
                 setpoint_rad: start_rad,
+                intent,
+                intent_rad: start_rad,
                 feedback_rad: start_rad,
                 extension_stop_rad: range_deg[1].to_radians(),
                 peak_p_pa: f64::NEG_INFINITY,
                 max_flow_m3_s: 0.0,
                 min_flow_m3_s: 0.0,
                 work_j: 0.0,
+                wearer_work_j: 0.0,
+                actuator_impulse_nm_s: 0.0,
+                wearer_impulse_nm_s: 0.0,
                 ticks: Vec::new(),
                 outside_before: 0,
                 outside_active: false,
@@ -660,10 +683,15 @@ impl<'a> Runner<'a> {
         // coupled ones; at most 4 channels).
         let mut own = [None; 4];
         let mut fed_back = [None; 4];
+        let mut intent = [None; 4];
         for (k, c) in self.channels.iter().enumerate().take(4) {
             if let Setpoint::Own(cmd) = &c.setpoint {
                 own[k] = Some(cmd.setpoint_rad(t, c.start_rad));
             }
+            intent[k] = c
+                .intent
+                .as_ref()
+                .map(|cmd| cmd.setpoint_rad(t, c.start_rad));
             fed_back[k] = Some(c.feedback_rad);
         }
         let period = self.scenario.file.control.period_s;
@@ -715,6 +743,18 @@ impl<'a> Runner<'a> {
             };
             let u = ch.pid.update_within(setpoint, measured, period, lo, hi);
             ch.setpoint_rad = setpoint;
+            ch.intent_rad = match (&ch.setpoint, intent.get(i).copied().flatten()) {
+                (_, Some(own_intent)) => own_intent,
+                (Setpoint::Coupled { leader, .. }, None) => {
+                    let lead_joint = self.scenario.file.actuators[*leader].joint.as_str();
+                    intent
+                        .get(*leader)
+                        .copied()
+                        .flatten()
+                        .map_or(setpoint, |a| couple(lead_joint, a))
+                }
+                (Setpoint::Own(_), None) => setpoint,
+            };
             let commanded = ch.actuator.command_flow(t, u);
             let outside = ch.actuator.out_of_box().outside + ch.estimator.out_of_box().outside;
             let growing = outside > ch.outside_before;
@@ -792,7 +832,7 @@ impl<'a> Runner<'a> {
                         .map_err(|e| run_error(&format!("actuator on '{}': {e}", ch.joint)))?;
                     m.torques.push((id, ch.map.joint_torque(tau)));
                     if let Some(q) = setpoints_q.get_mut(k) {
-                        *q = ch.map.q(ch.setpoint_rad);
+                        *q = ch.map.q(ch.intent_rad);
                     }
                     ch.note_step();
                 }
@@ -823,7 +863,12 @@ impl<'a> Runner<'a> {
                 m.leg.step(&m.torques);
                 for (k, ch) in self.channels.iter_mut().enumerate() {
                     if let (Some((j, tau)), Some(q0)) = (m.torques.get(k), q_before.get(k)) {
-                        ch.work_j += tau * (m.leg.q(*j) - q0);
+                        let dq = m.leg.q(*j) - q0;
+                        let wearer = m.leg.spring_damper_torque_nm(*j);
+                        ch.work_j += tau * dq;
+                        ch.wearer_work_j += wearer * dq;
+                        ch.actuator_impulse_nm_s += tau.abs() * dt;
+                        ch.wearer_impulse_nm_s += wearer.abs() * dt;
                     }
                 }
                 for (j, q0) in joints.iter().zip(&wearer_q_before) {
@@ -1036,6 +1081,15 @@ impl Channel {
             rms_estimate_error_deg: rms,
             max_estimate_error_deg: max_err,
             actuator_work_j: self.work_j,
+            wearer_work_j: self.wearer_work_j,
+            actuator_share: {
+                let total = self.actuator_impulse_nm_s + self.wearer_impulse_nm_s;
+                if total > 0.0 {
+                    self.actuator_impulse_nm_s / total
+                } else {
+                    1.0
+                }
+            },
             air_initial_g: ledger.initial_kg * 1e3,
             air_supplied_g: ledger.supplied_kg * 1e3,
             air_drawn_g: ledger.drawn_kg * 1e3,

@@ -53,6 +53,11 @@ pub struct ActuatorSummary {
     pub max_estimate_error_deg: f64,
     /// Work the actuator did on the joint, J.
     pub actuator_work_j: f64,
+    /// Work the wearer's assist did on the same joint, J (multibody; 0 in closed-form mode).
+    pub wearer_work_j: f64,
+    /// The actuator's part of the torque on its joint: its |torque| impulse over the sum of its
+    /// own and the wearer's assist's (1: the actuator alone).
+    pub actuator_share: f64,
     /// Air at the start, g.
     pub air_initial_g: f64,
     /// Air the valve brought in, g.
