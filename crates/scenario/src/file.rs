@@ -242,6 +242,9 @@ pub struct Wearer {
     /// The wearer's own movement: the assist aims at the command, except that a step becomes a
     /// minimum-jerk movement over this many seconds (nobody stands up in an instant), s.
     pub movement_s: f64,
+    /// What a coupled wearer servo follows on the actuated joint: the wearer's intent
+    /// (`command`, default: the command, smoothed as above) or its angle (`feedback`).
+    pub coupling_follows: CouplingSource,
 }
 
 impl Default for Wearer {
@@ -255,6 +258,7 @@ impl Default for Wearer {
             assist_kp_nm_per_rad: 300.0,
             assist_kd_nm_s_per_rad: 600.0,
             movement_s: 3.0,
+            coupling_follows: CouplingSource::Command,
         }
     }
 }
@@ -301,6 +305,10 @@ pub struct ActuatorSpec {
     /// Controller gains.
     #[serde(default)]
     pub pid: PidSpec,
+    /// Gains for multibody mode, if they differ: the closed-form joint (a small inertia and the
+    /// paper's damping) and the Rapier leg (the body's inertia, the wearer's damping) are
+    /// different plants. Default: `pid`.
+    pub pid_multibody: Option<PidSpec>,
     /// The valve.
     #[serde(default)]
     pub valve: ValveSpec,
@@ -613,11 +621,28 @@ impl ScenarioFile {
                     }
                 }
             }
-            let p = &a.pid;
-            non_negative(&f("pid.kp_dm3_min_per_deg"), p.kp_dm3_min_per_deg)?;
-            non_negative(&f("pid.ki_dm3_min_per_deg_s"), p.ki_dm3_min_per_deg_s)?;
-            non_negative(&f("pid.kd_dm3_min_s_per_deg"), p.kd_dm3_min_s_per_deg)?;
-            non_negative(&f("pid.derivative_filter_s"), p.derivative_filter_s)?;
+            for (name, p) in [
+                ("pid", Some(&a.pid)),
+                ("pid_multibody", a.pid_multibody.as_ref()),
+            ] {
+                let Some(p) = p else { continue };
+                non_negative(
+                    &f(&format!("{name}.kp_dm3_min_per_deg")),
+                    p.kp_dm3_min_per_deg,
+                )?;
+                non_negative(
+                    &f(&format!("{name}.ki_dm3_min_per_deg_s")),
+                    p.ki_dm3_min_per_deg_s,
+                )?;
+                non_negative(
+                    &f(&format!("{name}.kd_dm3_min_s_per_deg")),
+                    p.kd_dm3_min_s_per_deg,
+                )?;
+                non_negative(
+                    &f(&format!("{name}.derivative_filter_s")),
+                    p.derivative_filter_s,
+                )?;
+            }
             non_negative(&f("valve.delay_s"), a.valve.delay_s)?;
             positive(&f("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?;
             if !(a.valve.min_flow_dm3_min.is_finite() && a.valve.min_flow_dm3_min <= 0.0) {

@@ -104,6 +104,10 @@ pub struct CouplingServo {
     pub lag_s: f64,
     /// The lagged leader angle (joint coordinate, rad) and its rate.
     pub lagged: Option<(f64, f64)>,
+    /// Follow the wearer's intent for the leader (its command, smoothed) instead of its angle.
+    /// Following the angle feeds the servo's reaction back into the leader (an extending knee
+    /// pushes the tibia back, which asks for more knee); following the intent does not.
+    pub follows_intent: bool,
 }
 
 impl CouplingServo {
@@ -122,10 +126,13 @@ impl CouplingServo {
     }
 
     /// The joint angle the servo aims at now and its rate (rad, rad/s).
-    pub fn target(&self, leg: &Leg) -> (f64, f64) {
-        let (lead_q, lead_qdot) = self
-            .lagged
-            .unwrap_or((leg.q(self.leader), leg.qdot(self.leader)));
+    pub fn target(&self, leg: &Leg, leader_intent_q: Option<f64>) -> (f64, f64) {
+        let (lead_q, lead_qdot) = match (self.follows_intent, leader_intent_q) {
+            (true, Some(q)) => (q, 0.0),
+            _ => self
+                .lagged
+                .unwrap_or((leg.q(self.leader), leg.qdot(self.leader))),
+        };
         if self.ankle_follows_knee {
             let alpha = ThetaMap::KNEE.theta(lead_q).to_degrees();
             let beta = paper::coupled_ankle_deg(alpha).to_radians();
@@ -190,6 +197,7 @@ impl Multibody {
         hip_servo: Servo,
         lag_s: f64,
         assist: Servo,
+        follows_intent: bool,
     ) -> Result<Multibody, ScenarioError> {
         let asset = |e: softleg_leg::LegError| ScenarioError::Asset(e.to_string());
         let balance = Balance::for_leg(&leg).map_err(asset)?;
@@ -204,6 +212,7 @@ impl Multibody {
             servo,
             lag_s,
             lagged: None,
+            follows_intent,
         };
         match (has("knee"), has("ankle")) {
             (true, false) => servos.push(coupled(ankle, knee, true)),
@@ -242,14 +251,20 @@ impl Multibody {
 
     /// Sets the wearer's springs for the coming step and appends the wearer's explicit torques
     /// (gravity compensation) to [`Multibody::torques`], after the
-    /// actuators'. `setpoints_q` are the actuated joints' set-points (joint coordinates).
+    /// actuators'. `setpoints_q` are the wearer's intents for the actuated joints (joint
+    /// coordinates).
     pub fn prepare_wearer(&mut self, setpoints_q: &[f64], dt_s: f64) {
         for k in 0..self.servos.len() {
             self.servos[k].track(&self.leg, dt_s);
             let s = &self.servos[k];
+            let intent = self
+                .actuated
+                .iter()
+                .position(|j| *j == s.leader)
+                .and_then(|i| setpoints_q.get(i).copied());
             // The target's rate is left out: taken from a joint resting on its stop, it
             // chatters with the stop and the servo would feed that back.
-            let (target, _rate) = s.target(&self.leg);
+            let (target, _rate) = s.target(&self.leg, intent);
             let joint = s.joint;
             self.leg.set_joint_spring(joint, s.servo.kp, target);
             let explicit = -self.leg.gravity_torque_nm(joint);

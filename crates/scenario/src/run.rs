@@ -444,11 +444,15 @@ impl<'a> Runner<'a> {
             .map_err(|e| invalid("sensors".into(), e.to_string()))?;
             // Gains per degree and dm^3/min become SI: (m^3/s) per rad.
             let per_deg = dm3_min_to_m3_s(1.0) / 1f64.to_radians();
+            let gains = match (f.load, &a.pid_multibody) {
+                (LoadMode::Multibody, Some(p)) => p,
+                _ => &a.pid,
+            };
             let pid = Pid::new(PidGains {
-                kp: a.pid.kp_dm3_min_per_deg * per_deg,
-                ki: a.pid.ki_dm3_min_per_deg_s * per_deg,
-                kd: a.pid.kd_dm3_min_s_per_deg * per_deg,
-                derivative_filter_s: a.pid.derivative_filter_s,
+                kp: gains.kp_dm3_min_per_deg * per_deg,
+                ki: gains.ki_dm3_min_per_deg_s * per_deg,
+                kd: gains.kd_dm3_min_s_per_deg * per_deg,
+                derivative_filter_s: gains.derivative_filter_s,
                 out_min: dm3_min_to_m3_s(a.valve.min_flow_dm3_min),
                 out_max: dm3_min_to_m3_s(a.valve.max_flow_dm3_min),
             })
@@ -586,6 +590,7 @@ impl<'a> Runner<'a> {
                         kd: w.assist_kd_nm_s_per_rad,
                         effort_limit_nm: f64::INFINITY,
                     },
+                    w.coupling_follows == CouplingSource::Command,
                 )?))
             }
         };
