@@ -7,9 +7,11 @@
 //! The actuator is a `JointTorque` plugin: the leg asks it for a torque every physics step, and
 //! it answers from its air mass, the joint's bending angle and its plant (here the shipped
 //! Net_A and Net_B). A PID on the joint's true angle commands the valve every 50 ms. The other
-//! joints are held by PD servos with gravity compensation at their zero angles. It shows the
-//! API, not good control: the actuator starts in its free state, so the knee sinks under the
-//! load until the PID, behind the valve's 0.2 s delay, has inflated it.
+//! joints are held where they start by implicit joint springs with gravity compensation. The
+//! actuator starts in its free state, so the knee first sinks under the load until the PID,
+//! behind the valve's 0.2 s delay, has inflated it; then it opens to the target, 5 deg above the
+//! start. The start posture names the shipped leg's `ankle` and `hip`; for another URDF, change
+//! `initial_q` (an unknown joint name is refused with the names the file has).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,7 +21,6 @@ use softleg_actuator::{
     Pid, PidGains, Plant, PlantModel, Prediction, SoftActuator, SoftActuatorConfig,
 };
 use softleg_bench::GasConditions;
-use softleg_leg::wearer::Servo;
 use softleg_leg::{JointTorque, Leg, LegConfig, ThetaMap};
 use softleg_nets::{NetFile, OutsidePolicy};
 
@@ -28,13 +29,17 @@ fn main() -> Result<()> {
     let urdf = PathBuf::from(args.next().unwrap_or_else(|| "assets/leg.urdf".into()));
     let joint_name = args.next().unwrap_or_else(|| "knee".into());
 
-    // The leg with a 5 kg payload, starting with the actuated joint at q = -40 deg (140 deg of
-    // bending).
-    let start_q = (-40.0f64).to_radians();
+    // The leg with a 1 kg payload, the knee at q = -80 deg (100 deg of bending), the tibia tipped
+    // 19 deg forward and the trunk upright.
+    let start_q = (-80.0f64).to_radians();
     let config = LegConfig {
-        initial_q: vec![(joint_name.clone(), start_q)],
+        initial_q: vec![
+            (joint_name.clone(), start_q),
+            ("ankle".into(), 19f64.to_radians()),
+            ("hip".into(), 61f64.to_radians()),
+        ],
         dt_s: 0.002,
-        payload_kg: Some(5.0),
+        payload_kg: Some(1.0),
         ..LegConfig::default()
     };
     let mut leg = Leg::from_urdf_file(&urdf, &config).context("loading the leg")?;
@@ -46,8 +51,10 @@ fn main() -> Result<()> {
             NetFile::load(&PathBuf::from("assets/nets").join(f))?.1,
         ))
     };
+    let net_a = net("net_a.json")?;
+    let net_a_max_mass_g = net_a.inputs()[0].max;
     let model = PlantModel::Nets {
-        net_a: net("net_a.json")?,
+        net_a,
         net_b: net("net_b.json")?,
     };
     let plant = Plant::new(
@@ -59,7 +66,10 @@ fn main() -> Result<()> {
     // The bending angle is the interior knee angle: 180 deg + q.
     let map = ThetaMap::KNEE;
     let initial_mass_kg = plant.free_mass_kg(map.theta(start_q))?;
-    let mut actuator = SoftActuator::new(SoftActuatorConfig::new(map, initial_mass_kg), plant)?;
+    let mut config = SoftActuatorConfig::new(map, initial_mass_kg);
+    // The nets know nothing past their largest training mass: call the bag full there.
+    config.max_mass_kg = Some(net_a_max_mass_g * 1e-3);
+    let mut actuator = SoftActuator::new(config, plant)?;
 
     // A PID from angle error (rad) to flow (m^3/s), within the valve's +-70 dm^3/min.
     let max_flow = softleg_actuator::dm3_min_to_m3_s(70.0);
@@ -78,14 +88,19 @@ fn main() -> Result<()> {
         .filter(|n| **n != joint_name)
         .map(|n| leg.joint(n))
         .collect::<Result<_, _>>()?;
-    let holds: Vec<f64> = others.iter().map(|j| leg.q(*j)).collect();
-    let servo = Servo {
-        kp: 1000.0,
-        kd: 200.0,
-        effort_limit_nm: 500.0,
-    };
+    // The other joints hold still: an implicit spring and damper each (Rapier integrates them
+    // with the multibody, stable at this step), plus gravity compensation as a torque.
+    for j in &others {
+        let hold = leg.q(*j);
+        leg.set_joint_spring(*j, 1000.0, hold);
+        leg.set_joint_damping(*j, 200.0);
+    }
 
-    for tick in 0..150 {
+    // The wearer's muscles damp the actuated joint too: on its own, a push-only actuator behind
+    // a 0.2 s valve cannot steady a loaded joint (see the README's Scenarios section).
+    leg.set_joint_damping(joint, 300.0);
+
+    for tick in 0..200 {
         let t = tick as f64 * 0.05;
         let theta = map.theta(leg.q(joint));
         let flow = pid.update(target, theta, 0.05);
@@ -93,16 +108,17 @@ fn main() -> Result<()> {
         for _ in 0..25 {
             let mut torques: Vec<_> = others
                 .iter()
-                .zip(&holds)
-                .map(|(j, q)| {
-                    (
-                        *j,
-                        servo.torque(leg.q(*j), leg.qdot(*j), *q, 0.0, -leg.gravity_torque_nm(*j)),
-                    )
-                })
+                .map(|j| (*j, -leg.gravity_torque_nm(*j)))
                 .collect();
             torques.push((joint, actuator.torque(&leg.joint_state(joint))));
             leg.step(&torques);
+        }
+        if tick % 20 == 0 {
+            println!(
+                "t {t:.1}: {:.1} deg, {:.2} g",
+                map.theta(leg.q(joint)).to_degrees(),
+                actuator.mass_kg() * 1e3
+            );
         }
         if let Some(e) = actuator.fault() {
             anyhow::bail!("the actuator failed: {e}");

@@ -14,7 +14,8 @@ pub struct SoftActuatorConfig {
     /// The proportional valve.
     pub valve: ValveConfig,
     /// The relief valve opens above this gauge pressure (default 72 kPa, the top of the
-    /// paper's confidence range).
+    /// paper's confidence range). It vents through the flow sensor's line, so the sensor sees
+    /// the air it lets out.
     pub relief_gauge_pa: f64,
     /// A leak to atmosphere that the flow sensor does not see: volumetric flow (at actuator
     /// pressure) per pascal of gauge pressure, m^3/(s Pa). Zero: airtight.
@@ -280,6 +281,12 @@ impl SoftActuator {
                 .min(self.mass_kg);
             let vented = self.mass_kg - m_cap;
             self.ledger.vented_kg += vented;
+            // The relief valve sits on the line side of the flow sensor, so the sensor sees the
+            // vented air leave (as volume at the cap's density). Otherwise the estimator's
+            // integrated mass would keep air the actuator no longer holds.
+            let gas = self.plant.gas();
+            let density = softleg_pneumatics::gas::density_kg_m3(cap + gas.p_atm_pa, gas.temp_k);
+            self.flow_volume_m3 -= vented / density;
             self.mass_kg = m_cap;
             if self.venting.is_none() {
                 self.events.push(ActuatorEvent::ReliefOpened {

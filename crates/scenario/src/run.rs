@@ -224,6 +224,9 @@ struct Channel {
     feedback_rad: f64,
     /// The largest bending angle the joint can reach (its extension stop), rad.
     extension_stop_rad: f64,
+    /// The controller stops inflating when its estimated mass reaches this (the nets' top).
+    mass_limit_kg: f64,
+    at_mass_limit: bool,
     // Statistics over physics steps.
     peak_p_pa: f64,
     max_flow_m3_s: f64,
@@ -422,8 +425,9 @@ impl<'a> Runner<'a> {
                 relief_gauge_pa: a.relief_kpa * 1e3,
                 leak_m3_s_per_pa: dm3_min_to_m3_s(a.leak_dm3_min_per_kpa) * 1e-3,
                 initial_mass_kg,
-                // A neural plant knows nothing past its largest training mass: the bag is full
-                // there. The surrogate has its relief valve and its own domain.
+                // A neural plant knows nothing past its largest training mass: its bag is full
+                // there. The surrogate has no such edge; for both, the controller also stops
+                // inflating when its estimate reaches that mass (below).
                 max_mass_kg: match f.plant {
                     PlantKind::Nn => Some(assets.nets[0].1.inputs()[0].max * 1e-3),
                     PlantKind::Bench => None,
@@ -483,6 +487,8 @@ impl<'a> Runner<'a> {
                 intent_rad: start_rad,
                 feedback_rad: start_rad,
                 extension_stop_rad: range_deg[1].to_radians(),
+                mass_limit_kg: assets.nets[2].1.inputs()[0].max * 1e-3,
+                at_mass_limit: false,
                 peak_p_pa: f64::NEG_INFINITY,
                 max_flow_m3_s: 0.0,
                 min_flow_m3_s: 0.0,
@@ -736,7 +742,21 @@ impl<'a> Runner<'a> {
                 Feedback::Estimated => est.theta_rad,
             };
             ch.feedback_rad = measured;
-            let hi = if ch.actuator.is_full() {
+            // The controller's own limit: past the largest mass its nets were fitted on, its
+            // estimate is blind, so it stops adding air (and says so once).
+            let at_top = est.mass_kg >= ch.mass_limit_kg;
+            if at_top && !ch.at_mass_limit {
+                self.events.push(Event {
+                    time_s: t,
+                    joint: ch.joint.clone(),
+                    what: format!(
+                        "estimated air mass at the nets' top ({:.2} g): inflow stopped",
+                        ch.mass_limit_kg * 1e3
+                    ),
+                });
+            }
+            ch.at_mass_limit = at_top;
+            let hi = if at_top || ch.actuator.is_full() {
                 0.0
             } else {
                 f64::INFINITY

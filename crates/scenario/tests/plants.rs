@@ -1,0 +1,67 @@
+//! The plant options: the calibrated surrogate as the plant (the nets then only estimate) and
+//! the paper's backward-difference form.
+#![allow(clippy::unwrap_used)]
+
+use softleg_scenario::file::PredictionSpec;
+use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario};
+
+fn ankle_closed_form() -> Scenario {
+    let mut s = Scenario::shipped("ankle_45kg").unwrap();
+    s.file.load = LoadMode::ClosedForm;
+    s
+}
+
+#[test]
+fn the_surrogate_as_plant_still_reaches_the_ankle_target_on_estimated_feedback() {
+    let mut s = ankle_closed_form();
+    s.file.plant = PlantKind::Bench;
+    let out = s.run().unwrap();
+    let a = &out.summary.actuators["ankle"];
+    assert!(out.summary.completed);
+    assert!((a.final_angle_deg - 86.0).abs() < 1.0, "{a:?}");
+    // The nets estimate a plant they were fitted to: the estimate stays within a degree.
+    assert!(a.rms_estimate_error_deg < 1.0, "{a:?}");
+}
+
+#[test]
+fn the_backward_difference_form_changes_the_ankle_run_by_little() {
+    // At a 2 ms physics step the one-step extrapolation of Eq. 14-15 is a small correction.
+    let direct = ankle_closed_form().run().unwrap();
+    let mut s = ankle_closed_form();
+    s.file.nets.prediction = PredictionSpec::BackwardDifference;
+    let bd = s.run().unwrap();
+    let (a, b) = (
+        &direct.summary.actuators["ankle"],
+        &bd.summary.actuators["ankle"],
+    );
+    assert!(
+        (a.final_angle_deg - b.final_angle_deg).abs() < 0.5,
+        "{a:?} {b:?}"
+    );
+    assert!((a.peak_pressure_kpa - b.peak_pressure_kpa).abs() < 0.5);
+    assert_ne!(
+        direct.series.to_csv(),
+        bd.series.to_csv(),
+        "the option must do something"
+    );
+}
+
+#[test]
+fn on_the_leg_the_surrogate_plant_stands_up_with_measured_feedback() {
+    // The harder test: the physical surrogate on the Rapier leg. With the true angle fed back
+    // the squat-to-stand completes; with the estimate it does not (see the README), because the
+    // leg drives the actuators into states the quasi-static bench data never had.
+    let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    s.file.plant = PlantKind::Bench;
+    s.file.feedback = Feedback::Measured;
+    let out = s.run().unwrap();
+    assert!(out.summary.completed, "{:?}", out.summary.events);
+    s.file.feedback = Feedback::Estimated;
+    let est = s.run().unwrap();
+    for (joint, a) in &est.summary.actuators {
+        println!(
+            "estimated feedback, {joint}: completed {}, final {:.1} deg, estimate error RMS {:.2} deg",
+            est.summary.completed, a.final_angle_deg, a.rms_estimate_error_deg
+        );
+    }
+}
