@@ -15,6 +15,12 @@ pub fn coupled_ankle_deg(knee_deg: f64) -> f64 {
     COUPLING_S * (knee_deg - 40.0) + 60.0
 }
 
+/// Eq. 25 the other way: the knee angle alpha that goes with an ankle angle beta, held within
+/// the squat-to-stand range 40..180 deg (degrees in, degrees out).
+pub fn coupled_knee_deg(ankle_deg: f64) -> f64 {
+    (40.0 + (ankle_deg - 60.0) / COUPLING_S).clamp(40.0, 180.0)
+}
+
 /// Eq. 26/28: the knee's load torque for payload W (kg) at ankle angle beta (deg), N m.
 pub fn knee_load_nm(payload_kg: f64, ankle_deg: f64) -> f64 {
     PAPER_G_M_S2 * payload_kg * (TIBIA_LENGTH_M * ankle_deg.to_radians().cos() - GRAVITY_LINE_X1_M)

@@ -142,7 +142,7 @@ impl CouplingServo {
             )
         } else {
             let beta = ThetaMap::ANKLE.theta(lead_q).to_degrees();
-            let alpha = (40.0 + (beta - 60.0) / paper::COUPLING_S).clamp(40.0, 180.0);
+            let alpha = paper::coupled_knee_deg(beta);
             (
                 ThetaMap::KNEE.q(alpha.to_radians()),
                 ThetaMap::KNEE.sign * ThetaMap::ANKLE.theta_dot(lead_qdot) / paper::COUPLING_S,

@@ -200,7 +200,7 @@ fn couple(leader_joint: &str, leader_rad: f64) -> f64 {
     let follower = if leader_joint == "knee" {
         paper::coupled_ankle_deg(deg)
     } else {
-        (40.0 + (deg - 60.0) / paper::COUPLING_S).clamp(40.0, 180.0)
+        paper::coupled_knee_deg(deg)
     };
     follower.to_radians()
 }
@@ -278,6 +278,111 @@ fn policy(spec: OutsidePolicySpec) -> OutsidePolicy {
 
 fn invalid(field: String, message: String) -> ScenarioError {
     ScenarioError::Invalid { field, message }
+}
+
+/// The paper's mechanics for each actuator's joint.
+fn closed_form_mechanics(
+    f: &ScenarioFile,
+    channels: &[Channel],
+) -> Result<Mechanics, ScenarioError> {
+    let mut joints = Vec::new();
+    for (i, (a, ch)) in f.actuators.iter().zip(channels).enumerate() {
+        let (law, c, k) = match a.joint.as_str() {
+            "ankle" => (LoadLaw::Ankle, 1.0, 0.05),
+            "knee" => (LoadLaw::Knee, 2.5, 0.02),
+            other => {
+                return Err(invalid(
+                    format!("actuators[{i}].joint"),
+                    format!(
+                        "closed-form mode has the paper's loads for knee and ankle only, not '{other}'"
+                    ),
+                ));
+            }
+        };
+        let stop_rad = a.closed_form.stop_deg.unwrap_or(a.start_deg).to_radians();
+        joints.push(ClosedFormJoint {
+            law,
+            payload_kg: f.payload_kg,
+            damping_nm_s_per_rad: a.closed_form.damping_nm_s_per_rad.unwrap_or(c),
+            stiffness_nm_per_rad: a.closed_form.stiffness_nm_per_rad.unwrap_or(k),
+            stop_rad,
+            upper_stop_rad: std::f64::consts::PI,
+            theta_rad: ch.start_rad.max(stop_rad),
+            omega_rad_s: 0.0,
+        });
+    }
+    Ok(Mechanics::ClosedForm(joints))
+}
+
+/// The Rapier leg in its start posture, with the wearer; sets each channel's joint.
+fn multibody_mechanics(
+    f: &ScenarioFile,
+    assets: &Assets,
+    channels: &mut [Channel],
+) -> Result<Mechanics, ScenarioError> {
+    let mut config = LegConfig {
+        payload_kg: Some(f.payload_kg),
+        dt_s: f.physics.dt_s,
+        gravity_m_s2: f.physics.gravity_m_s2,
+        ..LegConfig::default()
+    };
+    if f.physics.segments == Segments::NearMassless {
+        config.segment_mass_fraction_of_payload = Some(1e-3);
+    }
+    // The start posture: actuated joints at their start angles, the coupled joint
+    // where the coupling puts it, the hip where balance puts it.
+    let start = |name: &str| {
+        channels
+            .iter()
+            .find(|c| c.joint == name)
+            .map(|c| c.start_rad)
+    };
+    let knee_deg = start("knee").map(f64::to_degrees);
+    let ankle_deg = start("ankle").map(f64::to_degrees);
+    let (knee_deg, ankle_deg) = match (knee_deg, ankle_deg) {
+        (Some(k), Some(a)) => (k, a),
+        (Some(k), None) => (k, paper::coupled_ankle_deg(k)),
+        (None, Some(a)) => (paper::coupled_knee_deg(a), a),
+        (None, None) => (40.0, 60.0),
+    };
+    config.initial_q = vec![
+        ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
+        ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
+    ];
+    let leg_error = |e: softleg_leg::LegError| ScenarioError::Asset(e.to_string());
+    let mut leg = Leg::new(assets.description.clone(), &config).map_err(leg_error)?;
+    let balance = softleg_leg::wearer::Balance::for_leg(&leg).map_err(leg_error)?;
+    let hip_q = balance.hip_target(&leg).q_rad;
+    leg.set_posture(&[(balance.hip, hip_q)])
+        .map_err(leg_error)?;
+    for ch in channels.iter_mut() {
+        ch.joint_id = Some(leg.joint(&ch.joint).map_err(leg_error)?);
+    }
+    let w = &f.wearer;
+    let servo = Servo {
+        kp: w.servo_kp_nm_per_rad,
+        kd: w.servo_kd_nm_s_per_rad,
+        effort_limit_nm: f64::INFINITY,
+    };
+    let hip_servo = Servo {
+        kp: w.hip_kp_nm_per_rad,
+        kd: w.hip_kd_nm_s_per_rad,
+        effort_limit_nm: f64::INFINITY,
+    };
+    let names: Vec<&str> = channels.iter().map(|c| c.joint.as_str()).collect();
+    Ok(Mechanics::Multibody(Box::new(Multibody::new(
+        leg,
+        &names,
+        servo,
+        hip_servo,
+        w.reaction_lag_s,
+        Servo {
+            kp: w.assist_kp_nm_per_rad,
+            kd: w.assist_kd_nm_s_per_rad,
+            effort_limit_nm: f64::INFINITY,
+        },
+        w.coupling_follows == CouplingSource::Command,
+    )?)))
 }
 
 impl<'a> Runner<'a> {
@@ -502,103 +607,8 @@ impl<'a> Runner<'a> {
             });
         }
         let mechanics = match f.load {
-            LoadMode::ClosedForm => {
-                let mut joints = Vec::new();
-                for (i, (a, ch)) in f.actuators.iter().zip(&channels).enumerate() {
-                    let (law, c, k) = match a.joint.as_str() {
-                        "ankle" => (LoadLaw::Ankle, 1.0, 0.05),
-                        "knee" => (LoadLaw::Knee, 2.5, 0.02),
-                        other => {
-                            return Err(invalid(
-                                format!("actuators[{i}].joint"),
-                                format!(
-                                    "closed-form mode has the paper's loads for knee and ankle only, not '{other}'"
-                                ),
-                            ));
-                        }
-                    };
-                    let stop_rad = a.closed_form.stop_deg.unwrap_or(a.start_deg).to_radians();
-                    joints.push(ClosedFormJoint {
-                        law,
-                        payload_kg: f.payload_kg,
-                        damping_nm_s_per_rad: a.closed_form.damping_nm_s_per_rad.unwrap_or(c),
-                        stiffness_nm_per_rad: a.closed_form.stiffness_nm_per_rad.unwrap_or(k),
-                        stop_rad,
-                        upper_stop_rad: std::f64::consts::PI,
-                        theta_rad: ch.start_rad.max(stop_rad),
-                        omega_rad_s: 0.0,
-                    });
-                }
-                Mechanics::ClosedForm(joints)
-            }
-            LoadMode::Multibody => {
-                let mut config = LegConfig {
-                    payload_kg: Some(f.payload_kg),
-                    dt_s,
-                    gravity_m_s2: f.physics.gravity_m_s2,
-                    ..LegConfig::default()
-                };
-                if f.physics.segments == Segments::NearMassless {
-                    config.segment_mass_fraction_of_payload = Some(1e-3);
-                }
-                // The start posture: actuated joints at their start angles, the coupled joint
-                // where the coupling puts it, the hip where balance puts it.
-                let start = |name: &str| {
-                    channels
-                        .iter()
-                        .find(|c| c.joint == name)
-                        .map(|c| c.start_rad)
-                };
-                let knee_deg = start("knee").map(f64::to_degrees);
-                let ankle_deg = start("ankle").map(f64::to_degrees);
-                let (knee_deg, ankle_deg) = match (knee_deg, ankle_deg) {
-                    (Some(k), Some(a)) => (k, a),
-                    (Some(k), None) => (k, paper::coupled_ankle_deg(k)),
-                    (None, Some(a)) => (
-                        (40.0 + (a - 60.0) / paper::COUPLING_S).clamp(40.0, 180.0),
-                        a,
-                    ),
-                    (None, None) => (40.0, 60.0),
-                };
-                config.initial_q = vec![
-                    ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
-                    ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
-                ];
-                let leg_error = |e: softleg_leg::LegError| ScenarioError::Asset(e.to_string());
-                let mut leg = Leg::new(assets.description.clone(), &config).map_err(leg_error)?;
-                let balance = softleg_leg::wearer::Balance::for_leg(&leg).map_err(leg_error)?;
-                let hip_q = balance.hip_target(&leg).q_rad;
-                leg.set_posture(&[(balance.hip, hip_q)])
-                    .map_err(leg_error)?;
-                for ch in &mut channels {
-                    ch.joint_id = Some(leg.joint(&ch.joint).map_err(leg_error)?);
-                }
-                let w = &f.wearer;
-                let servo = Servo {
-                    kp: w.servo_kp_nm_per_rad,
-                    kd: w.servo_kd_nm_s_per_rad,
-                    effort_limit_nm: f64::INFINITY,
-                };
-                let hip_servo = Servo {
-                    kp: w.hip_kp_nm_per_rad,
-                    kd: w.hip_kd_nm_s_per_rad,
-                    effort_limit_nm: leg.effort_limit_nm(balance.hip),
-                };
-                let names: Vec<&str> = channels.iter().map(|c| c.joint.as_str()).collect();
-                Mechanics::Multibody(Box::new(Multibody::new(
-                    leg,
-                    &names,
-                    servo,
-                    hip_servo,
-                    w.reaction_lag_s,
-                    Servo {
-                        kp: w.assist_kp_nm_per_rad,
-                        kd: w.assist_kd_nm_s_per_rad,
-                        effort_limit_nm: f64::INFINITY,
-                    },
-                    w.coupling_follows == CouplingSource::Command,
-                )?))
-            }
+            LoadMode::ClosedForm => closed_form_mechanics(f, &channels)?,
+            LoadMode::Multibody => multibody_mechanics(f, assets, &mut channels)?,
         };
         Ok(Runner {
             scenario,
