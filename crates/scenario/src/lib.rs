@@ -17,12 +17,14 @@
 
 pub mod file;
 pub mod mechanics;
+pub mod observe;
 mod run;
 mod series;
 pub mod shipped;
 mod summary;
 
 pub use file::{Feedback, LoadMode, PlantKind, ScenarioFile};
+pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
 pub use run::{Assets, RunOutput, Scenario, sha256_hex, theta_map};
 pub use series::Series;
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};

@@ -21,6 +21,7 @@ use crate::file::{
     ScenarioFile, Segments,
 };
 use crate::mechanics::{ClosedFormJoint, LoadLaw, Multibody};
+use crate::observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
 use crate::series::Series;
 use crate::summary::{ActuatorSummary, Event, Provenance, Summary};
 use crate::{ScenarioError, shipped};
@@ -151,8 +152,13 @@ impl Scenario {
 
     /// Runs the scenario.
     pub fn run(&self) -> Result<RunOutput, ScenarioError> {
+        self.run_observed(&mut Unobserved)
+    }
+
+    /// Runs the scenario with an observer (a recorder) watching.
+    pub fn run_observed(&self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
         let assets = self.assets()?;
-        Runner::new(self, &assets)?.run()
+        Runner::new(self, &assets)?.run(observer)
     }
 }
 
@@ -266,6 +272,45 @@ struct Runner<'a> {
     wearer_work_j: f64,
     events: Vec<Event>,
     balance_short: bool,
+    /// Events handed to the observer so far: the runner's own, and each actuator's.
+    emitted: usize,
+    emitted_per_channel: Vec<usize>,
+}
+
+/// The event of a completed run: the targets reached at `time_s` and held.
+fn completion_event(time_s: f64, hold_s: f64) -> Event {
+    Event {
+        time_s,
+        joint: String::new(),
+        what: format!("target reached and held for {hold_s} s"),
+    }
+}
+
+/// An actuator's event as a run event.
+fn actuator_event(joint: &str, e: &ActuatorEvent) -> Event {
+    let (time_s, what) = match e {
+        ActuatorEvent::ReliefOpened { time_s, p_gauge_pa } => (
+            *time_s,
+            format!("relief valve opened at {:.2} kPa", p_gauge_pa * 1e-3),
+        ),
+        ActuatorEvent::ReliefClosed { time_s, vented_kg } => (
+            *time_s,
+            format!("relief valve closed after venting {:.4} g", vented_kg * 1e3),
+        ),
+        ActuatorEvent::Empty { time_s } => (
+            *time_s,
+            "the valve drew the actuator empty; outflow cut".into(),
+        ),
+        ActuatorEvent::Full { time_s } => (
+            *time_s,
+            "the bag is full (the nets' largest mass); inflow cut".into(),
+        ),
+    };
+    Event {
+        time_s,
+        joint: joint.to_string(),
+        what,
+    }
 }
 
 fn policy(spec: OutsidePolicySpec) -> OutsidePolicy {
@@ -606,6 +651,7 @@ impl<'a> Runner<'a> {
                 outside_active: false,
             });
         }
+        let channels_len = channels.len();
         let mechanics = match f.load {
             LoadMode::ClosedForm => closed_form_mechanics(f, &channels)?,
             LoadMode::Multibody => multibody_mechanics(f, assets, &mut channels)?,
@@ -620,6 +666,8 @@ impl<'a> Runner<'a> {
             wearer_work_j: 0.0,
             events: Vec::new(),
             balance_short: false,
+            emitted: 0,
+            emitted_per_channel: vec![0; channels_len],
         })
     }
 
@@ -634,7 +682,7 @@ impl<'a> Runner<'a> {
         }
     }
 
-    fn run(mut self) -> Result<RunOutput, ScenarioError> {
+    fn run(mut self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
         let clock = Instant::now();
         let f = &self.scenario.file;
         let period = f.control.period_s;
@@ -642,24 +690,134 @@ impl<'a> Runner<'a> {
         let mut series = Series::new(self.columns());
         let mut row = Vec::with_capacity(series.columns().len());
         let mut steps: u64 = 0;
+        let provenance = self.provenance();
+        let (actuated, wearer_joints) = self.joint_names();
+        observer.start(&Start {
+            name: &self.scenario.name,
+            scenario: f,
+            provenance: &provenance,
+            description: &self.assets.description,
+            actuated,
+            wearer_joints,
+        })?;
+        let frame_period = observer.period_s();
+        let mut next_frame_s = 0.0;
+        let mut frames = vec![ActuatorFrame::default(); self.channels.len()];
+        let mut wearer = Vec::new();
         for k in 0..=ticks {
             let t = k as f64 * period;
             row.clear();
             row.push(t);
             self.control(t, &mut row)?;
             series.push(&row);
-            if k == ticks {
-                break;
-            }
-            for s in 0..self.substeps {
+            self.emit_events(observer)?;
+            for s in 0..=self.substeps {
                 let ts = t + s as f64 * self.dt_s;
+                if ts >= next_frame_s - 1e-9 && (s < self.substeps || k == ticks) {
+                    self.frames(&mut frames, &mut wearer);
+                    observer.frame(&Frame {
+                        time_s: ts,
+                        step: steps,
+                        actuators: &frames,
+                        wearer_torques_nm: &wearer,
+                        leg: match &self.mechanics {
+                            Mechanics::Multibody(m) => Some(&m.leg),
+                            Mechanics::ClosedForm(_) => None,
+                        },
+                    })?;
+                    next_frame_s += frame_period;
+                }
+                if k == ticks || s == self.substeps {
+                    break;
+                }
                 self.physics_step(ts)?;
                 steps += 1;
             }
         }
         let wall_s = clock.elapsed().as_secs_f64();
         let summary = self.summarize(steps, wall_s);
+        self.emit_events(observer)?;
+        // The completion is known only now.
+        if let Some(t) = summary.completed_at_s {
+            observer.event(&completion_event(t, f.completion.hold_s))?;
+        }
+        observer.finish(&summary)?;
         Ok(RunOutput { series, summary })
+    }
+
+    /// The actuated joints and the wearer's other joints, by name.
+    fn joint_names(&self) -> (Vec<String>, Vec<String>) {
+        let actuated = self.channels.iter().map(|c| c.joint.clone()).collect();
+        let wearer = match &self.mechanics {
+            Mechanics::Multibody(m) => {
+                let names = m.leg.joint_names();
+                m.servos
+                    .iter()
+                    .map(|s| s.joint)
+                    .chain([m.balance.hip])
+                    .map(|j| names[j.0].to_string())
+                    .collect()
+            }
+            Mechanics::ClosedForm(_) => Vec::new(),
+        };
+        (actuated, wearer)
+    }
+
+    /// The state now, for an observer.
+    fn frames(&self, frames: &mut [ActuatorFrame], wearer: &mut Vec<f64>) {
+        for (i, (ch, fr)) in self.channels.iter().zip(frames.iter_mut()).enumerate() {
+            let r = ch.actuator.readout();
+            let est = ch.estimator.last().copied().unwrap_or_default();
+            let (load, wearer_torque) = match &self.mechanics {
+                Mechanics::ClosedForm(j) => (j[i].load_nm(), 0.0),
+                Mechanics::Multibody(m) => (
+                    f64::NAN,
+                    ch.joint_id
+                        .map_or(0.0, |id| m.leg.spring_damper_torque_nm(id)),
+                ),
+            };
+            *fr = ActuatorFrame {
+                command_deg: ch.setpoint_rad.to_degrees(),
+                angle_deg: self.theta(i).to_degrees(),
+                estimate_deg: est.theta_rad.to_degrees(),
+                mass_g: ch.actuator.mass_kg() * 1e3,
+                mass_estimate_g: est.mass_kg * 1e3,
+                pressure_kpa: r.p_gauge_pa * 1e-3,
+                torque_nm: r.torque_nm,
+                torque_estimate_nm: est.torque_nm,
+                flow_command_dm3_min: m3_s_to_dm3_min(ch.actuator.valve().commanded_m3_s()),
+                flow_dm3_min: m3_s_to_dm3_min(r.flow_m3_s),
+                load_nm: load,
+                wearer_torque_nm: wearer_torque,
+            };
+        }
+        wearer.clear();
+        if let Mechanics::Multibody(m) = &self.mechanics {
+            for s in &m.servos {
+                wearer.push(m.wearer_torque_nm(s.joint));
+            }
+            wearer.push(m.wearer_torque_nm(m.balance.hip));
+        }
+    }
+
+    /// Hands the events that happened since the last call to the observer, in time order.
+    fn emit_events(&mut self, observer: &mut dyn Observer) -> Result<(), ScenarioError> {
+        let mut fresh: Vec<Event> = self.events[self.emitted..].to_vec();
+        self.emitted = self.events.len();
+        for (ch, seen) in self
+            .channels
+            .iter()
+            .zip(self.emitted_per_channel.iter_mut())
+        {
+            let all = ch.actuator.events();
+            fresh.extend(all[*seen..].iter().map(|e| actuator_event(&ch.joint, e)));
+            *seen = all.len();
+        }
+        fresh.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        for e in &fresh {
+            observer.event(e)?;
+        }
+        Ok(())
     }
 
     fn columns(&self) -> Vec<String> {
@@ -919,6 +1077,21 @@ impl<'a> Runner<'a> {
         Ok(())
     }
 
+    fn provenance(&self) -> Provenance {
+        Provenance {
+            softleg_version: env!("CARGO_PKG_VERSION").to_string(),
+            scenario_sha256: self.scenario.source_sha256.clone(),
+            urdf_sha256: self.assets.urdf_sha256.clone(),
+            nets_sha256: self
+                .assets
+                .nets
+                .iter()
+                .map(|(name, _, sha)| (name.clone(), sha.clone()))
+                .collect(),
+            seed: self.scenario.file.seed,
+        }
+    }
+
     fn summarize(&self, steps: u64, wall_s: f64) -> Summary {
         let f = &self.scenario.file;
         let c = &f.completion;
@@ -951,37 +1124,12 @@ impl<'a> Runner<'a> {
         let mut actuators = BTreeMap::new();
         for ch in &self.channels {
             for e in ch.actuator.events() {
-                events.push(match e {
-                    ActuatorEvent::ReliefOpened { time_s, p_gauge_pa } => Event {
-                        time_s: *time_s,
-                        joint: ch.joint.clone(),
-                        what: format!("relief valve opened at {:.2} kPa", p_gauge_pa * 1e-3),
-                    },
-                    ActuatorEvent::ReliefClosed { time_s, vented_kg } => Event {
-                        time_s: *time_s,
-                        joint: ch.joint.clone(),
-                        what: format!("relief valve closed after venting {:.4} g", vented_kg * 1e3),
-                    },
-                    ActuatorEvent::Empty { time_s } => Event {
-                        time_s: *time_s,
-                        joint: ch.joint.clone(),
-                        what: "the valve drew the actuator empty; outflow cut".into(),
-                    },
-                    ActuatorEvent::Full { time_s } => Event {
-                        time_s: *time_s,
-                        joint: ch.joint.clone(),
-                        what: "the bag is full (the nets' largest mass); inflow cut".into(),
-                    },
-                });
+                events.push(actuator_event(&ch.joint, e));
             }
             actuators.insert(ch.joint.clone(), ch.summary(tol));
         }
         if let Some(t) = completed_at {
-            events.push(Event {
-                time_s: t,
-                joint: String::new(),
-                what: format!("target reached and held for {} s", c.hold_s),
-            });
+            events.push(completion_event(t, c.hold_s));
         }
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         let outside: u64 = self
@@ -1012,18 +1160,7 @@ impl<'a> Runner<'a> {
             wall_s,
             actuators,
             events,
-            provenance: Provenance {
-                softleg_version: env!("CARGO_PKG_VERSION").to_string(),
-                scenario_sha256: self.scenario.source_sha256.clone(),
-                urdf_sha256: self.assets.urdf_sha256.clone(),
-                nets_sha256: self
-                    .assets
-                    .nets
-                    .iter()
-                    .map(|(name, _, sha)| (name.clone(), sha.clone()))
-                    .collect(),
-                seed: f.seed,
-            },
+            provenance: self.provenance(),
         }
     }
 }

@@ -1,0 +1,106 @@
+//! Watching a run as it goes: what a recorder sees.
+
+use softleg_leg::{Leg, LegDescription};
+
+use crate::{Event, Provenance, ScenarioError, ScenarioFile, Summary};
+
+/// What an observer learns before the first step.
+#[derive(Debug)]
+pub struct Start<'a> {
+    /// The run's name.
+    pub name: &'a str,
+    /// The scenario as run (with overrides).
+    pub scenario: &'a ScenarioFile,
+    /// Versions and hashes.
+    pub provenance: &'a Provenance,
+    /// The leg's description (links, joints, shapes).
+    pub description: &'a LegDescription,
+    /// The actuated joints, in the order of [`Frame::actuators`].
+    pub actuated: Vec<String>,
+    /// The joints the wearer acts on besides the actuated ones (multibody), in the order of
+    /// [`Frame::wearer_torques_nm`].
+    pub wearer_joints: Vec<String>,
+}
+
+/// One actuator at one instant. Angles are bending angles; values the controller sets (command,
+/// estimate, commanded flow) are those of its last control period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorFrame {
+    /// The controller's set-point, deg.
+    pub command_deg: f64,
+    /// The true angle, deg.
+    pub angle_deg: f64,
+    /// The estimator's angle, deg.
+    pub estimate_deg: f64,
+    /// Air mass, g.
+    pub mass_g: f64,
+    /// The estimator's air mass, g.
+    pub mass_estimate_g: f64,
+    /// Gauge pressure, kPa.
+    pub pressure_kpa: f64,
+    /// Torque applied, N m.
+    pub torque_nm: f64,
+    /// The estimator's torque, N m.
+    pub torque_estimate_nm: f64,
+    /// Flow the controller asked for, dm^3/min.
+    pub flow_command_dm3_min: f64,
+    /// Flow the valve delivers (after its delay), dm^3/min.
+    pub flow_dm3_min: f64,
+    /// The joint's load torque (closed-form mode; NaN on the leg, where it is not a separate
+    /// quantity), N m.
+    pub load_nm: f64,
+    /// The wearer's assist torque on this joint (multibody), N m.
+    pub wearer_torque_nm: f64,
+}
+
+/// The state at one instant.
+#[derive(Debug)]
+pub struct Frame<'a> {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Physics steps taken.
+    pub step: u64,
+    /// One per actuated joint.
+    pub actuators: &'a [ActuatorFrame],
+    /// The wearer's torques on the other joints, N m.
+    pub wearer_torques_nm: &'a [f64],
+    /// The leg (multibody mode).
+    pub leg: Option<&'a Leg>,
+}
+
+/// Something that watches a run: it is shown a [`Frame`] every [`Observer::period_s`] of
+/// simulated time, every event as it happens, and the summary at the end.
+pub trait Observer {
+    /// How often it wants a frame, s of simulated time.
+    fn period_s(&self) -> f64;
+    /// Before the first step.
+    fn start(&mut self, start: &Start) -> Result<(), ScenarioError>;
+    /// At each period.
+    fn frame(&mut self, frame: &Frame) -> Result<(), ScenarioError>;
+    /// As each event happens.
+    fn event(&mut self, event: &Event) -> Result<(), ScenarioError>;
+    /// After the last step.
+    fn finish(&mut self, summary: &Summary) -> Result<(), ScenarioError>;
+}
+
+/// An observer that watches nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Unobserved;
+
+impl Observer for Unobserved {
+    fn period_s(&self) -> f64 {
+        f64::INFINITY
+    }
+    fn start(&mut self, _: &Start) -> Result<(), ScenarioError> {
+        Ok(())
+    }
+    fn frame(&mut self, _: &Frame) -> Result<(), ScenarioError> {
+        Ok(())
+    }
+    fn event(&mut self, _: &Event) -> Result<(), ScenarioError> {
+        Ok(())
+    }
+    fn finish(&mut self, _: &Summary) -> Result<(), ScenarioError> {
+        Ok(())
+    }
+}
