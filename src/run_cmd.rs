@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use softleg_record::{RecordConfig, RrdRecorder};
 use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario, shipped};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -46,6 +47,12 @@ pub struct RunArgs {
     /// Print the summary JSON instead of the short table.
     #[arg(long)]
     json: bool,
+    /// Do not write the Rerun recording (DIR/NAME.rrd).
+    #[arg(long)]
+    no_rrd: bool,
+    /// Recording period, ms of simulated time.
+    #[arg(long, default_value_t = 10.0)]
+    rrd_period_ms: f64,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -76,11 +83,23 @@ pub fn run(args: RunArgs) -> Result<()> {
         f.physics.dt_s = dt;
     }
     f.validate().context("--dt-s")?;
-    let out = scenario
-        .run()
-        .with_context(|| format!("scenario {}", scenario.name))?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let rrd = args.out.join(format!("{}.rrd", scenario.name));
+    let out = if args.no_rrd {
+        scenario.run()
+    } else {
+        let config = RecordConfig {
+            period_s: args.rrd_period_ms * 1e-3,
+            ..RecordConfig::default()
+        };
+        let mut recorder = RrdRecorder::to_file(&rrd, config).context("--rrd-period-ms")?;
+        let out = scenario.run_observed(&mut recorder);
+        // The file's footer is written here, whether or not the run failed.
+        recorder.close()?;
+        out
+    }
+    .with_context(|| format!("scenario {}", scenario.name))?;
     let csv = args.out.join(format!("{}.csv", scenario.name));
     std::fs::write(&csv, out.series.to_csv())
         .with_context(|| format!("cannot write {}", csv.display()))?;
@@ -136,6 +155,15 @@ pub fn run(args: RunArgs) -> Result<()> {
             a.min_flow_dm3_min
         );
     }
-    println!("wrote {} and {}", csv.display(), json_path.display());
+    if args.no_rrd {
+        println!("wrote {} and {}", csv.display(), json_path.display());
+    } else {
+        println!(
+            "wrote {}, {} and {}",
+            csv.display(),
+            json_path.display(),
+            rrd.display()
+        );
+    }
     Ok(())
 }

@@ -274,3 +274,47 @@ fn multibody_squat_to_stand_completes_with_the_45_kg_payload() {
         assert!((e - t).abs() < 2.0, "{joint}: {e} vs {t}");
     }
 }
+
+#[test]
+fn a_run_writes_its_recording_unless_told_not_to() {
+    let dir = scratch("rrd");
+    let out = dir.to_str().unwrap();
+    let rrd = dir.join("ankle_45kg.rrd");
+    let o = softleg(&[
+        "run",
+        "scenarios/ankle_45kg.toml",
+        "--load",
+        "closed-form",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let contents = softleg_record::Contents::read(&rrd).unwrap();
+    assert_eq!(contents.scalars["plots/ankle/angle/true"].len(), 1601);
+    // Closed-form mode has the load and no leg.
+    assert!(contents.scalars.contains_key("plots/ankle/torque/load"));
+    assert!(!contents.entities.contains_key("world/foot/tibia"));
+    std::fs::remove_file(&rrd).unwrap();
+    let o = softleg(&[
+        "run",
+        "scenarios/ankle_45kg.toml",
+        "--load",
+        "closed-form",
+        "--no-rrd",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success());
+    assert!(!rrd.exists());
+    assert_refused(
+        &[
+            "run",
+            "scenarios/ankle_45kg.toml",
+            "--rrd-period-ms",
+            "0",
+            "--out",
+            out,
+        ],
+        "recording period",
+    );
+}

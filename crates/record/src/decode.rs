@@ -1,0 +1,82 @@
+//! Reading a recording back with Rerun's own decoder: what the tests (and a user checking a
+//! file) need.
+
+use std::collections::BTreeMap;
+use std::io::BufReader;
+use std::path::Path;
+
+use rerun::StoreKind;
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+use crate::RecordError;
+
+/// The recording's data, decoded: every entity path, and each scalar series as
+/// `(sim_time_s, value)` in time order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Contents {
+    /// Entity path -> number of rows logged to it.
+    pub entities: BTreeMap<String, usize>,
+    /// Entity path -> scalar samples.
+    pub scalars: BTreeMap<String, Vec<(f64, f64)>>,
+    /// Text-log lines.
+    pub text_log: Vec<String>,
+    /// Whether a blueprint travelled with the recording.
+    pub has_blueprint: bool,
+}
+
+impl Contents {
+    /// Decodes a file. A file cut short (a run killed midway) yields what was written before
+    /// the cut; a file that is not an `.rrd` at all is an error.
+    pub fn read(path: &Path) -> Result<Contents, RecordError> {
+        let fail = |message: String| RecordError::Rerun {
+            path: path.display().to_string(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+        let mut contents = Contents::default();
+        let scalar_component = rerun::Scalars::descriptor_scalars().component;
+        let text_component = rerun::TextLog::descriptor_text().component;
+        for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+            let msg = match msg {
+                Ok(msg) => msg,
+                // A cut-off tail: keep what came before it.
+                Err(_) if !contents.entities.is_empty() => break,
+                Err(e) => return Err(fail(e.to_string())),
+            };
+            let LogMsg::ArrowMsg(store, arrow) = msg else {
+                continue;
+            };
+            if store.kind() == StoreKind::Blueprint {
+                contents.has_blueprint = true;
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| fail(e.to_string()))?;
+            let entity = chunk.entity_path().to_string();
+            let entity = entity.trim_start_matches('/').to_string();
+            *contents.entities.entry(entity.clone()).or_default() += chunk.num_rows();
+            let times: Option<Vec<f64>> = chunk
+                .timelines()
+                .get(&"sim_time".into())
+                .map(|t| t.times_raw().iter().map(|ns| *ns as f64 * 1e-9).collect());
+            let values: Vec<f64> = chunk
+                .iter_slices::<f64>(scalar_component)
+                .filter_map(|s| s.first().copied())
+                .collect();
+            if let (Some(times), false) = (&times, values.is_empty()) {
+                contents
+                    .scalars
+                    .entry(entity.clone())
+                    .or_default()
+                    .extend(times.iter().copied().zip(values));
+            }
+            for text in chunk.iter_slices::<String>(text_component) {
+                contents.text_log.extend(text.iter().map(|t| t.to_string()));
+            }
+        }
+        for series in contents.scalars.values_mut() {
+            series.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        Ok(contents)
+    }
+}

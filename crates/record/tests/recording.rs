@@ -1,0 +1,139 @@
+//! The written .rrd, read back with Rerun's own decoder.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use softleg_record::{Contents, RecordConfig, RrdRecorder};
+use softleg_scenario::Scenario;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("softleg-record-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(format!("{name}.rrd"))
+}
+
+fn record(path: &std::path::Path) -> softleg_scenario::RunOutput {
+    let scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let mut recorder = RrdRecorder::to_file(path, RecordConfig::default()).unwrap();
+    let out = scenario.run_observed(&mut recorder).unwrap();
+    recorder.close().unwrap();
+    out
+}
+
+#[test]
+fn the_recording_has_the_leg_every_series_and_the_summarys_numbers() {
+    let path = scratch("full");
+    let out = record(&path);
+    let size = std::fs::metadata(&path).unwrap().len();
+    println!("{}: {size} bytes", path.display());
+    assert!(size < 5_000_000, "{size} bytes");
+    let contents = Contents::read(&path).unwrap();
+    for entity in [
+        "world",
+        "world/foot",
+        "world/foot/tibia",
+        "world/foot/tibia/femur",
+        "world/foot/tibia/femur/payload",
+        "world/foot/tibia/femur/payload/visual_0",
+        "world/actuators/knee",
+        "world/actuators/ankle",
+        "world/torques/knee",
+        "world/com",
+        "world/gravity_line",
+        "events",
+        "provenance",
+        "summary",
+    ] {
+        assert!(
+            contents.entities.contains_key(entity),
+            "missing {entity}: {:?}",
+            contents.entities.keys()
+        );
+    }
+    assert!(contents.has_blueprint);
+    // Every series: 16 s at the 10 ms default, both ends included.
+    let series: Vec<&String> = contents.scalars.keys().collect();
+    println!("{} series: {series:?}", series.len());
+    for joint in ["knee", "ankle"] {
+        for q in [
+            "angle/command",
+            "angle/true",
+            "angle/estimate",
+            "mass/true",
+            "mass/estimate",
+            "torque/applied",
+            "torque/estimate",
+            "torque/wearer",
+            "pressure",
+            "flow/command",
+            "flow/delivered",
+        ] {
+            let path = format!("plots/{joint}/{q}");
+            let samples = contents
+                .scalars
+                .get(&path)
+                .unwrap_or_else(|| panic!("no {path}"));
+            assert_eq!(samples.len(), 1601, "{path}");
+        }
+        // No load series on the leg, where the load is not a separate quantity.
+        assert!(
+            !contents
+                .scalars
+                .contains_key(&format!("plots/{joint}/torque/load"))
+        );
+        let a = &out.summary.actuators[joint];
+        let angle = contents.scalars[&format!("plots/{joint}/angle/true")]
+            .last()
+            .unwrap();
+        assert_eq!(angle.0, 16.0);
+        assert!(
+            (angle.1 - a.final_angle_deg).abs() < 1e-9,
+            "{joint}: {} vs {}",
+            angle.1,
+            a.final_angle_deg
+        );
+        // The summary's peak is over every 2 ms step; the recording samples every 10 ms.
+        let peak = contents.scalars[&format!("plots/{joint}/pressure")]
+            .iter()
+            .map(|s| s.1)
+            .fold(f64::MIN, f64::max);
+        println!(
+            "{joint}: recorded peak {peak:.4} kPa, summary {:.4} kPa",
+            a.peak_pressure_kpa
+        );
+        assert!(peak <= a.peak_pressure_kpa + 1e-9 && a.peak_pressure_kpa - peak < 0.2);
+    }
+    assert!(contents.scalars.contains_key("plots/wearer/hip"));
+    // The events are the summary's.
+    assert_eq!(contents.text_log.len(), out.summary.events.len());
+}
+
+#[test]
+fn the_same_run_gives_the_same_decoded_data() {
+    let (a, b) = (scratch("same-a"), scratch("same-b"));
+    record(&a);
+    record(&b);
+    let (ca, cb) = (Contents::read(&a).unwrap(), Contents::read(&b).unwrap());
+    assert_eq!(ca, cb);
+}
+
+#[test]
+fn a_file_cut_short_still_reads_up_to_the_cut() {
+    let path = scratch("cut");
+    record(&path);
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = scratch("cut-short");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let contents = Contents::read(&cut).unwrap();
+    let angle = &contents.scalars["plots/knee/angle/true"];
+    println!(
+        "cut at 60 %: {} of 1601 knee-angle samples, up to {:.2} s",
+        angle.len(),
+        angle.last().unwrap().0
+    );
+    assert!(angle.len() > 100 && angle.len() < 1601);
+    // Not an .rrd at all: a clear error.
+    let junk = scratch("junk");
+    std::fs::write(&junk, b"not a recording").unwrap();
+    assert!(Contents::read(&junk).is_err());
+}
