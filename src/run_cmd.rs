@@ -50,6 +50,16 @@ pub struct RunArgs {
     /// Do not write the Rerun recording (DIR/NAME.rrd).
     #[arg(long)]
     no_rrd: bool,
+    /// Stream the recording to a running Rerun viewer at this URL instead of writing
+    /// DIR/NAME.rrd (for example rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long)]
+    connect: Option<String>,
+    /// How long to wait for the viewer when closing the stream, s.
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    connect_timeout_s: f64,
+    /// Do not draw the figure (DIR/NAME.png).
+    #[arg(long)]
+    no_png: bool,
     /// Recording period, ms of simulated time.
     #[arg(long, default_value_t = 10.0)]
     rrd_period_ms: f64,
@@ -86,20 +96,36 @@ pub fn run(args: RunArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let rrd = args.out.join(format!("{}.rrd", scenario.name));
-    let out = if args.no_rrd {
-        scenario.run()
-    } else {
-        let config = RecordConfig {
-            period_s: args.rrd_period_ms * 1e-3,
-            ..RecordConfig::default()
-        };
-        let mut recorder = RrdRecorder::to_file(&rrd, config).context("--rrd-period-ms")?;
-        let out = scenario.run_observed(&mut recorder);
-        // The file's footer is written here, whether or not the run failed.
-        recorder.close()?;
-        out
+    if !(args.connect_timeout_s.is_finite() && args.connect_timeout_s > 0.0) {
+        anyhow::bail!(
+            "--connect-timeout-s must be a positive number of seconds, got {}",
+            args.connect_timeout_s
+        );
     }
-    .with_context(|| format!("scenario {}", scenario.name))?;
+    let config = RecordConfig {
+        period_s: args.rrd_period_ms * 1e-3,
+        ..RecordConfig::default()
+    };
+    let mut recorder = match (&args.connect, args.no_rrd) {
+        (Some(url), _) => Some(
+            RrdRecorder::connect(
+                url,
+                config,
+                std::time::Duration::from_secs_f64(args.connect_timeout_s),
+            )
+            .context("--connect")?,
+        ),
+        (None, false) => Some(RrdRecorder::to_file(&rrd, config).context("--rrd-period-ms")?),
+        (None, true) => None,
+    };
+    let out = match recorder.as_mut() {
+        Some(r) => scenario.run_observed(r),
+        None => scenario.run(),
+    };
+    // The recording is closed (its footer written, or the viewer given its bounded wait)
+    // whether or not the run failed.
+    let closed = recorder.map_or(Ok(()), RrdRecorder::close);
+    let out = out.with_context(|| format!("scenario {}", scenario.name))?;
     let csv = args.out.join(format!("{}.csv", scenario.name));
     std::fs::write(&csv, out.series.to_csv())
         .with_context(|| format!("cannot write {}", csv.display()))?;
@@ -107,6 +133,27 @@ pub fn run(args: RunArgs) -> Result<()> {
     let json = out.summary.to_json();
     std::fs::write(&json_path, format!("{json}\n"))
         .with_context(|| format!("cannot write {}", json_path.display()))?;
+    let png = args.out.join(format!("{}.png", scenario.name));
+    if !args.no_png {
+        let s = &out.summary;
+        let title = format!(
+            "{}: {} load, {} feedback, {} plant, payload {} kg; completed: {}",
+            s.name,
+            serde_json::to_value(s.load)?.as_str().unwrap_or("?"),
+            serde_json::to_value(s.feedback)?.as_str().unwrap_or("?"),
+            serde_json::to_value(s.plant)?.as_str().unwrap_or("?"),
+            s.payload_kg,
+            s.completed
+        );
+        let joints: Vec<String> = scenario
+            .file
+            .actuators
+            .iter()
+            .map(|a| a.joint.clone())
+            .collect();
+        softleg_record::figure::write_run_png(&png, &title, &out.series, &joints)?;
+    }
+    closed?;
     if args.json {
         println!("{json}");
         return Ok(());
@@ -155,15 +202,13 @@ pub fn run(args: RunArgs) -> Result<()> {
             a.min_flow_dm3_min
         );
     }
-    if args.no_rrd {
-        println!("wrote {} and {}", csv.display(), json_path.display());
-    } else {
-        println!(
-            "wrote {}, {} and {}",
-            csv.display(),
-            json_path.display(),
-            rrd.display()
-        );
+    let mut written = vec![csv.display().to_string(), json_path.display().to_string()];
+    if !args.no_rrd && args.connect.is_none() {
+        written.push(rrd.display().to_string());
     }
+    if !args.no_png {
+        written.push(png.display().to_string());
+    }
+    println!("wrote {}", written.join(", "));
     Ok(())
 }

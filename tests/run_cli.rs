@@ -294,6 +294,7 @@ fn a_run_writes_its_recording_unless_told_not_to() {
     // Closed-form mode has the load and no leg.
     assert!(contents.scalars.contains_key("plots/ankle/torque/load"));
     assert!(!contents.entities.contains_key("world/foot/tibia"));
+    assert!(dir.join("ankle_45kg.png").exists());
     std::fs::remove_file(&rrd).unwrap();
     let o = softleg(&[
         "run",
@@ -316,5 +317,41 @@ fn a_run_writes_its_recording_unless_told_not_to() {
             out,
         ],
         "recording period",
+    );
+}
+
+#[test]
+fn streaming_to_an_absent_viewer_gives_up_within_its_bounded_wait() {
+    // Nothing listens on port 9: the run still writes its files, then reports that no viewer
+    // took the data, after at most about twice the timeout, and never hangs.
+    let dir = scratch("connect");
+    let start = std::time::Instant::now();
+    let args = [
+        "run",
+        "scenarios/ankle_45kg.toml",
+        "--load",
+        "closed-form",
+        "--connect",
+        "rerun+http://127.0.0.1:9/proxy",
+        "--connect-timeout-s",
+        "0.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    assert_refused(&args, "no Rerun viewer took the data");
+    let elapsed = start.elapsed().as_secs_f64();
+    println!("gave up after {elapsed:.2} s");
+    assert!(elapsed < 10.0, "{elapsed} s");
+    assert!(dir.join("ankle_45kg.summary.json").exists());
+    assert!(!dir.join("ankle_45kg.rrd").exists());
+    assert_refused(
+        &[
+            "run",
+            "--connect-timeout-s",
+            "-1",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        "--connect-timeout-s",
     );
 }

@@ -18,6 +18,7 @@
 
 mod blueprint;
 mod decode;
+pub mod figure;
 mod leg3d;
 mod series;
 
@@ -80,6 +81,8 @@ pub struct RrdRecorder {
     leg: Option<Leg3d>,
     samples: usize,
     last_flush_s: f64,
+    /// For a stream to a viewer: how long closing may wait.
+    timeout: Option<std::time::Duration>,
 }
 
 impl std::fmt::Debug for RrdRecorder {
@@ -102,6 +105,52 @@ fn rerun_error(path: &Path, e: impl std::fmt::Display) -> RecordError {
 impl RrdRecorder {
     /// A recorder that writes `path` (created or truncated) when the run starts.
     pub fn to_file(path: &Path, config: RecordConfig) -> Result<RrdRecorder, RecordError> {
+        Self::check(&config)?;
+        let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+            .save(path)
+            .map_err(|e| rerun_error(path, e))?;
+        Ok(Self::with_stream(rec, path.to_path_buf(), config, None))
+    }
+
+    /// A recorder that streams to a running viewer at `url` (for example
+    /// `rerun+http://127.0.0.1:9876/proxy`). Closing waits at most `timeout` for the viewer to
+    /// take the data, and never hangs when nothing listens.
+    pub fn connect(
+        url: &str,
+        config: RecordConfig,
+        timeout: std::time::Duration,
+    ) -> Result<RrdRecorder, RecordError> {
+        Self::check(&config)?;
+        let path = PathBuf::from(url);
+        let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+            .connect_grpc_opts(url)
+            .map_err(|e| rerun_error(&path, e))?;
+        Ok(Self::with_stream(rec, path, config, Some(timeout)))
+    }
+
+    fn with_stream(
+        rec: RecordingStream,
+        path: PathBuf,
+        config: RecordConfig,
+        timeout: Option<std::time::Duration>,
+    ) -> RrdRecorder {
+        rec.set_log_time_enabled(false);
+        RrdRecorder {
+            rec: Some(rec),
+            path,
+            config: RecordConfig {
+                leg_every: config.leg_every.max(1),
+                ..config
+            },
+            series: SeriesBuffer::default(),
+            leg: None,
+            samples: 0,
+            last_flush_s: 0.0,
+            timeout,
+        }
+    }
+
+    fn check(config: &RecordConfig) -> Result<(), RecordError> {
         if !(config.period_s.is_finite() && config.period_s > 0.0) {
             return Err(RecordError::Config(format!(
                 "the recording period must be > 0 s, got {}",
@@ -114,22 +163,7 @@ impl RrdRecorder {
                 config.flush_s
             )));
         }
-        let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
-            .save(path)
-            .map_err(|e| rerun_error(path, e))?;
-        rec.set_log_time_enabled(false);
-        Ok(RrdRecorder {
-            rec: Some(rec),
-            path: path.to_path_buf(),
-            config: RecordConfig {
-                leg_every: config.leg_every.max(1),
-                ..config
-            },
-            series: SeriesBuffer::default(),
-            leg: None,
-            samples: 0,
-            last_flush_s: 0.0,
-        })
+        Ok(())
     }
 
     /// The file recorded to.
@@ -141,11 +175,26 @@ impl RrdRecorder {
     /// does the same.
     pub fn close(mut self) -> Result<(), RecordError> {
         self.flush()?;
-        if let Some(rec) = self.rec.take() {
-            rec.flush_blocking()
-                .map_err(|e| rerun_error(&self.path, e))?;
-        }
-        Ok(())
+        let Some(rec) = self.rec.take() else {
+            return Ok(());
+        };
+        let Some(timeout) = self.timeout else {
+            return rec.flush_blocking().map_err(|e| rerun_error(&self.path, e));
+        };
+        // A viewer stream: flush with a deadline, then drop the stream on a helper thread and
+        // wait for it at most as long again (the gRPC client can take seconds to give up on
+        // an absent viewer). If it is still not done, it is left to finish on its own.
+        let flushed = rec.flush_with_timeout(timeout);
+        let (done, wait) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            drop(rec);
+            let _ = done.send(());
+        });
+        let _ = wait.recv_timeout(timeout);
+        flushed.map_err(|e| RecordError::Rerun {
+            path: self.path.display().to_string(),
+            message: format!("no Rerun viewer took the data within {timeout:?} ({e})"),
+        })
     }
 
     fn rec(&self) -> Result<&RecordingStream, ScenarioError> {

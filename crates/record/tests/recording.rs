@@ -75,11 +75,10 @@ fn the_recording_has_the_leg_every_series_and_the_summarys_numbers() {
                 .unwrap_or_else(|| panic!("no {path}"));
             assert_eq!(samples.len(), 1601, "{path}");
         }
-        // No load series on the leg, where the load is not a separate quantity.
-        assert!(
-            !contents
-                .scalars
-                .contains_key(&format!("plots/{joint}/torque/load"))
+        // On the leg the load is the quasi-static gravity load.
+        assert_eq!(
+            contents.scalars[&format!("plots/{joint}/torque/load")].len(),
+            1601
         );
         let a = &out.summary.actuators[joint];
         let angle = contents.scalars[&format!("plots/{joint}/angle/true")]

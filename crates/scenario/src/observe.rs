@@ -46,8 +46,8 @@ pub struct ActuatorFrame {
     pub flow_command_dm3_min: f64,
     /// Flow the valve delivers (after its delay), dm^3/min.
     pub flow_dm3_min: f64,
-    /// The joint's load torque (closed-form mode; NaN on the leg, where it is not a separate
-    /// quantity), N m.
+    /// The joint's load torque in the bending sense: the paper's load in closed-form mode, the
+    /// quasi-static gravity load on the leg, N m.
     pub load_nm: f64,
     /// The wearer's assist torque on this joint (multibody), N m.
     pub wearer_torque_nm: f64,

@@ -763,18 +763,31 @@ impl<'a> Runner<'a> {
         (actuated, wearer)
     }
 
+    /// The load on actuator `i`'s joint in its bending sense, N m: the paper's closed-form
+    /// load, or on the leg the quasi-static gravity load (the torque that would hold the joint
+    /// still, from the weight of everything beyond it; motion adds to it).
+    fn load_nm(&self, i: usize) -> f64 {
+        match &self.mechanics {
+            Mechanics::ClosedForm(j) => j[i].load_nm(),
+            Mechanics::Multibody(m) => {
+                let ch = &self.channels[i];
+                ch.joint_id
+                    .map_or(f64::NAN, |id| ch.map.sign * -m.leg.gravity_torque_nm(id))
+            }
+        }
+    }
+
     /// The state now, for an observer.
     fn frames(&self, frames: &mut [ActuatorFrame], wearer: &mut Vec<f64>) {
         for (i, (ch, fr)) in self.channels.iter().zip(frames.iter_mut()).enumerate() {
             let r = ch.actuator.readout();
             let est = ch.estimator.last().copied().unwrap_or_default();
-            let (load, wearer_torque) = match &self.mechanics {
-                Mechanics::ClosedForm(j) => (j[i].load_nm(), 0.0),
-                Mechanics::Multibody(m) => (
-                    f64::NAN,
-                    ch.joint_id
-                        .map_or(0.0, |id| m.leg.spring_damper_torque_nm(id)),
-                ),
+            let load = self.load_nm(i);
+            let wearer_torque = match &self.mechanics {
+                Mechanics::ClosedForm(_) => 0.0,
+                Mechanics::Multibody(m) => ch
+                    .joint_id
+                    .map_or(0.0, |id| m.leg.spring_damper_torque_nm(id)),
             };
             *fr = ActuatorFrame {
                 command_deg: ch.setpoint_rad.to_degrees(),
@@ -877,10 +890,7 @@ impl<'a> Runner<'a> {
         let feedback = self.scenario.file.feedback;
         for i in 0..self.channels.len() {
             let theta = self.theta(i);
-            let load = match &self.mechanics {
-                Mechanics::ClosedForm(j) => j[i].load_nm(),
-                Mechanics::Multibody(_) => f64::NAN,
-            };
+            let load = self.load_nm(i);
             let ch = &mut self.channels[i];
             if let Some(e) = ch.actuator.fault() {
                 return Err(at(t, &format!("actuator on '{}': {e}", ch.joint)));
