@@ -12,6 +12,7 @@ mod estimate_cmd;
 mod fit_cmd;
 mod run_cmd;
 mod statics_cmd;
+mod sweep_cmd;
 
 /// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
 #[derive(Debug, Parser)]
@@ -39,6 +40,10 @@ enum Command {
     /// Replays a bench log through the sensorless estimator (angle and torque from flow and
     /// pressure) and writes the estimates beside the measured values.
     Estimate(estimate_cmd::EstimateArgs),
+    /// Runs a payload x pressure sweep (a grid of scenario runs) on every core.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Merges the outputs of sweep shards into one table.
+    SweepMerge(sweep_cmd::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +58,8 @@ fn main() -> ExitCode {
         Command::Statics(args) => statics_cmd::run(args),
         Command::Run(args) => run_cmd::run(args),
         Command::Estimate(args) => estimate_cmd::run(args),
+        Command::Sweep(args) => sweep_cmd::sweep(args),
+        Command::SweepMerge(args) => sweep_cmd::merge(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -355,3 +355,55 @@ fn streaming_to_an_absent_viewer_gives_up_within_its_bounded_wait() {
         "--connect-timeout-s",
     );
 }
+
+#[test]
+fn sweep_runs_a_small_grid_and_refuses_a_bad_file() {
+    let dir = scratch("sweep");
+    let file = dir.join("small.toml");
+    std::fs::write(
+        &file,
+        "base = \"ankle_45kg\"\n[axes]\nload = [\"closed-form\"]\npayload_kg = [20.0, 45.0]\npressure_cap_kpa = [30.0, 72.0]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = softleg(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("4 points; ran 4"), "{stdout}");
+    assert!(stdout.contains("cap 72.000000 kPa: 45 kg"), "{stdout}");
+    assert!(out.join("heatmap_completed.png").exists());
+    let rows = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 5);
+    // Not a terminal: no progress bar on stderr.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::write(&file, "base = \"ankle_45kg\"\n[axes]\npayload_kg = []\n").unwrap();
+    assert_refused(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "axes.payload_kg",
+    );
+    assert_refused(
+        &[
+            "sweep",
+            "scenarios/sweep_payload_pressure.toml",
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            "2/2",
+        ],
+        "0 <= I < N",
+    );
+}

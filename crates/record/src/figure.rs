@@ -224,6 +224,126 @@ pub fn write_panels_png(
         }
         root.present().map_err(draw_error)?;
     }
+    write_png(path, &buffer, w, h)
+}
+
+/// The run's figure: the paper's panels for its actuators, 1200 x 1100 pixels.
+pub fn write_run_png(
+    path: &Path,
+    title: &str,
+    series: &Series,
+    actuated: &[String],
+) -> Result<(), RecordError> {
+    write_panels_png(path, title, series, &run_panels(actuated), (1200, 1100))
+}
+
+/// A heat map: `cells[row][column]` over `x_values` (columns) and `y_values` (rows); a `None`
+/// cell is drawn grey. Each cell carries its value as text.
+#[allow(clippy::too_many_arguments)]
+pub fn write_heatmap_png(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    x_values: &[String],
+    y_label: &str,
+    y_values: &[String],
+    cells: &[Vec<Option<f64>>],
+    size: (u32, u32),
+) -> Result<(), RecordError> {
+    register_font()?;
+    let (w, h) = size;
+    let (nx, ny) = (x_values.len().max(1), y_values.len().max(1));
+    let finite = cells.iter().flatten().flatten().copied();
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let color = |v: f64| -> RGBColor {
+        let s = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+        // From dark blue through teal to yellow.
+        let s = s.clamp(0.0, 1.0);
+        RGBColor(
+            (68.0 + s * (253.0 - 68.0)) as u8,
+            (1.0 + s * (231.0 - 1.0)) as u8,
+            (84.0 + (1.0 - (2.0 * s - 1.0).abs()) * 80.0 - s * 50.0).clamp(0.0, 255.0) as u8,
+        )
+    };
+    let mut buffer = vec![255u8; (w as usize) * (h as usize) * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let x_ticks = x_values.to_vec();
+        let y_ticks = y_values.to_vec();
+        let mut chart = ChartBuilder::on(&root)
+            .margin(16)
+            .caption(title, (FONT, 20))
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(nx * 2 + 1)
+            .y_labels(ny * 2 + 1)
+            .x_label_formatter(&|x| {
+                let k = x.floor() as usize;
+                if (x - k as f64 - 0.5).abs() < 0.01 {
+                    x_ticks.get(k).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|y| {
+                let k = y.floor() as usize;
+                if (y - k as f64 - 0.5).abs() < 0.01 {
+                    y_ticks.get(k).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .draw()
+            .map_err(draw_error)?;
+        for (r, row) in cells.iter().enumerate() {
+            for (c, cell) in row.iter().enumerate() {
+                let fill = cell.map_or(RGBColor(200, 200, 200), color);
+                let (x0, y0) = (c as f64, r as f64);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                        fill.filled(),
+                    )))
+                    .map_err(draw_error)?;
+                let text = cell.map_or("-".to_string(), |v| {
+                    if v.abs() >= 100.0 {
+                        format!("{v:.0}")
+                    } else {
+                        format!("{v:.2}")
+                    }
+                });
+                let ink = if cell.is_some_and(|v| hi > lo && (v - lo) / (hi - lo) > 0.6) {
+                    BLACK
+                } else {
+                    WHITE
+                };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        text,
+                        (x0 + 0.3, y0 + 0.6),
+                        TextStyle::from((FONT, 13).into_font()).color(&ink),
+                    )))
+                    .map_err(draw_error)?;
+            }
+        }
+        root.present().map_err(draw_error)?;
+    }
+    write_png(path, &buffer, w, h)
+}
+
+fn write_png(path: &Path, buffer: &[u8], w: u32, h: u32) -> Result<(), RecordError> {
     let file = std::fs::File::create(path).map_err(|e| RecordError::Rerun {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -236,16 +356,6 @@ pub fn write_panels_png(
         message: e.to_string(),
     };
     let mut writer = encoder.write_header().map_err(io)?;
-    writer.write_image_data(&buffer).map_err(io)?;
+    writer.write_image_data(buffer).map_err(io)?;
     writer.finish().map_err(io)
-}
-
-/// The run's figure: the paper's panels for its actuators, 1200 x 1100 pixels.
-pub fn write_run_png(
-    path: &Path,
-    title: &str,
-    series: &Series,
-    actuated: &[String],
-) -> Result<(), RecordError> {
-    write_panels_png(path, title, series, &run_panels(actuated), (1200, 1100))
 }

@@ -366,7 +366,8 @@ fn multibody_mechanics(
     channels: &mut [Channel],
 ) -> Result<Mechanics, ScenarioError> {
     let mut config = LegConfig {
-        payload_kg: Some(f.payload_kg),
+        // Rapier needs mass on every link: a 1 g payload stands in for none.
+        payload_kg: Some(f.payload_kg.max(1e-3)),
         dt_s: f.physics.dt_s,
         gravity_m_s2: f.physics.gravity_m_s2,
         ..LegConfig::default()

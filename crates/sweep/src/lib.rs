@@ -1,0 +1,294 @@
+//! Payload x pressure sweeps of softleg scenarios.
+//!
+//! A sweep file (`scenarios/sweep_payload_pressure.toml`) names a base scenario and its axes;
+//! [`Sweep`] expands the grid (every point validated before anything runs), [`run_sweep`] runs
+//! the points of one shard on every core, appending each finished run as a whole line to
+//! `DIR/results.csv`, skipping the runs already there, and sorts the table into grid order once
+//! the shard is complete. [`merge`] joins shard outputs, checking every point is there once.
+#![warn(missing_docs)]
+
+mod grid;
+mod table;
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+pub use grid::{AxisSpec, Point, Sweep, SweepFile, describe};
+pub use table::{Outcome, Row, Table, largest_payloads};
+
+/// What can go wrong with a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A file cannot be read or written.
+    #[error("cannot read or write {path}: {source}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The sweep file is invalid; the message names the field.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// Field (dotted path).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The base scenario is invalid.
+    #[error("base scenario: {0}")]
+    Scenario(softleg_scenario::ScenarioError),
+    /// The output directory holds results of another sweep or model.
+    #[error("{0}")]
+    Mismatch(String),
+}
+
+/// Which slice of the grid this process runs: points with `index % count == shard`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This slice, from 0.
+    pub index: usize,
+    /// How many slices.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `I/N`.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("a shard is I/N, got '{text}'"))?;
+        let (index, count): (usize, usize) = (
+            i.trim()
+                .parse()
+                .map_err(|_| format!("shard index '{i}' is not a number"))?,
+            n.trim()
+                .parse()
+                .map_err(|_| format!("shard count '{n}' is not a number"))?,
+        );
+        if count == 0 || index >= count {
+            return Err(format!("a shard I/N needs 0 <= I < N, got {index}/{count}"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether a grid point belongs to this shard.
+    pub fn has(&self, index: usize) -> bool {
+        index % self.count == self.index
+    }
+}
+
+/// What a sweep directory records about the results in it: runs from a different sweep file or
+/// model never mix.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Key {
+    /// SHA-256 of the sweep file.
+    pub sweep_sha256: String,
+    /// softleg's version.
+    pub softleg_version: String,
+    /// SHA-256 of the base scenario, the URDF and each net.
+    pub model_sha256: Vec<(String, String)>,
+    /// Grid size.
+    pub points: usize,
+    /// Axis names.
+    pub axes: Vec<String>,
+}
+
+impl Key {
+    /// The key of a sweep.
+    pub fn of(sweep: &Sweep) -> Result<Key, SweepError> {
+        let assets = sweep.base.assets().map_err(SweepError::Scenario)?;
+        let mut model = vec![
+            ("scenario".to_string(), sweep.base.source_sha256.clone()),
+            ("urdf".to_string(), assets.urdf_sha256.clone()),
+        ];
+        model.extend(assets.nets.iter().map(|(n, _, h)| (n.clone(), h.clone())));
+        Ok(Key {
+            sweep_sha256: sweep.sha256.clone(),
+            softleg_version: env!("CARGO_PKG_VERSION").to_string(),
+            model_sha256: model,
+            points: sweep.points.len(),
+            axes: sweep.axes.clone(),
+        })
+    }
+}
+
+fn io(path: &Path, source: std::io::Error) -> SweepError {
+    SweepError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Checks (or writes) `DIR/sweep.json`: a directory serves one sweep, one model.
+pub fn claim_dir(dir: &Path, key: &Key) -> Result<(), SweepError> {
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    let path = dir.join("sweep.json");
+    match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            let old: Key = serde_json::from_str(&text).map_err(|e| {
+                SweepError::Mismatch(format!("{}: not a sweep record ({e})", path.display()))
+            })?;
+            if &old != key {
+                return Err(SweepError::Mismatch(format!(
+                    "{} holds results of another sweep or model (sweep file {} against {}); \
+                     use another --out",
+                    dir.display(),
+                    &old.sweep_sha256[..12],
+                    &key.sweep_sha256[..12]
+                )));
+            }
+            Ok(())
+        }
+        Err(_) => {
+            let text = serde_json::to_string_pretty(key)
+                .map_err(|e| SweepError::Mismatch(e.to_string()))?;
+            std::fs::write(&path, text).map_err(|e| io(&path, e))
+        }
+    }
+}
+
+/// How a sweep went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Runs made now.
+    pub ran: usize,
+    /// Runs skipped because their rows were already there.
+    pub skipped: usize,
+    /// Wall time of the runs made now, s.
+    pub wall_s: f64,
+    /// The shard's table, in grid order.
+    pub table: Table,
+}
+
+/// Runs one shard of a sweep into `dir`, on `threads` threads (0: all cores). `progress` is
+/// called after each run with (done, total).
+pub fn run_sweep(
+    sweep: &Sweep,
+    dir: &Path,
+    shard: Shard,
+    threads: usize,
+    rrd: bool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Report, SweepError> {
+    let key = Key::of(sweep)?;
+    claim_dir(dir, &key)?;
+    let results = dir.join("results.csv");
+    let columns = Table::columns(sweep);
+    let existing = Table::read(&results, &columns).unwrap_or_else(|_| Table::empty(&columns));
+    let done: std::collections::BTreeSet<usize> = existing.rows.iter().map(|r| r.index).collect();
+    let todo: Vec<&Point> = sweep
+        .points
+        .iter()
+        .filter(|p| shard.has(p.index) && !done.contains(&p.index))
+        .collect();
+    let total = todo.len();
+    // Rewrite what is there (complete lines only), then append each run as it finishes.
+    existing.write(&results)?;
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&results)
+        .map_err(|e| io(&results, e))?;
+    let file = Mutex::new(file);
+    let finished = AtomicUsize::new(0);
+    let clock = std::time::Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| SweepError::Mismatch(format!("thread pool: {e}")))?;
+    let outcome: Result<(), SweepError> = pool.install(|| {
+        todo.par_iter().try_for_each(|point| {
+            let row = Row::run(point, dir, rrd);
+            let line = row.to_line(&columns);
+            {
+                let mut f = file
+                    .lock()
+                    .map_err(|_| SweepError::Mismatch("results file lock".into()))?;
+                // One write of a whole line, flushed: a kill leaves no half row.
+                f.write_all(line.as_bytes()).map_err(|e| io(&results, e))?;
+                f.flush().map_err(|e| io(&results, e))?;
+            }
+            progress(finished.fetch_add(1, Ordering::Relaxed) + 1, total);
+            Ok(())
+        })
+    });
+    outcome?;
+    let wall_s = clock.elapsed().as_secs_f64();
+    let table = Table::read(&results, &columns)?;
+    table.write(&results)?;
+    Ok(Report {
+        ran: total,
+        skipped: done.len(),
+        wall_s,
+        table,
+    })
+}
+
+/// Merges shard directories into `out`: they must hold the same sweep and model, and together
+/// every grid point exactly once.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Table, SweepError> {
+    let mut key: Option<Key> = None;
+    let mut rows: Vec<Row> = Vec::new();
+    let mut columns: Vec<String> = Vec::new();
+    for dir in dirs {
+        let path = dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+        let k: Key = serde_json::from_str(&text).map_err(|e| {
+            SweepError::Mismatch(format!("{}: not a sweep record ({e})", path.display()))
+        })?;
+        if let Some(first) = &key
+            && first != &k
+        {
+            return Err(SweepError::Mismatch(format!(
+                "{} holds another sweep or model than {}",
+                dir.display(),
+                dirs[0].display()
+            )));
+        }
+        let results = dir.join("results.csv");
+        let header = Table::header(&results)?;
+        if !columns.is_empty() && header != columns {
+            return Err(SweepError::Mismatch(format!(
+                "{}: columns differ from {}",
+                results.display(),
+                dirs[0].display()
+            )));
+        }
+        columns = header;
+        rows.extend(Table::read(&results, &columns)?.rows);
+        key = Some(k);
+    }
+    let Some(key) = key else {
+        return Err(SweepError::Mismatch("no directories to merge".into()));
+    };
+    rows.sort_by_key(|r| r.index);
+    for (expected, row) in rows.iter().enumerate() {
+        if row.index != expected {
+            let what = if row.index < expected {
+                format!("point {} is there twice", row.index)
+            } else {
+                format!("point {expected} is missing")
+            };
+            return Err(SweepError::Mismatch(what));
+        }
+    }
+    if rows.len() != key.points {
+        return Err(SweepError::Mismatch(format!(
+            "{} of {} points are there; points {}.. are missing",
+            rows.len(),
+            key.points,
+            rows.len()
+        )));
+    }
+    claim_dir(out, &key)?;
+    let table = Table { columns, rows };
+    table.write(&out.join("results.csv"))?;
+    Ok(table)
+}

@@ -1,0 +1,161 @@
+//! A small sweep end to end: rows, resumption, shards and merge, thread counts, refusals.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+
+use softleg_sweep::{Shard, Sweep, merge, run_sweep};
+
+const SMALL: &str = r#"
+base = "ankle_45kg"
+[axes]
+load = ["closed-form"]
+payload_kg = [20.0, 45.0, 60.0]
+pressure_cap_kpa = { from = 30.0, to = 72.0, steps = 2 }
+"#;
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("softleg-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn small() -> Sweep {
+    Sweep::from_text(SMALL, None, "small.toml").unwrap()
+}
+
+fn run(sweep: &Sweep, dir: &Path, shard: Shard, threads: usize) -> softleg_sweep::Report {
+    run_sweep(sweep, dir, shard, threads, false, &|_, _| {}).unwrap()
+}
+
+#[test]
+fn the_grid_runs_in_order_with_its_parameters() {
+    let sweep = small();
+    assert_eq!(sweep.points.len(), 6);
+    let dir = scratch("rows");
+    let report = run(&sweep, &dir, Shard::ALL, 2);
+    assert_eq!(report.ran, 6);
+    let t = &report.table;
+    let c = &t.columns;
+    let got: Vec<(String, String)> = t
+        .rows
+        .iter()
+        .map(|r| {
+            (
+                r.get(c, "payload_kg").unwrap().into(),
+                r.get(c, "pressure_cap_kpa").unwrap().into(),
+            )
+        })
+        .collect();
+    let want: Vec<(String, String)> = [
+        ("20", "30"),
+        ("20", "72"),
+        ("45", "30"),
+        ("45", "72"),
+        ("60", "30"),
+        ("60", "72"),
+    ]
+    .iter()
+    .map(|(p, k)| (format!("{p}.000000"), format!("{k}.000000")))
+    .collect();
+    assert_eq!(got, want);
+    // The 45 kg ankle run in closed-form mode is the paper's: it completes at either cap.
+    for r in &t.rows[2..4] {
+        assert_eq!(r.get(c, "completed"), Some("true"), "{r:?}");
+        let final_deg: f64 = r.get(c, "ankle_final_angle_deg").unwrap().parse().unwrap();
+        assert!((final_deg - 86.0).abs() < 1.0);
+    }
+    // A cap below what the load needs stops the lift: 60 kg at 30 kPa does not stand.
+    assert_eq!(t.rows[4].get(c, "completed"), Some("false"));
+}
+
+#[test]
+fn a_rerun_skips_what_is_done_and_fills_in_deleted_rows() {
+    let sweep = small();
+    let dir = scratch("resume");
+    let full = run(&sweep, &dir, Shard::ALL, 2).table;
+    // Delete two rows, and leave a half-written line as a kill would.
+    let path = dir.join("results.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut cut = [lines[0], lines[1], lines[3], lines[4], lines[6]].join("\n");
+    cut.push('\n');
+    cut.push_str(&lines[2][..10]);
+    std::fs::write(&path, cut).unwrap();
+    let again = run(&sweep, &dir, Shard::ALL, 2);
+    assert_eq!((again.ran, again.skipped), (2, 4));
+    assert_eq!(again.table.without_timing(), full.without_timing());
+    let third = run(&sweep, &dir, Shard::ALL, 2);
+    assert_eq!(third.ran, 0);
+}
+
+#[test]
+fn shards_merged_equal_the_whole_and_the_thread_count_changes_nothing() {
+    let sweep = small();
+    let whole = run(&sweep, &scratch("whole"), Shard::ALL, 1).table;
+    let two = run(&sweep, &scratch("two-threads"), Shard::ALL, 2).table;
+    assert_eq!(whole.without_timing(), two.without_timing());
+    let shards: Vec<PathBuf> = (0..3).map(|i| scratch(&format!("shard{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        let r = run(&sweep, d, Shard { index: i, count: 3 }, 1);
+        assert_eq!(r.ran, 2);
+    }
+    let merged = merge(&shards, &scratch("merged")).unwrap();
+    assert_eq!(merged.without_timing(), whole.without_timing());
+    // A missing shard is named.
+    let err = merge(&shards[..2], &scratch("merged-short"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("missing"), "{err}");
+    // The same shard twice: a point twice.
+    let twice = vec![
+        shards[0].clone(),
+        shards[0].clone(),
+        shards[1].clone(),
+        shards[2].clone(),
+    ];
+    let err = merge(&twice, &scratch("merged-twice"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("twice"), "{err}");
+}
+
+#[test]
+fn a_changed_sweep_file_is_refused_for_the_same_directory() {
+    let dir = scratch("changed");
+    run(&small(), &dir, Shard::ALL, 2);
+    let other = Sweep::from_text(&SMALL.replace("60.0", "70.0"), None, "small.toml").unwrap();
+    let err = run_sweep(&other, &dir, Shard::ALL, 2, false, &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("another sweep"), "{err}");
+}
+
+#[test]
+fn bad_sweep_files_are_refused_naming_what_is_wrong() {
+    for (text, expected) in [
+        (SMALL.replace("[axes]", "colour = 1\n[axes]"), "colour"),
+        (SMALL.replace("[20.0, 45.0, 60.0]", "[]"), "axes.payload_kg"),
+        (
+            SMALL.replace("[20.0, 45.0, 60.0]", "[20.0, -5.0]"),
+            "payload_kg",
+        ),
+        (
+            SMALL.replace("load = [\"closed-form\"]", "warp = [1]"),
+            "warp",
+        ),
+        (
+            SMALL.replace("steps = 2", "steps = 0"),
+            "axes.pressure_cap_kpa",
+        ),
+        (
+            SMALL.replace("ankle_45kg", "no_such_scenario.toml"),
+            "no_such_scenario.toml",
+        ),
+    ] {
+        let err = Sweep::from_text(&text, None, "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+    }
+    assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
+}

@@ -1,0 +1,198 @@
+//! `softleg sweep` and `softleg sweep-merge`: grids of runs, on every core or in shards.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use softleg_sweep::{Shard, Sweep, Table, largest_payloads};
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Sweep file (TOML): a base scenario and its axes.
+    sweep: PathBuf,
+    /// Output directory: results.csv, sweep.json, heat maps.
+    #[arg(long)]
+    out: PathBuf,
+    /// Run only slice I of N (I from 0), e.g. --shard $SLURM_ARRAY_TASK_ID/8.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Threads (default: every core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Also write each run's Rerun recording (DIR/run_NNNNN.rrd).
+    #[arg(long)]
+    rrd: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard output directories.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where the merged table, heat maps and record go.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn sweep(args: SweepArgs) -> Result<()> {
+    let sweep = Sweep::from_path(&args.sweep)?;
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s)
+            .map_err(anyhow::Error::msg)
+            .context("--shard")?,
+        None => Shard::ALL,
+    };
+    let mine = sweep.points.iter().filter(|p| shard.has(p.index)).count();
+    let bar = indicatif::ProgressBar::new(mine as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}")
+            .context("progress bar")?,
+    );
+    let report = softleg_sweep::run_sweep(
+        &sweep,
+        &args.out,
+        shard,
+        args.threads,
+        args.rrd,
+        &|done, _| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    let rate = if report.wall_s > 0.0 {
+        report.ran as f64 / report.wall_s
+    } else {
+        0.0
+    };
+    println!(
+        "{}: {} points{}; ran {} in {:.2} s ({:.1} runs/s), {} already done; wrote {}",
+        args.sweep.display(),
+        sweep.points.len(),
+        if shard.count > 1 {
+            format!(", shard {}/{} has {mine}", shard.index, shard.count)
+        } else {
+            String::new()
+        },
+        report.ran,
+        report.wall_s,
+        rate,
+        report.skipped,
+        args.out.join("results.csv").display()
+    );
+    if report.table.rows.len() == sweep.points.len() {
+        finish(&report.table, &sweep.file.heatmaps, &args.out)?;
+    }
+    Ok(())
+}
+
+pub fn merge(args: MergeArgs) -> Result<()> {
+    let table = softleg_sweep::merge(&args.dirs, &args.out)?;
+    println!(
+        "merged {} shard directories: {} points into {}",
+        args.dirs.len(),
+        table.rows.len(),
+        args.out.join("results.csv").display()
+    );
+    // The heat maps of the sweep file are not known here; draw the success map.
+    finish(&table, &["completed".to_string()], &args.out)
+}
+
+/// The printed summary and the heat maps of a complete table.
+fn finish(table: &Table, heatmaps: &[String], out: &Path) -> Result<()> {
+    let c = &table.columns;
+    let count = |outcome: &str| {
+        table
+            .rows
+            .iter()
+            .filter(|r| r.get(c, "outcome") == Some(outcome))
+            .count()
+    };
+    let completed = table
+        .rows
+        .iter()
+        .filter(|r| r.get(c, "completed") == Some("true"))
+        .count();
+    println!(
+        "{} runs: {completed} completed ({} of them with every net inside its box), {} outside \
+         the model range in all, {} not completed, {} errors",
+        table.rows.len(),
+        count("completed"),
+        count("outside model range"),
+        count("not completed"),
+        count("error"),
+    );
+    let caps = largest_payloads(table);
+    if !caps.is_empty() {
+        println!("largest payload lifted (completed) at each pressure cap:");
+        for (cap, best) in &caps {
+            println!(
+                "  cap {cap} kPa: {}",
+                best.map_or("none".to_string(), |p| format!("{p} kg"))
+            );
+        }
+    }
+    if !(c.iter().any(|x| x == "payload_kg") && c.iter().any(|x| x == "pressure_cap_kpa")) {
+        return Ok(());
+    }
+    for metric in heatmaps {
+        let path = out.join(format!("heatmap_{metric}.png"));
+        draw_heatmap(table, metric, &path)?;
+        println!("heat map: {}", path.display());
+    }
+    Ok(())
+}
+
+fn draw_heatmap(table: &Table, metric: &str, path: &Path) -> Result<()> {
+    let c = &table.columns;
+    let column = if c.iter().any(|x| x == metric) {
+        metric.to_string()
+    } else {
+        match c.iter().find(|x| x.ends_with(&format!("_{metric}"))) {
+            Some(found) => found.clone(),
+            None => bail!("heat map metric '{metric}' is not a column of the results"),
+        }
+    };
+    let mut payloads: Vec<String> = Vec::new();
+    let mut caps: Vec<String> = Vec::new();
+    for r in &table.rows {
+        if let (Some(p), Some(k)) = (r.get(c, "payload_kg"), r.get(c, "pressure_cap_kpa")) {
+            if !payloads.iter().any(|x| x == p) {
+                payloads.push(p.to_string());
+            }
+            if !caps.iter().any(|x| x == k) {
+                caps.push(k.to_string());
+            }
+        }
+    }
+    let mut cells = vec![vec![None; caps.len()]; payloads.len()];
+    for r in &table.rows {
+        let (Some(p), Some(k), Some(v)) = (
+            r.get(c, "payload_kg"),
+            r.get(c, "pressure_cap_kpa"),
+            r.get(c, &column),
+        ) else {
+            continue;
+        };
+        let value = match v {
+            "true" => Some(1.0),
+            "false" => Some(0.0),
+            other => other.parse::<f64>().ok(),
+        };
+        if let (Some(i), Some(j)) = (
+            payloads.iter().position(|x| x == p),
+            caps.iter().position(|x| x == k),
+        ) {
+            cells[i][j] = value;
+        }
+    }
+    let short = |s: &String| s.trim_end_matches('0').trim_end_matches('.').to_string();
+    softleg_record::figure::write_heatmap_png(
+        path,
+        &format!("{column} over payload and pressure cap"),
+        "pressure cap (kPa)",
+        &caps.iter().map(short).collect::<Vec<_>>(),
+        "payload on one leg (kg)",
+        &payloads.iter().map(short).collect::<Vec<_>>(),
+        &cells,
+        (1000, 800),
+    )?;
+    Ok(())
+}
