@@ -209,24 +209,66 @@ impl BenchConfig {
 pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
     config.validate()?;
     let actuator = Actuator::new(config.actuator);
-    let p_atm_pa = config.p_atm_kpa * 1e3;
-    let ambient_k = celsius_to_kelvin(config.ambient_temp_c);
-    let at_ambient = GasConditions {
-        temp_k: ambient_k,
-        p_atm_pa,
-    };
+    let plant = Plant::new(&actuator, config);
     let angles: Vec<f64> = config
         .hold_angles_deg
         .iter()
         .map(|a| a.to_radians())
         .collect();
+    let free_kg = free_masses(&plant, &angles)?;
+    let top_kg = top_masses(&plant, &angles)?;
+    let schedule = schedule(config, &angles, &free_kg, &top_kg);
 
-    // The free (zero-torque) mass at each angle, and the mass at the top of the box.
-    let free_kg: Vec<f64> = angles
+    let mut rng = SeededRng::new(config.seed);
+    let instruments = Instruments::draw(&config.sensors, &mut rng);
+    let mut integrator = MassIntegrator::new(free_kg[0], GasThermal::Measured)
+        .with_flow_reference(FlowReference::LinePressure);
+    let mut state = plant.initial_state(free_kg[0], angles[0])?;
+    let mut log = BenchLog {
+        rows: Vec::with_capacity(config.samples),
+    };
+    let mut truth = Vec::with_capacity(config.samples);
+
+    for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
+        // The first sample opens the log: no period has passed before it.
+        let substeps = if n == 0 { 0 } else { config.substeps };
+        let flow_m3_s = plant.advance(&mut state, angle_rad, target_kg, substeps)?;
+        let sample = TrueSample {
+            time_s: n as f64 * config.sample_period_s,
+            mass_kg: state.mass_kg,
+            angle_rad,
+            p_gauge_pa: state.p_pa,
+            torque_nm: actuator.torque_nm(angle_rad, state.p_pa).max(0.0),
+            temp_k: state.temp_k,
+            flow_m3_s,
+        };
+        truth.push(sample);
+        let row = instruments.read(&sample, config.p_atm_kpa, &mut rng);
+        log.rows.push(with_integrated_mass(row, &mut integrator)?);
+    }
+    Ok(BenchRun { log, truth })
+}
+
+/// The free (zero-torque) air mass at each hold angle.
+fn free_masses(plant: &Plant, angles: &[f64]) -> Result<Vec<f64>, BenchError> {
+    let at_ambient = plant.at_ambient();
+    angles
         .iter()
-        .map(|&a| actuator.equilibrium(a, 0.0, at_ambient).map(|s| s.mass_kg))
-        .collect::<Result<_, _>>()?;
-    let top_kg: Vec<f64> = angles
+        .map(|&a| {
+            plant
+                .actuator
+                .equilibrium(a, 0.0, at_ambient)
+                .map(|s| s.mass_kg)
+        })
+        .collect()
+}
+
+/// The air mass at the top of the confidence box at each hold angle: the torque or pressure
+/// limit, whichever comes first, capped at the mass limit.
+fn top_masses(plant: &Plant, angles: &[f64]) -> Result<Vec<f64>, BenchError> {
+    let (actuator, config) = (plant.actuator, plant.config);
+    let at_ambient = plant.at_ambient();
+    angles
         .iter()
         .map(|&a| {
             let p_torque = actuator
@@ -237,9 +279,18 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
                 .mass_kg(a, p_top, at_ambient)
                 .min(config.max_mass_g * 1e-3))
         })
-        .collect::<Result<_, BenchError>>()?;
+        .collect()
+}
 
-    // The schedule: for every row, its lever angle and the air mass the valve has delivered by then.
+/// The schedule: for every row, its lever angle and the air mass the valve has delivered by
+/// then. Each hold inflates from its free mass to its top mass, then vents to the free mass of
+/// the next hold (the last to its own).
+fn schedule(
+    config: &BenchConfig,
+    angles: &[f64],
+    free_kg: &[f64],
+    top_kg: &[f64],
+) -> Vec<(f64, f64)> {
     let mut schedule: Vec<(f64, f64)> = Vec::with_capacity(config.samples);
     for (k, &rows) in config.segments().iter().enumerate() {
         let vent_to = *free_kg.get(k + 1).unwrap_or(&free_kg[k]);
@@ -252,90 +303,175 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
             (1..=n_down).map(|j| (angles[k], m1 + (vent_to - m1) * j as f64 / n_down as f64)),
         );
     }
+    schedule
+}
 
-    let mut rng = SeededRng::new(config.seed);
-    let s = &config.sensors;
-    let flow_meter = Sensor::draw(s.flow_dm3_s, &mut rng);
-    let pressure = Sensor::draw(s.p_gauge_kpa, &mut rng);
-    let barometer = Sensor::draw(s.p_atm_kpa, &mut rng);
-    let thermistor = Sensor::draw(s.temp_c, &mut rng);
-    let tension = Sensor::draw(s.torque_nm, &mut rng);
-    let angle_meter = Sensor::draw(s.angle_deg, &mut rng);
+/// The true plant on the bench: the actuator under test at the session's atmosphere and room
+/// temperature.
+struct Plant<'a> {
+    /// The actuator under test.
+    actuator: &'a Actuator,
+    /// The session.
+    config: &'a BenchConfig,
+    /// True atmospheric pressure.
+    p_atm_pa: f64,
+    /// Room temperature.
+    ambient_k: f64,
+}
 
-    let dt = config.sample_period_s;
-    let h = dt / config.substeps as f64;
+/// The true state carried from sample to sample.
+struct PlantState {
+    /// Air mass.
+    mass_kg: f64,
+    /// Air temperature.
+    temp_k: f64,
+    /// Gauge pressure.
+    p_pa: f64,
+}
 
-    let initial_kg = free_kg[0];
-    let mut integrator = MassIntegrator::new(initial_kg, GasThermal::Measured)
-        .with_flow_reference(FlowReference::LinePressure);
-    let pressure_pa = |mass_kg: f64, angle_rad: f64, temp_k: f64| {
-        actuator
+impl<'a> Plant<'a> {
+    /// The plant of this session.
+    fn new(actuator: &'a Actuator, config: &'a BenchConfig) -> Self {
+        Plant {
+            actuator,
+            config,
+            p_atm_pa: config.p_atm_kpa * 1e3,
+            ambient_k: celsius_to_kelvin(config.ambient_temp_c),
+        }
+    }
+
+    /// The gas at room temperature and the session's atmosphere.
+    fn at_ambient(&self) -> GasConditions {
+        GasConditions {
+            temp_k: self.ambient_k,
+            p_atm_pa: self.p_atm_pa,
+        }
+    }
+
+    /// The gauge pressure of `mass_kg` of air at `temp_k` in the actuator bent to `angle_rad`.
+    fn pressure_pa(&self, mass_kg: f64, angle_rad: f64, temp_k: f64) -> Result<f64, BenchError> {
+        let p_atm_pa = self.p_atm_pa;
+        self.actuator
             .state(mass_kg, angle_rad, GasConditions { temp_k, p_atm_pa })
             .map(|s| s.p_gauge_pa)
-    };
-    let mut temp_k = ambient_k;
-    let mut mass_kg = initial_kg;
-    let mut p_pa = pressure_pa(mass_kg, angles[0], temp_k)?;
-    let mut log = BenchLog {
-        rows: Vec::with_capacity(config.samples),
-    };
-    let mut truth = Vec::with_capacity(config.samples);
+    }
 
-    for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
-        let time_s = n as f64 * dt;
-        let start_kg = mass_kg;
+    /// The state at the start of the session: `mass_kg` at room temperature, at `angle_rad`.
+    fn initial_state(&self, mass_kg: f64, angle_rad: f64) -> Result<PlantState, BenchError> {
+        let temp_k = self.ambient_k;
+        Ok(PlantState {
+            mass_kg,
+            temp_k,
+            p_pa: self.pressure_pa(mass_kg, angle_rad, temp_k)?,
+        })
+    }
+
+    /// Advances the state over one sample period in `substeps` substeps, the valve delivering
+    /// a constant mass flow up to `target_kg`, and returns the mean flow at line pressure the
+    /// flow meter sees over the period.
+    ///
+    /// The temperature follows the pressure, and the volume that passed the meter at line
+    /// conditions is integrated by the trapezoidal rule.
+    fn advance(
+        &self,
+        state: &mut PlantState,
+        angle_rad: f64,
+        target_kg: f64,
+        substeps: usize,
+    ) -> Result<f64, BenchError> {
+        let (dt, p_atm_pa) = (self.config.sample_period_s, self.p_atm_pa);
+        let h = dt / self.config.substeps as f64;
+        let thermal = &self.config.thermal;
+        let (start_kg, mut temp_k, mut p_pa) = (state.mass_kg, state.temp_k, state.p_pa);
         let mass_flow_kg_s = (target_kg - start_kg) / dt;
-        // Constant mass flow through the period; the temperature follows the pressure, and the
-        // flow meter sees the volume that passed it at line conditions.
         let mut volume_m3 = 0.0;
         let mut specific_volume = 1.0 / density_kg_m3(p_pa + p_atm_pa, temp_k);
-        // The first sample opens the log: no period has passed before it.
-        let substeps = if n == 0 { 0 } else { config.substeps };
         for i in 1..=substeps {
-            mass_kg = start_kg + mass_flow_kg_s * h * i as f64;
-            let p_new = pressure_pa(mass_kg, angle_rad, temp_k)?;
-            temp_k = config.thermal.step(temp_k, ambient_k, p_new - p_pa, h);
-            p_pa = pressure_pa(mass_kg, angle_rad, temp_k)?;
+            let mass_kg = start_kg + mass_flow_kg_s * h * i as f64;
+            let p_new = self.pressure_pa(mass_kg, angle_rad, temp_k)?;
+            temp_k = thermal.step(temp_k, self.ambient_k, p_new - p_pa, h);
+            p_pa = self.pressure_pa(mass_kg, angle_rad, temp_k)?;
             let next_specific_volume = 1.0 / density_kg_m3(p_pa + p_atm_pa, temp_k);
             volume_m3 += mass_flow_kg_s * h * 0.5 * (specific_volume + next_specific_volume);
             specific_volume = next_specific_volume;
         }
-        mass_kg = target_kg;
-        // The meter reports the period's mean flow (it averages over its sample period).
-        let flow_m3_s = volume_m3 / dt;
-        let torque_nm = actuator.torque_nm(angle_rad, p_pa).max(0.0);
-        truth.push(TrueSample {
-            time_s,
-            mass_kg,
-            angle_rad,
-            p_gauge_pa: p_pa,
-            torque_nm,
+        *state = PlantState {
+            mass_kg: target_kg,
             temp_k,
-            flow_m3_s,
-        });
-
-        let row = BenchRow {
-            time_s: quantize(time_s, 1e-3),
-            flow_dm3_s: flow_meter.read(flow_m3_s * 1e3, &mut rng),
-            p_gauge_kpa: pressure.read(p_pa * 1e-3, &mut rng),
-            p_atm_kpa: barometer.read(config.p_atm_kpa, &mut rng),
-            temp_c: thermistor.read(kelvin_to_celsius(temp_k), &mut rng),
-            angle_deg: angle_meter.read(angle_rad.to_degrees(), &mut rng),
-            torque_nm: tension.read(torque_nm, &mut rng),
-            mass_g: 0.0,
+            p_pa,
         };
-        let integrated_kg = integrator.push(&FlowSample {
-            time_s: row.time_s,
-            flow_m3_s: row.flow_dm3_s * 1e-3,
-            p_gauge_pa: row.p_gauge_kpa * 1e3,
-            p_atm_pa: row.p_atm_kpa * 1e3,
-            temp_k: celsius_to_kelvin(row.temp_c),
-        })?;
-        let mass_decimals = COLUMNS[7].1 as i32;
-        log.rows.push(BenchRow {
-            mass_g: quantize(integrated_kg * 1e3, 10f64.powi(-mass_decimals)),
-            ..row
-        });
+        // The meter reports the period's mean flow (it averages over its sample period).
+        Ok(volume_m3 / dt)
     }
-    Ok(BenchRun { log, truth })
+}
+
+/// The session's sensors, each with its bias drawn.
+struct Instruments {
+    /// Flow meter, dm3/s at line pressure.
+    flow_meter: Sensor,
+    /// Gauge pressure sensor, kPa.
+    pressure: Sensor,
+    /// Barometer, kPa.
+    barometer: Sensor,
+    /// Air temperature, °C.
+    thermistor: Sensor,
+    /// Rope tension meter, read as torque, N m.
+    tension: Sensor,
+    /// Lever angle, deg.
+    angle_meter: Sensor,
+}
+
+impl Instruments {
+    /// Draws the session's sensor biases, in a fixed order.
+    fn draw(s: &SensorSet, rng: &mut SeededRng) -> Self {
+        let flow_meter = Sensor::draw(s.flow_dm3_s, rng);
+        let pressure = Sensor::draw(s.p_gauge_kpa, rng);
+        let barometer = Sensor::draw(s.p_atm_kpa, rng);
+        let thermistor = Sensor::draw(s.temp_c, rng);
+        let tension = Sensor::draw(s.torque_nm, rng);
+        let angle_meter = Sensor::draw(s.angle_deg, rng);
+        Instruments {
+            flow_meter,
+            pressure,
+            barometer,
+            thermistor,
+            tension,
+            angle_meter,
+        }
+    }
+
+    /// The log row of one true sample, every sensor read once in a fixed order; the mass column
+    /// is left at zero (see [`with_integrated_mass`]).
+    fn read(&self, truth: &TrueSample, p_atm_kpa: f64, rng: &mut SeededRng) -> BenchRow {
+        BenchRow {
+            time_s: quantize(truth.time_s, 1e-3),
+            flow_dm3_s: self.flow_meter.read(truth.flow_m3_s * 1e3, rng),
+            p_gauge_kpa: self.pressure.read(truth.p_gauge_pa * 1e-3, rng),
+            p_atm_kpa: self.barometer.read(p_atm_kpa, rng),
+            temp_c: self.thermistor.read(kelvin_to_celsius(truth.temp_k), rng),
+            angle_deg: self.angle_meter.read(truth.angle_rad.to_degrees(), rng),
+            torque_nm: self.tension.read(truth.torque_nm, rng),
+            mass_g: 0.0,
+        }
+    }
+}
+
+/// The row with its mass column: the logged readings integrated with Eq. 5 (as a lab would
+/// compute it), rounded to the column's decimals.
+fn with_integrated_mass(
+    row: BenchRow,
+    integrator: &mut MassIntegrator,
+) -> Result<BenchRow, BenchError> {
+    let integrated_kg = integrator.push(&FlowSample {
+        time_s: row.time_s,
+        flow_m3_s: row.flow_dm3_s * 1e-3,
+        p_gauge_pa: row.p_gauge_kpa * 1e3,
+        p_atm_pa: row.p_atm_kpa * 1e3,
+        temp_k: celsius_to_kelvin(row.temp_c),
+    })?;
+    let mass_decimals = COLUMNS[7].1 as i32;
+    Ok(BenchRow {
+        mass_g: quantize(integrated_kg * 1e3, 10f64.powi(-mass_decimals)),
+        ..row
+    })
 }

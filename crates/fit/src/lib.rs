@@ -10,7 +10,9 @@
 
 pub mod evaluate;
 mod init;
+mod normal;
 pub mod paper;
+mod problem;
 pub mod trainbr;
 
 pub use paper::{FitAllConfig, FittedNet, NetSpec, PAPER_NETS, fit_all};
