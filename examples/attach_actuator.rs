@@ -100,18 +100,21 @@ fn main() -> Result<()> {
     // a 0.2 s valve cannot steady a loaded joint (see the README's Scenarios section).
     leg.set_joint_damping(joint, 300.0);
 
+    let mut applied = Vec::with_capacity(1);
     for tick in 0..200 {
         let t = tick as f64 * 0.05;
         let theta = map.theta(leg.q(joint));
         let flow = pid.update(target, theta, 0.05);
         actuator.command_flow(t, flow);
-        for _ in 0..25 {
-            let mut torques: Vec<_> = others
+        for step in 0..25 {
+            let time_s = t + step as f64 * 0.002;
+            let hold: Vec<_> = others
                 .iter()
                 .map(|j| (*j, -leg.gravity_torque_nm(*j)))
                 .collect();
-            torques.push((joint, actuator.torque(&leg.joint_state(joint))));
-            leg.step(&torques);
+            // The leg asks the plugin for its torque at the joint's state, then steps.
+            let plugins: [(_, &mut dyn JointTorque); 1] = [(joint, &mut actuator)];
+            leg.step_with_plugins(time_s, plugins, &hold, &mut applied);
         }
         if tick % 20 == 0 {
             println!(

@@ -124,7 +124,11 @@ fn path(p: &Path) -> &str {
 #[test]
 fn statics_and_estimate_give_todays_outputs() {
     let mut mismatches = Vec::new();
-    for (knee, ankle, payload) in [("40", "60", "45"), ("120", "75", "45"), ("157.1", "82", "10")] {
+    for (knee, ankle, payload) in [
+        ("40", "60", "45"),
+        ("120", "75", "45"),
+        ("157.1", "82", "10"),
+    ] {
         let text = stdout_of(&[
             "statics",
             "--knee-deg",

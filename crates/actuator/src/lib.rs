@@ -3,12 +3,15 @@
 //!
 //! The data path of one actuator, in the order a control period sees it:
 //!
-//! - [`Pid`] turns the angle error (true or estimated angle) into a commanded volumetric flow;
+//! - a [`Controller`] (the paper's: [`PidController`], a [`Pid`] on the angle error, true or
+//!   estimated) turns what it sees each control period ([`ControlContext`]) into a commanded
+//!   volumetric flow;
 //! - [`Valve`] saturates it and delivers it after a transport delay;
 //! - [`SoftActuator`] integrates its air mass from the delivered flow (Eq. 32), asks its
 //!   [`Plant`] for the pressure and torque at that mass and the joint's bending angle, vents
 //!   through a relief valve above a pressure cap, keeps the air ledger, and returns a push-only
-//!   torque; it implements [`softleg_leg::JointTorque`], so it plugs into the Rapier leg;
+//!   torque; it implements [`softleg_plugin::JointTorque`], so it plugs into the Rapier leg or the
+//!   closed-form joint;
 //! - [`Estimator`] is the controller's side: it samples the flow and pressure sensors once per
 //!   control period, integrates its own air mass and maps (mass, pressure) to angle and torque
 //!   with Net_C and Net_B.
@@ -18,6 +21,7 @@
 #![warn(missing_docs)]
 
 mod command;
+pub mod control;
 mod estimator;
 mod pid;
 mod plant;
@@ -25,6 +29,7 @@ mod soft;
 mod valve;
 
 pub use command::Command;
+pub use control::{ActuatorSignals, ControlContext, Controller, PidController, Statics};
 pub use estimator::{Estimate, Estimator, SensorErrors};
 pub use pid::{Pid, PidGains};
 pub use plant::{Plant, PlantModel, Prediction};

@@ -1,7 +1,7 @@
 //! The actuator itself: air mass, valve, plant, relief valve, air ledger, push-only torque.
 
-use softleg_leg::{JointState, JointTorque, ThetaMap};
 use softleg_nets::OutOfBoxCount;
+use softleg_plugin::{JointState, JointTorque, ThetaMap};
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal, mass_increment_kg};
 
 use crate::{ActuatorError, Plant, Valve, ValveConfig};
@@ -254,6 +254,16 @@ impl SoftActuator {
     pub fn sense(&mut self, theta_rad: f64) -> Result<(f64, f64), ActuatorError> {
         self.plant
             .evaluate(self.mass_kg, theta_rad, &mut self.count)
+    }
+
+    /// The pressure (gauge Pa) and the plant's torque (N m) at this bending angle now, as
+    /// [`SoftActuator::sense`] gives them, for an observer: not counted as guarded evaluations,
+    /// and NaN where the plant refuses the state.
+    pub fn peek(&self, theta_rad: f64) -> (f64, f64) {
+        let mut uncounted = OutOfBoxCount::default();
+        self.plant
+            .evaluate(self.mass_kg, theta_rad, &mut uncounted)
+            .unwrap_or((f64::NAN, f64::NAN))
     }
 
     /// The mean delivered flow since the last call (what a flow meter averaging over its sample

@@ -5,8 +5,9 @@
 //!   physical inertias, known joint types).
 //! * [`Leg`]: the multibody built from it, with the foot fixed to the ground; joint angles and
 //!   velocities by name, torques applied as equal and opposite pairs on parent and child.
-//! * [`plugin`]: the joint-torque plugin trait and the map from a joint coordinate to an
-//!   actuator's bending angle.
+//! * [`JointTorque`] (re-exported from `softleg-plugin`): the joint-torque plugin trait and the
+//!   map from a joint coordinate to an actuator's bending angle; [`Leg::step_with_plugins`]
+//!   drives plugins.
 //! * [`wearer`]: the balance rule for the hip, and PD servos for the joints no actuator drives.
 //! * [`statics`]: the torques that hold a posture, from the multibody's own dynamics, beside the
 //!   paper's closed-form loads.
@@ -17,13 +18,12 @@
 pub mod description;
 mod leg;
 pub mod paper;
-pub mod plugin;
 pub mod statics;
 pub mod wearer;
 
 pub use description::{LegDescription, parse_urdf, read_urdf};
 pub use leg::{JointId, Leg, LegConfig, LinkId};
-pub use plugin::{JointState, JointTorque, ThetaMap};
+pub use softleg_plugin::{JointState, JointTorque, ThetaMap};
 
 /// What can go wrong building or driving the leg.
 #[derive(Debug, thiserror::Error)]

@@ -7,6 +7,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 use softleg_scenario::Series;
+use softleg_scenario::series::{ACTUATOR_SERIES, Panel as SeriesPanel, Role};
 
 use crate::RecordError;
 
@@ -67,68 +68,39 @@ fn lighter(c: RGBColor) -> RGBColor {
     )
 }
 
-/// The paper's panels for these actuated joints: angle (command, true, estimated), air mass
-/// (true, estimated), torque (applied, estimated), pressure.
+/// The run figure's panels for these actuated joints: every quantity of
+/// [`ACTUATOR_SERIES`] that is `figured`, grouped by panel (the paper's angle, air mass, torque
+/// and pressure), one colour per joint, the estimates lighter, commands thin and grey.
 pub fn run_panels(actuated: &[String]) -> Vec<Panel> {
-    let line = |joint: &str, k: usize, quantity: &str, label: &str, estimate: bool| Line {
-        column: format!("{joint}_{quantity}"),
-        label: format!("{joint}: {label}"),
-        color: if estimate {
-            lighter(COLORS[k % COLORS.len()])
-        } else {
-            COLORS[k % COLORS.len()]
-        },
-        thin: false,
-    };
-    let per_joint = |f: &dyn Fn(&str, usize) -> Vec<Line>| -> Vec<Line> {
-        actuated
-            .iter()
-            .enumerate()
-            .flat_map(|(k, j)| f(j, k))
-            .collect()
-    };
-    vec![
-        Panel {
-            title: "Bending angle".into(),
-            y_label: "angle (deg)".into(),
-            lines: per_joint(&|j, k| {
-                vec![
-                    Line {
-                        thin: true,
-                        color: RGBColor(130, 130, 130),
-                        ..line(j, k, "command_deg", "command", false)
-                    },
-                    line(j, k, "angle_deg", "true", false),
-                    line(j, k, "estimate_deg", "estimated", true),
-                ]
-            }),
-        },
-        Panel {
-            title: "Air mass".into(),
-            y_label: "mass (g)".into(),
-            lines: per_joint(&|j, k| {
-                vec![
-                    line(j, k, "mass_g", "true", false),
-                    line(j, k, "mass_estimate_g", "estimated", true),
-                ]
-            }),
-        },
-        Panel {
-            title: "Torque".into(),
-            y_label: "torque (N m)".into(),
-            lines: per_joint(&|j, k| {
-                vec![
-                    line(j, k, "torque_nm", "actuator", false),
-                    line(j, k, "torque_estimate_nm", "estimated", true),
-                ]
-            }),
-        },
-        Panel {
-            title: "Gauge pressure".into(),
-            y_label: "pressure (kPa)".into(),
-            lines: per_joint(&|j, k| vec![line(j, k, "pressure_kpa", "pressure", false)]),
-        },
-    ]
+    let mut panels = Vec::new();
+    for panel in SeriesPanel::ALL {
+        let mut lines = Vec::new();
+        for (k, joint) in actuated.iter().enumerate() {
+            let joint_color = COLORS[k % COLORS.len()];
+            for q in ACTUATOR_SERIES.iter().filter(|q| q.panel == panel) {
+                let Some(fig) = q.figured else { continue };
+                let (color, thin) = match fig.role {
+                    Role::Command => (RGBColor(130, 130, 130), true),
+                    Role::Truth => (joint_color, false),
+                    Role::Estimate => (lighter(joint_color), false),
+                };
+                lines.push(Line {
+                    column: format!("{joint}_{}", q.name),
+                    label: format!("{joint}: {}", fig.legend),
+                    color,
+                    thin,
+                });
+            }
+        }
+        if !lines.is_empty() {
+            panels.push(Panel {
+                title: panel.title().into(),
+                y_label: panel.axis_label().into(),
+                lines,
+            });
+        }
+    }
+    panels
 }
 
 fn draw_error(e: impl std::fmt::Display) -> RecordError {

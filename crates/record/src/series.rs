@@ -1,95 +1,8 @@
 //! Every series of a run, buffered and sent to Rerun as columns.
 
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
-use softleg_scenario::{ActuatorFrame, Frame};
-
-/// One quantity of one actuator.
-struct Quantity {
-    /// Path below `plots/<joint>/`.
-    path: &'static str,
-    /// Legend name.
-    name: &'static str,
-    /// Line colour.
-    color: [u8; 3],
-    /// How to read it from a frame.
-    read: fn(&ActuatorFrame) -> f64,
-}
-
-/// The panels of the paper's Fig. 9/10 (angle, mass, torque, pressure) plus flow and load.
-const QUANTITIES: [Quantity; 12] = [
-    Quantity {
-        path: "angle/command",
-        name: "command (deg)",
-        color: [150, 150, 150],
-        read: |a| a.command_deg,
-    },
-    Quantity {
-        path: "angle/true",
-        name: "true angle (deg)",
-        color: [31, 119, 180],
-        read: |a| a.angle_deg,
-    },
-    Quantity {
-        path: "angle/estimate",
-        name: "estimated angle (deg)",
-        color: [255, 127, 14],
-        read: |a| a.estimate_deg,
-    },
-    Quantity {
-        path: "mass/true",
-        name: "air mass (g)",
-        color: [31, 119, 180],
-        read: |a| a.mass_g,
-    },
-    Quantity {
-        path: "mass/estimate",
-        name: "estimated air mass (g)",
-        color: [255, 127, 14],
-        read: |a| a.mass_estimate_g,
-    },
-    Quantity {
-        path: "torque/applied",
-        name: "actuator torque (N m)",
-        color: [31, 119, 180],
-        read: |a| a.torque_nm,
-    },
-    Quantity {
-        path: "torque/estimate",
-        name: "estimated torque (N m)",
-        color: [255, 127, 14],
-        read: |a| a.torque_estimate_nm,
-    },
-    Quantity {
-        path: "torque/wearer",
-        name: "wearer torque (N m)",
-        color: [44, 160, 44],
-        read: |a| a.wearer_torque_nm,
-    },
-    Quantity {
-        path: "torque/load",
-        name: "load torque (N m)",
-        color: [214, 39, 40],
-        read: |a| a.load_nm,
-    },
-    Quantity {
-        path: "pressure",
-        name: "gauge pressure (kPa)",
-        color: [148, 103, 189],
-        read: |a| a.pressure_kpa,
-    },
-    Quantity {
-        path: "flow/command",
-        name: "commanded flow (dm3/min)",
-        color: [150, 150, 150],
-        read: |a| a.flow_command_dm3_min,
-    },
-    Quantity {
-        path: "flow/delivered",
-        name: "delivered flow (dm3/min)",
-        color: [23, 190, 207],
-        read: |a| a.flow_dm3_min,
-    },
-];
+use softleg_scenario::Frame;
+use softleg_scenario::series::{ACTUATOR_SERIES, WEARER_SERIES};
 
 /// One recorded series: its entity path, style, and the values buffered since the last send.
 struct Series {
@@ -103,7 +16,9 @@ struct Series {
 
 #[derive(Clone, Copy)]
 enum Source {
+    /// Actuator `index`, quantity `quantity` of [`ACTUATOR_SERIES`].
     Actuator { index: usize, quantity: usize },
+    /// Wearer joint `index`.
     Wearer { index: usize },
 }
 
@@ -123,24 +38,27 @@ impl SeriesBuffer {
     pub fn new(actuated: &[String], wearer: &[String]) -> SeriesBuffer {
         let mut series = Vec::new();
         for (index, joint) in actuated.iter().enumerate() {
-            for (quantity, q) in QUANTITIES.iter().enumerate() {
+            for (quantity, q) in ACTUATOR_SERIES.iter().enumerate() {
+                let Some(r) = q.recorded else { continue };
                 series.push(Series {
-                    entity: format!("plots/{joint}/{}", q.path),
-                    name: q.name.to_string(),
-                    color: q.color,
+                    entity: format!("plots/{joint}/{}", r.path),
+                    name: format!("{} ({})", q.label, q.unit),
+                    color: r.color,
                     source: Source::Actuator { index, quantity },
                     values: Vec::new(),
                 });
             }
         }
         for (index, joint) in wearer.iter().enumerate() {
-            series.push(Series {
-                entity: format!("plots/wearer/{joint}"),
-                name: format!("wearer torque at the {joint} (N m)"),
-                color: [44, 160, 44],
-                source: Source::Wearer { index },
-                values: Vec::new(),
-            });
+            for q in WEARER_SERIES {
+                series.push(Series {
+                    entity: format!("plots/wearer/{joint}"),
+                    name: format!("wearer torque at the {joint} ({})", q.unit),
+                    color: q.color,
+                    source: Source::Wearer { index },
+                    values: Vec::new(),
+                });
+            }
         }
         SeriesBuffer {
             series,
@@ -167,7 +85,8 @@ impl SeriesBuffer {
             Source::Actuator { index, quantity } => frame
                 .actuators
                 .get(index)
-                .map_or(f64::NAN, |a| (QUANTITIES[quantity].read)(a)),
+                .zip(ACTUATOR_SERIES.get(quantity))
+                .map_or(f64::NAN, |(a, q)| (q.read)(a)),
             Source::Wearer { index } => frame
                 .wearer_torques_nm
                 .get(index)

@@ -15,19 +15,45 @@
 //! ```
 #![warn(missing_docs)]
 
+mod channel;
 pub mod file;
 pub mod mechanics;
 pub mod observe;
 mod run;
-mod series;
+mod scenario;
+pub mod series;
 pub mod shipped;
-mod summary;
+pub mod summary;
 
 pub use file::{Feedback, LoadMode, PlantKind, ScenarioFile};
 pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
-pub use run::{Assets, RunOutput, Scenario, sha256_hex, theta_map};
+pub use run::Simulation;
+pub use scenario::{Assets, NetAsset, RunOutput, Scenario, sha256_hex};
 pub use series::Series;
+pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};
+
+use softleg_leg::{ThetaMap, paper};
+
+/// The bending-angle map of a joint of the shipped leg.
+pub fn theta_map(joint: &str) -> Option<ThetaMap> {
+    match joint {
+        "knee" => Some(ThetaMap::KNEE),
+        "ankle" => Some(ThetaMap::ANKLE),
+        _ => None,
+    }
+}
+
+/// The paper's coupling (Eq. 25) from one joint's bending angle to the other's, rad.
+pub(crate) fn paper_coupling(leader_joint: &str, leader_rad: f64) -> f64 {
+    let deg = leader_rad.to_degrees();
+    let follower = if leader_joint == "knee" {
+        paper::coupled_ankle_deg(deg)
+    } else {
+        paper::coupled_knee_deg(deg)
+    };
+    follower.to_radians()
+}
 
 /// What can go wrong loading or running a scenario.
 #[derive(Debug, thiserror::Error)]

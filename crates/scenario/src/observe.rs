@@ -23,7 +23,9 @@ pub struct Start<'a> {
 }
 
 /// One actuator at one instant. Angles are bending angles; values the controller sets (command,
-/// estimate, commanded flow) are those of its last control period.
+/// estimate, commanded flow) and the period's mean flow are those of its last control period;
+/// the rest are the state now. What each field means in the outputs is declared once, in
+/// [`crate::series::ACTUATOR_SERIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ActuatorFrame {
     /// The controller's set-point, deg.
@@ -36,20 +38,25 @@ pub struct ActuatorFrame {
     pub mass_g: f64,
     /// The estimator's air mass, g.
     pub mass_estimate_g: f64,
-    /// Gauge pressure, kPa.
+    /// Gauge pressure now (the plant at the current mass and angle), kPa.
     pub pressure_kpa: f64,
-    /// Torque applied, N m.
+    /// The pressure sensor's last reading, kPa.
+    pub pressure_measured_kpa: f64,
+    /// Torque now (the plant's, floored at zero: an airbag only pushes), N m.
     pub torque_nm: f64,
     /// The estimator's torque, N m.
     pub torque_estimate_nm: f64,
     /// Flow the controller asked for, dm^3/min.
     pub flow_command_dm3_min: f64,
-    /// Flow the valve delivers (after its delay), dm^3/min.
-    pub flow_dm3_min: f64,
+    /// Flow the valve delivered, mean over the last control period (what the flow sensor
+    /// averages, before its errors), dm^3/min.
+    pub flow_mean_dm3_min: f64,
+    /// Flow the valve delivered in the last physics step, dm^3/min.
+    pub flow_delivered_dm3_min: f64,
     /// The joint's load torque in the bending sense: the paper's load in closed-form mode, the
     /// quasi-static gravity load on the leg, N m.
     pub load_nm: f64,
-    /// The wearer's assist torque on this joint (multibody), N m.
+    /// The wearer's torque on this joint (multibody), N m.
     pub wearer_torque_nm: f64,
 }
 

@@ -1,4 +1,192 @@
-//! The time series of a run: named columns, one row per control period.
+//! The time series of a run, and the one declaration of what a run records.
+//!
+//! [`ACTUATOR_SERIES`] lists every per-actuator quantity once: its name (the CSV column is
+//! `JOINT_NAME`), label, unit, how it is read from an [`ActuatorFrame`], and where it goes (the
+//! CSV, the Rerun recording, the run figure). [`WEARER_SERIES`] does the same for the wearer's
+//! torque on each joint without an actuator. The CSV ([`Series`]), `softleg-record`'s
+//! recording and its figure all read these lists; adding a quantity is one entry.
+
+use crate::observe::ActuatorFrame;
+
+/// The panel a quantity is drawn in: the paper's Fig. 9/10 panels, and flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Panel {
+    /// Bending angle, deg.
+    Angle,
+    /// Air mass, g.
+    Mass,
+    /// Torque, N m.
+    Torque,
+    /// Gauge pressure, kPa.
+    Pressure,
+    /// Flow, dm^3/min.
+    Flow,
+}
+
+impl Panel {
+    /// Every panel, top to bottom.
+    pub const ALL: [Panel; 5] = [
+        Panel::Angle,
+        Panel::Mass,
+        Panel::Torque,
+        Panel::Pressure,
+        Panel::Flow,
+    ];
+
+    /// Its title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Panel::Angle => "Bending angle",
+            Panel::Mass => "Air mass",
+            Panel::Torque => "Torque",
+            Panel::Pressure => "Gauge pressure",
+            Panel::Flow => "Flow",
+        }
+    }
+
+    /// Its y axis, with the unit.
+    pub fn axis_label(self) -> &'static str {
+        match self {
+            Panel::Angle => "angle (deg)",
+            Panel::Mass => "mass (g)",
+            Panel::Torque => "torque (N m)",
+            Panel::Pressure => "pressure (kPa)",
+            Panel::Flow => "flow (dm3/min)",
+        }
+    }
+}
+
+/// How a line is drawn in the run figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A reference (a command): thin and grey.
+    Command,
+    /// A true quantity: the joint's colour.
+    Truth,
+    /// The estimator's view: the joint's colour, lighter.
+    Estimate,
+}
+
+/// Where a quantity goes in a Rerun recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recorded {
+    /// Entity path below `plots/JOINT/`; its first part is the panel.
+    pub path: &'static str,
+    /// Line colour.
+    pub color: [u8; 3],
+}
+
+/// Where a quantity goes in the run figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Figured {
+    /// The legend, after the joint's name.
+    pub legend: &'static str,
+    /// How it is drawn.
+    pub role: Role,
+}
+
+/// One per-actuator quantity of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct Quantity {
+    /// Name, with its unit; the CSV column is `JOINT_NAME`.
+    pub name: &'static str,
+    /// What it is, in words (the recording's legend adds the unit).
+    pub label: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// The panel it belongs to.
+    pub panel: Panel,
+    /// How it is read from a frame.
+    pub read: fn(&ActuatorFrame) -> f64,
+    /// A column of the CSV.
+    pub csv: bool,
+    /// In the Rerun recording.
+    pub recorded: Option<Recorded>,
+    /// In the run figure.
+    pub figured: Option<Figured>,
+}
+
+const GREY: [u8; 3] = [150, 150, 150];
+const BLUE: [u8; 3] = [31, 119, 180];
+const ORANGE: [u8; 3] = [255, 127, 14];
+
+const fn rec(path: &'static str, color: [u8; 3]) -> Option<Recorded> {
+    Some(Recorded { path, color })
+}
+
+const fn fig(legend: &'static str, role: Role) -> Option<Figured> {
+    Some(Figured { legend, role })
+}
+
+/// Every per-actuator quantity, in CSV column order.
+#[rustfmt::skip]
+pub const ACTUATOR_SERIES: &[Quantity] = &[
+    Quantity { name: "command_deg", label: "command", unit: "deg", panel: Panel::Angle, read: |a| a.command_deg, csv: true, recorded: rec("angle/command", GREY), figured: fig("command", Role::Command) },
+    Quantity { name: "angle_deg", label: "true angle", unit: "deg", panel: Panel::Angle, read: |a| a.angle_deg, csv: true, recorded: rec("angle/true", BLUE), figured: fig("true", Role::Truth) },
+    Quantity { name: "estimate_deg", label: "estimated angle", unit: "deg", panel: Panel::Angle, read: |a| a.estimate_deg, csv: true, recorded: rec("angle/estimate", ORANGE), figured: fig("estimated", Role::Estimate) },
+    Quantity { name: "mass_g", label: "air mass", unit: "g", panel: Panel::Mass, read: |a| a.mass_g, csv: true, recorded: rec("mass/true", BLUE), figured: fig("true", Role::Truth) },
+    Quantity { name: "mass_estimate_g", label: "estimated air mass", unit: "g", panel: Panel::Mass, read: |a| a.mass_estimate_g, csv: true, recorded: rec("mass/estimate", ORANGE), figured: fig("estimated", Role::Estimate) },
+    Quantity { name: "pressure_kpa", label: "gauge pressure", unit: "kPa", panel: Panel::Pressure, read: |a| a.pressure_kpa, csv: true, recorded: rec("pressure", [148, 103, 189]), figured: fig("pressure", Role::Truth) },
+    Quantity { name: "pressure_measured_kpa", label: "measured gauge pressure", unit: "kPa", panel: Panel::Pressure, read: |a| a.pressure_measured_kpa, csv: true, recorded: None, figured: None },
+    Quantity { name: "torque_nm", label: "actuator torque", unit: "N m", panel: Panel::Torque, read: |a| a.torque_nm, csv: true, recorded: rec("torque/applied", BLUE), figured: fig("actuator", Role::Truth) },
+    Quantity { name: "torque_estimate_nm", label: "estimated torque", unit: "N m", panel: Panel::Torque, read: |a| a.torque_estimate_nm, csv: true, recorded: rec("torque/estimate", ORANGE), figured: fig("estimated", Role::Estimate) },
+    Quantity { name: "flow_command_dm3_min", label: "commanded flow", unit: "dm3/min", panel: Panel::Flow, read: |a| a.flow_command_dm3_min, csv: true, recorded: rec("flow/command", GREY), figured: None },
+    Quantity { name: "flow_dm3_min", label: "delivered flow, mean over the control period", unit: "dm3/min", panel: Panel::Flow, read: |a| a.flow_mean_dm3_min, csv: true, recorded: None, figured: None },
+    Quantity { name: "load_nm", label: "load torque", unit: "N m", panel: Panel::Torque, read: |a| a.load_nm, csv: true, recorded: rec("torque/load", [214, 39, 40]), figured: None },
+    Quantity { name: "wearer_torque_nm", label: "wearer torque", unit: "N m", panel: Panel::Torque, read: |a| a.wearer_torque_nm, csv: false, recorded: rec("torque/wearer", [44, 160, 44]), figured: None },
+    Quantity { name: "flow_delivered_dm3_min", label: "delivered flow", unit: "dm3/min", panel: Panel::Flow, read: |a| a.flow_delivered_dm3_min, csv: false, recorded: rec("flow/delivered", [23, 190, 207]), figured: None },
+];
+
+/// The wearer's torque on a joint without an actuator (multibody).
+#[derive(Debug, Clone, Copy)]
+pub struct WearerQuantity {
+    /// Name, with its unit; the CSV column is `JOINT_NAME`.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Entity path in the recording is `plots/wearer/JOINT`; its colour.
+    pub color: [u8; 3],
+}
+
+/// The wearer's quantities per joint without an actuator.
+pub const WEARER_SERIES: &[WearerQuantity] = &[WearerQuantity {
+    name: "wearer_torque_nm",
+    unit: "N m",
+    color: [44, 160, 44],
+}];
+
+/// The CSV columns of a run with these actuated joints and wearer joints.
+pub fn columns(actuated: &[String], wearer_joints: &[String]) -> Vec<String> {
+    let mut c = vec!["time_s".to_string()];
+    for joint in actuated {
+        c.extend(
+            ACTUATOR_SERIES
+                .iter()
+                .filter(|q| q.csv)
+                .map(|q| format!("{joint}_{}", q.name)),
+        );
+    }
+    for joint in wearer_joints {
+        c.extend(WEARER_SERIES.iter().map(|q| format!("{joint}_{}", q.name)));
+    }
+    c
+}
+
+/// One CSV row from the state at `time_s`: the actuators' frames and the wearer's torques, in
+/// the order of [`columns`].
+pub fn row(time_s: f64, actuators: &[ActuatorFrame], wearer_nm: &[f64], row: &mut Vec<f64>) {
+    row.clear();
+    row.push(time_s);
+    for frame in actuators {
+        row.extend(
+            ACTUATOR_SERIES
+                .iter()
+                .filter(|q| q.csv)
+                .map(|q| (q.read)(frame)),
+        );
+    }
+    row.extend_from_slice(wearer_nm);
+}
 
 /// Columns and rows of numbers.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -26,10 +214,14 @@ impl Series {
         &self.rows
     }
 
-    /// Appends a row (as many values as columns).
-    pub fn push(&mut self, row: &[f64]) {
-        debug_assert_eq!(row.len(), self.columns.len());
+    /// Appends a row; a row whose length is not the number of columns is refused (its length
+    /// is returned), never written out of line.
+    pub fn push(&mut self, row: &[f64]) -> Result<(), usize> {
+        if row.len() != self.columns.len() {
+            return Err(row.len());
+        }
         self.rows.push(row.to_vec());
+        Ok(())
     }
 
     /// A column by name.
@@ -57,5 +249,54 @@ impl Series {
             out.push('\n');
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_carries_its_unit_and_names_are_unique() {
+        let mut names: Vec<&str> = ACTUATOR_SERIES.iter().map(|q| q.name).collect();
+        for q in ACTUATOR_SERIES {
+            let suffix = match q.unit {
+                "deg" => "_deg",
+                "g" => "_g",
+                "kPa" => "_kpa",
+                "N m" => "_nm",
+                "dm3/min" => "_dm3_min",
+                other => panic!("unit {other} of {} has no suffix rule", q.name),
+            };
+            assert!(q.name.ends_with(suffix), "{} in {}", q.name, q.unit);
+        }
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), ACTUATOR_SERIES.len());
+    }
+
+    #[test]
+    fn a_row_follows_the_columns_and_a_short_row_is_refused() {
+        let frames = [
+            ActuatorFrame {
+                angle_deg: 1.5,
+                ..ActuatorFrame::default()
+            },
+            ActuatorFrame {
+                angle_deg: 2.5,
+                ..ActuatorFrame::default()
+            },
+        ];
+        let joints = ["knee".to_string(), "ankle".to_string()];
+        let columns = columns(&joints, &["hip".to_string()]);
+        let mut series = Series::new(columns.clone());
+        let mut r = Vec::new();
+        row(0.25, &frames, &[7.0], &mut r);
+        series.push(&r).unwrap();
+        assert_eq!(series.column("time_s"), Some(vec![0.25]));
+        assert_eq!(series.column("knee_angle_deg"), Some(vec![1.5]));
+        assert_eq!(series.column("ankle_angle_deg"), Some(vec![2.5]));
+        assert_eq!(series.column("hip_wearer_torque_nm"), Some(vec![7.0]));
+        assert_eq!(series.push(&r[1..]), Err(columns.len() - 1));
     }
 }

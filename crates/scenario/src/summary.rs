@@ -1,76 +1,202 @@
-//! The run's summary: a stable JSON schema.
+//! The run's summary: a stable JSON schema, and the declaration of its metrics.
+//!
+//! Each actuator's figures are declared once, in the `actuator_metrics!` table below: name, type,
+//! unit, whether the sweep table shows it, and how it is computed from the actuator's record.
+//! That one table makes [`ActuatorSummary`] (the summary JSON's `actuators` entries),
+//! [`ACTUATOR_METRICS`] (what the sweep table reads) and the computation; adding a figure is
+//! one entry. The run's own figures in the sweep table are [`RUN_METRICS`].
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
+use softleg_actuator::ActuatorEvent;
+use softleg_pneumatics::units::m3_s_to_dm3_min;
 
+use crate::channel::ActuatorRecord;
 use crate::file::{Feedback, LoadMode, PlantKind};
 
-/// One actuator's figures. Angles are bending angles (the paper's alpha for the knee, beta for
-/// the ankle); `None` serializes as `null` when a figure does not apply (no movement, never
-/// left the stop).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ActuatorSummary {
-    /// Start angle, deg.
-    pub start_deg: f64,
-    /// Final target of the command, deg.
-    pub target_deg: f64,
-    /// True angle at the end, deg.
-    pub final_angle_deg: f64,
-    /// Estimated angle at the end, deg.
-    pub final_estimate_deg: f64,
-    /// First time the angle covered 95 % of the way from start to target, s.
-    pub time_to_95_s: Option<f64>,
-    /// From when the angle stays within the completion band of the target to the end, s.
-    pub settle_s: Option<f64>,
-    /// Largest excursion past the target in the direction of motion, deg (>= 0).
-    pub overshoot_deg: f64,
-    /// End of stage 1, when the joint leaves its stop (0.5 deg off the start), s.
-    pub stage1_end_s: Option<f64>,
-    /// Air mass at the end of stage 1, g.
-    pub stage1_mass_g: Option<f64>,
-    /// Gauge pressure at the end of stage 1, kPa.
-    pub stage1_pressure_kpa: Option<f64>,
-    /// First control sample at the target (within the completion band) or past it, s.
-    pub at_target_s: Option<f64>,
-    /// Air mass then, g.
-    pub at_target_mass_g: Option<f64>,
-    /// Gauge pressure then, kPa.
-    pub at_target_pressure_kpa: Option<f64>,
-    /// Highest gauge pressure, kPa.
-    pub peak_pressure_kpa: f64,
-    /// Gauge pressure at the end, kPa.
-    pub final_pressure_kpa: f64,
-    /// Air mass at the end, g.
-    pub final_mass_g: f64,
-    /// Largest delivered flow into the actuator, dm^3/min.
-    pub max_flow_dm3_min: f64,
-    /// Largest delivered flow out of it (negative), dm^3/min.
-    pub min_flow_dm3_min: f64,
-    /// RMS of estimated minus true angle over the control samples, deg.
-    pub rms_estimate_error_deg: f64,
-    /// Largest absolute estimate error, deg.
-    pub max_estimate_error_deg: f64,
-    /// Work the actuator did on the joint, J.
-    pub actuator_work_j: f64,
-    /// Work the wearer's assist did on the same joint, J (multibody; 0 in closed-form mode).
-    pub wearer_work_j: f64,
-    /// The actuator's part of the torque on its joint: its |torque| impulse over the sum of its
-    /// own and the wearer's assist's (1: the actuator alone).
-    pub actuator_share: f64,
-    /// Air at the start, g.
-    pub air_initial_g: f64,
-    /// Air the valve brought in, g.
-    pub air_supplied_g: f64,
-    /// Air the valve drew out, g.
-    pub air_drawn_g: f64,
-    /// Air the relief valve let out, g.
-    pub air_vented_g: f64,
-    /// Air lost through the leak, g.
-    pub air_leaked_g: f64,
-    /// How often the relief valve opened.
-    pub relief_openings: usize,
+/// A summary figure as the sweep table shows it: its name (with its unit) and how its cell is
+/// written from the summary.
+#[derive(Debug, Clone, Copy)]
+pub struct Metric<S> {
+    /// Name, with its unit; for an actuator the table's column is `JOINT_NAME`.
+    pub name: &'static str,
+    /// Unit (empty for counts and flags).
+    pub unit: &'static str,
+    /// Shown in the sweep table.
+    pub in_table: bool,
+    /// The cell: 6 decimals, empty where the figure does not apply.
+    pub cell: fn(&S) -> String,
 }
+
+/// How a figure is written in a table cell.
+pub trait Cell {
+    /// The cell's text.
+    fn cell(&self) -> String;
+}
+
+impl Cell for f64 {
+    fn cell(&self) -> String {
+        if self.is_finite() {
+            format!("{self:.6}")
+        } else {
+            String::new()
+        }
+    }
+}
+
+impl Cell for Option<f64> {
+    fn cell(&self) -> String {
+        self.map_or(String::new(), |v| v.cell())
+    }
+}
+
+impl Cell for usize {
+    fn cell(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl Cell for u64 {
+    fn cell(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl Cell for bool {
+    fn cell(&self) -> String {
+        self.to_string()
+    }
+}
+
+macro_rules! actuator_metrics {
+    ($(
+        $(#[doc = $doc:literal])*
+        $name:ident: $ty:ty, unit = $unit:literal, table = $table:literal, |$r:ident| $e:expr;
+    )*) => {
+        /// One actuator's figures. Angles are bending angles (the paper's alpha for the knee,
+        /// beta for the ankle); `None` serializes as `null` when a figure does not apply (no
+        /// movement, never left the stop).
+        #[derive(Debug, Clone, PartialEq, Serialize)]
+        pub struct ActuatorSummary {
+            $( $(#[doc = $doc])* pub $name: $ty, )*
+            /// Figures the actuator's controller adds (the PID adds none; left out of the JSON
+            /// when empty).
+            #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+            pub controller: BTreeMap<String, f64>,
+        }
+
+        /// Every figure of [`ActuatorSummary`], in its order.
+        pub const ACTUATOR_METRICS: &[Metric<ActuatorSummary>] = &[$(
+            Metric {
+                name: stringify!($name),
+                unit: $unit,
+                in_table: $table,
+                cell: |s| Cell::cell(&s.$name),
+            },
+        )*];
+
+        impl ActuatorSummary {
+            /// The figures of one actuator's run.
+            pub(crate) fn compute(record: &ActuatorRecord) -> ActuatorSummary {
+                ActuatorSummary {
+                    $( $name: { let $r = record; $e }, )*
+                    controller: record.controller.iter().cloned().collect(),
+                }
+            }
+        }
+    };
+}
+
+actuator_metrics! {
+    /// Start angle, deg.
+    start_deg: f64, unit = "deg", table = false, |r| r.start_rad.to_degrees();
+    /// Final target of the command, deg.
+    target_deg: f64, unit = "deg", table = false, |r| r.target_rad.to_degrees();
+    /// True angle at the end, deg.
+    final_angle_deg: f64, unit = "deg", table = true, |r| r.last().theta_rad.to_degrees();
+    /// Estimated angle at the end, deg.
+    final_estimate_deg: f64, unit = "deg", table = false, |r| r.last().estimate_rad.to_degrees();
+    /// First time the angle covered 95 % of the way from start to target, s.
+    time_to_95_s: Option<f64>, unit = "s", table = true, |r| r.time_to_95_s();
+    /// From when the angle stays within the completion band of the target to the end, s.
+    settle_s: Option<f64>, unit = "s", table = false, |r| r.settle_s();
+    /// Largest excursion past the target in the direction of motion, deg (>= 0).
+    overshoot_deg: f64, unit = "deg", table = false, |r| r.overshoot_rad().to_degrees();
+    /// End of stage 1, when the joint leaves its stop (0.5 deg off the start), s.
+    stage1_end_s: Option<f64>, unit = "s", table = false, |r| r.stage1().map(|t| t.time_s);
+    /// Air mass at the end of stage 1, g.
+    stage1_mass_g: Option<f64>, unit = "g", table = false, |r| r.stage1().map(|t| t.mass_kg * 1e3);
+    /// Gauge pressure at the end of stage 1, kPa.
+    stage1_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.stage1().map(|t| t.p_pa * 1e-3);
+    /// First control sample at the target (within the completion band) or past it, s.
+    at_target_s: Option<f64>, unit = "s", table = false, |r| r.at_target().map(|t| t.time_s);
+    /// Air mass then, g.
+    at_target_mass_g: Option<f64>, unit = "g", table = false, |r| r.at_target().map(|t| t.mass_kg * 1e3);
+    /// Gauge pressure then, kPa.
+    at_target_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.at_target().map(|t| t.p_pa * 1e-3);
+    /// Highest gauge pressure over every physics step, kPa.
+    peak_pressure_kpa: f64, unit = "kPa", table = true, |r| r.stats.peak_p_pa * 1e-3;
+    /// Gauge pressure at the end, kPa.
+    final_pressure_kpa: f64, unit = "kPa", table = false, |r| r.last().p_pa * 1e-3;
+    /// Air mass at the end, g.
+    final_mass_g: f64, unit = "g", table = true, |r| r.last().mass_kg * 1e3;
+    /// Largest delivered flow into the actuator, dm^3/min.
+    max_flow_dm3_min: f64, unit = "dm3/min", table = false, |r| m3_s_to_dm3_min(r.stats.max_flow_m3_s);
+    /// Largest delivered flow out of it (negative), dm^3/min.
+    min_flow_dm3_min: f64, unit = "dm3/min", table = false, |r| m3_s_to_dm3_min(r.stats.min_flow_m3_s);
+    /// RMS of estimated minus true angle over the control samples, deg.
+    rms_estimate_error_deg: f64, unit = "deg", table = true, |r| r.rms_estimate_error_deg();
+    /// Largest absolute estimate error, deg.
+    max_estimate_error_deg: f64, unit = "deg", table = false, |r| r.max_estimate_error_deg();
+    /// Work the actuator did on the joint, J.
+    actuator_work_j: f64, unit = "J", table = true, |r| r.stats.work_j;
+    /// Work the wearer did on the same joint, J (multibody; 0 in closed-form mode).
+    wearer_work_j: f64, unit = "J", table = false, |r| r.stats.wearer_work_j;
+    /// The actuator's part of the torque on its joint: its |torque| impulse over the sum of its
+    /// own and the wearer's (1: the actuator alone).
+    actuator_share: f64, unit = "", table = true, |r| r.stats.actuator_share();
+    /// Air at the start, g.
+    air_initial_g: f64, unit = "g", table = false, |r| r.ledger.initial_kg * 1e3;
+    /// Air the valve brought in, g.
+    air_supplied_g: f64, unit = "g", table = false, |r| r.ledger.supplied_kg * 1e3;
+    /// Air the valve drew out, g.
+    air_drawn_g: f64, unit = "g", table = false, |r| r.ledger.drawn_kg * 1e3;
+    /// Air the relief valve let out, g.
+    air_vented_g: f64, unit = "g", table = false, |r| r.ledger.vented_kg * 1e3;
+    /// Air lost through the leak, g.
+    air_leaked_g: f64, unit = "g", table = false, |r| r.ledger.leaked_kg * 1e3;
+    /// How often the relief valve opened.
+    relief_openings: usize, unit = "", table = false, |r| r.events.iter().filter(|e| matches!(e, ActuatorEvent::ReliefOpened { .. })).count();
+}
+
+/// The run's figures in the sweep table (after its `outcome` and `error` columns).
+pub const RUN_METRICS: &[Metric<Summary>] = &[
+    Metric {
+        name: "completed",
+        unit: "",
+        in_table: true,
+        cell: |s| s.completed.cell(),
+    },
+    Metric {
+        name: "completed_at_s",
+        unit: "s",
+        in_table: true,
+        cell: |s| s.completed_at_s.cell(),
+    },
+    Metric {
+        name: "out_of_box_evals",
+        unit: "",
+        in_table: true,
+        cell: |s| s.out_of_box_evals.cell(),
+    },
+    Metric {
+        name: "wearer_work_j",
+        unit: "J",
+        in_table: true,
+        cell: |s| s.wearer_work_j.cell(),
+    },
+];
 
 /// Something that happened during the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -109,7 +109,12 @@ impl Key {
             ("scenario".to_string(), sweep.base.source_sha256.clone()),
             ("urdf".to_string(), assets.urdf_sha256.clone()),
         ];
-        model.extend(assets.nets.iter().map(|(n, _, h)| (n.clone(), h.clone())));
+        model.extend(
+            assets
+                .nets()
+                .iter()
+                .map(|n| (n.file.clone(), n.sha256.clone())),
+        );
         Ok(Key {
             sweep_sha256: sweep.sha256.clone(),
             softleg_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -205,7 +210,7 @@ pub fn run_sweep(
         .map_err(|e| SweepError::Mismatch(format!("thread pool: {e}")))?;
     let outcome: Result<(), SweepError> = pool.install(|| {
         todo.par_iter().try_for_each(|point| {
-            let row = Row::run(point, dir, rrd);
+            let row = Row::run(point, dir, rrd, &columns);
             let line = row.to_line(&columns);
             {
                 let mut f = file

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use softleg_scenario::summary::{ACTUATOR_METRICS, Cell, RUN_METRICS};
 use softleg_scenario::{Summary, Unobserved};
 
 use crate::{Point, Sweep, SweepError, io};
@@ -32,17 +33,6 @@ impl Outcome {
     }
 }
 
-/// Per-actuator metrics in the table.
-const METRICS: [&str; 7] = [
-    "final_angle_deg",
-    "time_to_95_s",
-    "peak_pressure_kpa",
-    "final_mass_g",
-    "rms_estimate_error_deg",
-    "actuator_work_j",
-    "actuator_share",
-];
-
 /// One row: its grid index and its cells, one per column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
@@ -61,18 +51,6 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
-fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.6}")
-    } else {
-        String::new()
-    }
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), num)
-}
-
 fn clean(text: &str) -> String {
     text.replace([',', '\n', '\r'], ";")
 }
@@ -80,14 +58,14 @@ fn clean(text: &str) -> String {
 fn value_cell(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => clean(s),
-        toml::Value::Float(f) => num(*f),
+        toml::Value::Float(f) => f.cell(),
         other => clean(&other.to_string()),
     }
 }
 
 impl Row {
     /// Runs a point and makes its row (an error becomes a row, not a failed batch).
-    pub fn run(point: &Point, dir: &Path, rrd: bool) -> Row {
+    pub fn run(point: &Point, dir: &Path, rrd: bool, columns: &[String]) -> Row {
         let result = if rrd {
             let path = dir.join(format!("run_{:05}.rrd", point.index));
             softleg_record::RrdRecorder::to_file(&path, softleg_record::RecordConfig::default())
@@ -120,7 +98,7 @@ impl Row {
             Err(message) => {
                 cells.push(Outcome::Error.as_str().into());
                 cells.push(clean(&message));
-                let blanks = 4 + joints.len() * METRICS.len() + 1;
+                let blanks = columns.len().saturating_sub(cells.len());
                 cells.extend(std::iter::repeat_n(String::new(), blanks));
             }
         }
@@ -138,28 +116,23 @@ impl Row {
         } else {
             Outcome::NotCompleted
         };
-        let mut cells = vec![
-            outcome.as_str().to_string(),
-            String::new(),
-            s.completed.to_string(),
-            opt(s.completed_at_s),
-            s.out_of_box_evals.to_string(),
-            num(s.wearer_work_j),
-        ];
+        let mut cells = vec![outcome.as_str().to_string(), String::new()];
+        cells.extend(
+            RUN_METRICS
+                .iter()
+                .filter(|m| m.in_table)
+                .map(|m| (m.cell)(s)),
+        );
         for j in joints {
             let a = s.actuators.get(j);
-            let get = |f: &dyn Fn(&softleg_scenario::ActuatorSummary) -> Option<f64>| {
-                a.and_then(f).map_or(String::new(), num)
-            };
-            cells.push(get(&|a| Some(a.final_angle_deg)));
-            cells.push(get(&|a| a.time_to_95_s));
-            cells.push(get(&|a| Some(a.peak_pressure_kpa)));
-            cells.push(get(&|a| Some(a.final_mass_g)));
-            cells.push(get(&|a| Some(a.rms_estimate_error_deg)));
-            cells.push(get(&|a| Some(a.actuator_work_j)));
-            cells.push(get(&|a| Some(a.actuator_share)));
+            cells.extend(
+                ACTUATOR_METRICS
+                    .iter()
+                    .filter(|m| m.in_table)
+                    .map(|m| a.map_or(String::new(), |a| (m.cell)(a))),
+            );
         }
-        cells.push(num(s.wall_s));
+        cells.push(s.wall_s.cell());
         cells
     }
 
@@ -184,20 +157,21 @@ impl Table {
     pub fn columns(sweep: &Sweep) -> Vec<String> {
         let mut c = vec!["index".to_string()];
         c.extend(sweep.axes.iter().cloned());
-        for name in [
-            "outcome",
-            "error",
-            "completed",
-            "completed_at_s",
-            "out_of_box_evals",
-            "wearer_work_j",
-        ] {
-            c.push(name.into());
-        }
+        c.push("outcome".into());
+        c.push("error".into());
+        c.extend(
+            RUN_METRICS
+                .iter()
+                .filter(|m| m.in_table)
+                .map(|m| m.name.to_string()),
+        );
         for a in &sweep.base.file.actuators {
-            for m in METRICS {
-                c.push(format!("{}_{m}", a.joint));
-            }
+            c.extend(
+                ACTUATOR_METRICS
+                    .iter()
+                    .filter(|m| m.in_table)
+                    .map(|m| format!("{}_{}", a.joint, m.name)),
+            );
         }
         c.push("wall_s".into());
         c

@@ -1,4 +1,4 @@
-//! The wearer: the balance rule that sets the hip, and servos for the joints no actuator drives.
+//! The balance rule that sets the hip.
 //!
 //! The paper's loads assume the line of gravity stays `x1` in front of the ankle. A foot welded
 //! to the ground would take any moment, so here that line is a property of the posture: the hip
@@ -122,62 +122,4 @@ pub struct HipTarget {
     pub q_rad: f64,
     /// Why the centre of mass cannot be put over the line, if it cannot.
     pub shortfall: Option<String>,
-}
-
-/// A PD servo that follows a commanded angle: `tau = kp (q* - q) + kd (q*' - q') + feedforward`,
-/// clamped to the joint's effort limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Servo {
-    /// Stiffness, N m/rad.
-    pub kp: f64,
-    /// Damping, N m s/rad.
-    pub kd: f64,
-    /// Largest torque, N m.
-    pub effort_limit_nm: f64,
-}
-
-impl Servo {
-    /// The torque toward `target_rad` (moving at `target_rate_rad_s`), plus `feedforward_nm`.
-    pub fn torque(
-        &self,
-        q: f64,
-        qdot: f64,
-        target_rad: f64,
-        target_rate_rad_s: f64,
-        feedforward_nm: f64,
-    ) -> f64 {
-        let tau =
-            self.kp * (target_rad - q) + self.kd * (target_rate_rad_s - qdot) + feedforward_nm;
-        tau.clamp(-self.effort_limit_nm, self.effort_limit_nm)
-    }
-}
-
-/// The wearer's hip: each step it solves the balance rule for the current knee and ankle and
-/// servos the hip to that angle.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BalanceController {
-    /// The rule.
-    pub balance: Balance,
-    /// The servo that follows it.
-    pub servo: Servo,
-}
-
-impl BalanceController {
-    /// The hip torque for this step toward the balance rule's hip angle (saturated at what
-    /// the trunk and the hip's limits allow), with the payload's weight compensated
-    /// ([`Leg::gravity_torque_nm`]), and that target.
-    pub fn torque(&self, leg: &Leg) -> (f64, HipTarget) {
-        let target = self.balance.hip_target(leg);
-        let hip = self.balance.hip;
-        (
-            self.servo.torque(
-                leg.q(hip),
-                leg.qdot(hip),
-                target.q_rad,
-                0.0,
-                -leg.gravity_torque_nm(hip),
-            ),
-            target,
-        )
-    }
 }

@@ -1,4 +1,11 @@
-//! The joint-torque plugin interface.
+//! The joint-torque plugin interface: what a plugin sees of its joint each step
+//! ([`JointState`]), what it answers ([`JointTorque`]), and the map from a joint coordinate to an
+//! actuator's bending angle ([`ThetaMap`]).
+//!
+//! This crate has no dependencies: an actuator implements the trait without pulling in the
+//! physics engine, and any mechanics (the Rapier leg of `softleg-leg`, the paper's closed-form
+//! joint of `softleg-scenario`) drives it.
+#![warn(missing_docs)]
 
 /// What a plugin sees of its joint at each step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +46,12 @@ pub struct ThetaMap {
 }
 
 impl ThetaMap {
+    /// The joint coordinate is the bending angle itself (the paper's closed-form joint). Exact:
+    /// `theta(q) == q` and `joint_torque(tau) == tau` bit for bit.
+    pub const IDENTITY: ThetaMap = ThetaMap {
+        offset_rad: 0.0,
+        sign: 1.0,
+    };
     /// The knee actuator of `assets/leg.urdf`: the interior knee angle, `alpha = 180 deg + q`.
     pub const KNEE: ThetaMap = ThetaMap {
         offset_rad: std::f64::consts::PI,

@@ -1,0 +1,79 @@
+//! The wearer: the person inside the device, who moves and balances the leg.
+//!
+//! A [`Wearer`] acts on the leg each physics step in two ways:
+//!
+//! - through **implicit joint drives**: springs toward a target and viscous damping that Rapier
+//!   integrates with the multibody ([`Leg::set_joint_spring`], [`Leg::set_joint_damping`]). These
+//!   are stable at any stiffness on the light tibia at a 2 ms step, where the same PD applied
+//!   as an explicit torque diverges; they cannot be clamped;
+//! - through **explicit torques** it computes from the state (gravity compensation, or a
+//!   muscle's clamped torque), returned by [`Wearer::prepare`] and applied after the plugins'.
+//!
+//! It reports its whole torque on any joint ([`Wearer::torque_nm`]) so a run can account for
+//! its work and its share of each joint's torque.
+//!
+//! The implementations here: [`Cooperative`], today's stand-in for a person (it balances at the
+//! hip with [`Balance`], follows the paper's ankle-knee coupling on a joint no actuator drives,
+//! and steers the actuated joints toward its intent).
+
+mod balance;
+mod cooperative;
+
+pub use balance::{Balance, HipTarget};
+pub use cooperative::{Cooperative, CooperativeConfig, CouplingServo};
+
+use crate::{JointId, Leg};
+
+/// Someone who moves the leg: called once per physics step, before the step.
+pub trait Wearer {
+    /// Every joint it acts on, in a fixed order (a run sums its work in this order).
+    fn joints(&self) -> &[JointId];
+
+    /// Before a step of `dt_s`: sets its implicit drives on `leg` and returns its explicit
+    /// torques for the step (N m, in each joint coordinate's sense). `intents_q` holds, for each
+    /// actuated joint, the joint coordinate the wearer means it to have now.
+    fn prepare(
+        &mut self,
+        leg: &mut Leg,
+        intents_q: &[(JointId, f64)],
+        dt_s: f64,
+    ) -> &[(JointId, f64)];
+
+    /// Its whole torque on `joint` now: the explicit part of the last step plus the joint's
+    /// implicit spring and damping at the current state, N m.
+    fn torque_nm(&self, leg: &Leg, joint: JointId) -> f64;
+
+    /// What it could not do at the last step (for example the balance out of reach), if
+    /// anything.
+    fn shortfall(&self) -> Option<&str> {
+        None
+    }
+}
+
+/// A PD servo that follows a commanded angle: `tau = kp (q* - q) + kd (q*' - q') + feedforward`,
+/// clamped to the joint's effort limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    /// Stiffness, N m/rad.
+    pub kp: f64,
+    /// Damping, N m s/rad.
+    pub kd: f64,
+    /// Largest torque, N m.
+    pub effort_limit_nm: f64,
+}
+
+impl Servo {
+    /// The torque toward `target_rad` (moving at `target_rate_rad_s`), plus `feedforward_nm`.
+    pub fn torque(
+        &self,
+        q: f64,
+        qdot: f64,
+        target_rad: f64,
+        target_rate_rad_s: f64,
+        feedforward_nm: f64,
+    ) -> f64 {
+        let tau =
+            self.kp * (target_rad - q) + self.kd * (target_rate_rad_s - qdot) + feedforward_nm;
+        tau.clamp(-self.effort_limit_nm, self.effort_limit_nm)
+    }
+}

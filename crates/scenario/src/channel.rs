@@ -1,0 +1,278 @@
+//! One actuator of a run with everything around it: its joint, its command, the actuator
+//! itself, its estimator, its controller, the state its control loop carries between periods,
+//! and what the run records of it.
+
+use softleg_actuator::{ActuatorEvent, AirLedger, Command, Controller, Estimator, SoftActuator};
+use softleg_leg::{JointId, ThetaMap};
+
+use crate::file::CouplingSource;
+
+/// Where a channel's set-point comes from.
+pub(crate) enum Setpoint {
+    /// Its own command.
+    Own(Command),
+    /// Channel `leader`'s, through the paper's coupling.
+    Coupled {
+        /// Index of the channel followed.
+        leader: usize,
+        /// What of it is followed.
+        source: CouplingSource,
+    },
+}
+
+/// What a channel is, fixed at set-up.
+#[derive(Debug, Clone)]
+pub(crate) struct ChannelSpec {
+    /// URDF joint name.
+    pub joint: String,
+    /// From the leg's joint coordinate to the bending angle.
+    pub map: ThetaMap,
+    /// The joint on the leg (multibody).
+    pub joint_id: Option<JointId>,
+    /// Start and final target bending angles, rad.
+    pub start_rad: f64,
+    /// The command's final target, rad.
+    pub target_rad: f64,
+    /// From when the command holds its target, s.
+    pub settled_from_s: f64,
+    /// The largest bending angle the joint can reach (its extension stop), rad.
+    pub extension_stop_rad: f64,
+    /// The run stops inflating when the estimated mass reaches this (the nets' top), kg.
+    pub mass_limit_kg: f64,
+}
+
+/// What the control loop carries from one period to the next.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LoopState {
+    /// The set-point of the last period, rad.
+    pub setpoint_rad: f64,
+    /// The wearer's intent for this joint, rad.
+    pub intent_rad: f64,
+    /// The angle the loop closed on, rad.
+    pub feedback_rad: f64,
+    /// The estimated mass is at the nets' top.
+    pub at_mass_limit: bool,
+    /// Out-of-box evaluations counted up to the last period, and whether they grew then.
+    pub outside_before: u64,
+    /// Whether they grew in the last period.
+    pub outside_active: bool,
+    /// The delivered flow's mean over the last period, m^3/s.
+    pub mean_flow_m3_s: f64,
+}
+
+impl LoopState {
+    pub fn at_rest(start_rad: f64) -> LoopState {
+        LoopState {
+            setpoint_rad: start_rad,
+            intent_rad: start_rad,
+            feedback_rad: start_rad,
+            at_mass_limit: false,
+            outside_before: 0,
+            outside_active: false,
+            mean_flow_m3_s: 0.0,
+        }
+    }
+}
+
+/// Statistics over physics steps.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct JointStats {
+    pub peak_p_pa: f64,
+    pub max_flow_m3_s: f64,
+    pub min_flow_m3_s: f64,
+    /// Work of the actuator on its joint, J.
+    pub work_j: f64,
+    /// Work of the wearer on the same joint, J.
+    pub wearer_work_j: f64,
+    /// The actuator's and the wearer's |torque| impulses on the joint, N m s.
+    pub actuator_impulse_nm_s: f64,
+    pub wearer_impulse_nm_s: f64,
+}
+
+impl Default for JointStats {
+    fn default() -> Self {
+        JointStats {
+            peak_p_pa: f64::NEG_INFINITY,
+            max_flow_m3_s: 0.0,
+            min_flow_m3_s: 0.0,
+            work_j: 0.0,
+            wearer_work_j: 0.0,
+            actuator_impulse_nm_s: 0.0,
+            wearer_impulse_nm_s: 0.0,
+        }
+    }
+}
+
+impl JointStats {
+    /// The actuator's part of the joint's torque (1 when the wearer gives none).
+    pub fn actuator_share(&self) -> f64 {
+        let total = self.actuator_impulse_nm_s + self.wearer_impulse_nm_s;
+        if total > 0.0 {
+            self.actuator_impulse_nm_s / total
+        } else {
+            1.0
+        }
+    }
+}
+
+/// One control sample of the trajectory.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tick {
+    pub time_s: f64,
+    pub theta_rad: f64,
+    pub estimate_rad: f64,
+    pub mass_kg: f64,
+    pub p_pa: f64,
+}
+
+/// One actuator of a run.
+pub(crate) struct Channel {
+    pub spec: ChannelSpec,
+    pub setpoint: Setpoint,
+    /// The wearer's own intent for this joint (the assist's target): the command, with a step
+    /// replaced by a minimum-jerk movement of `[wearer] movement_s`. `None` for coupled ones.
+    pub intent: Option<Command>,
+    pub actuator: SoftActuator,
+    pub estimator: Estimator,
+    pub controller: Box<dyn Controller>,
+    pub state: LoopState,
+    pub stats: JointStats,
+    pub ticks: Vec<Tick>,
+}
+
+impl Channel {
+    /// After a physics step: the actuator's pressure and flow into the statistics.
+    pub fn note_step(&mut self) {
+        let r = self.actuator.readout();
+        self.stats.peak_p_pa = self.stats.peak_p_pa.max(r.p_gauge_pa);
+        self.stats.max_flow_m3_s = self.stats.max_flow_m3_s.max(r.flow_m3_s);
+        self.stats.min_flow_m3_s = self.stats.min_flow_m3_s.min(r.flow_m3_s);
+    }
+
+    /// What its summary is computed from.
+    pub fn record(&self, tol_rad: f64) -> ActuatorRecord<'_> {
+        ActuatorRecord {
+            start_rad: self.spec.start_rad,
+            target_rad: self.spec.target_rad,
+            tol_rad,
+            ticks: &self.ticks,
+            stats: self.stats,
+            ledger: *self.actuator.ledger(),
+            events: self.actuator.events(),
+            end_mass_kg: self.actuator.mass_kg(),
+            controller: self.controller.summary(),
+        }
+    }
+}
+
+/// An actuator's run, as its summary figures are computed from it.
+pub(crate) struct ActuatorRecord<'a> {
+    pub start_rad: f64,
+    pub target_rad: f64,
+    /// The completion band, rad.
+    pub tol_rad: f64,
+    pub ticks: &'a [Tick],
+    pub stats: JointStats,
+    pub ledger: AirLedger,
+    pub events: &'a [ActuatorEvent],
+    pub end_mass_kg: f64,
+    pub controller: Vec<(String, f64)>,
+}
+
+impl ActuatorRecord<'_> {
+    /// The last control sample (the start, with no samples).
+    pub fn last(&self) -> Tick {
+        self.ticks.last().copied().unwrap_or(Tick {
+            time_s: 0.0,
+            theta_rad: self.start_rad,
+            estimate_rad: self.start_rad,
+            mass_kg: self.end_mass_kg,
+            p_pa: 0.0,
+        })
+    }
+
+    fn span_rad(&self) -> f64 {
+        self.target_rad - self.start_rad
+    }
+
+    /// +1 or -1 along the movement; 0 for a command under 1 deg.
+    fn direction(&self) -> f64 {
+        let span = self.span_rad();
+        if span.abs() < 1f64.to_radians() {
+            0.0
+        } else {
+            span.signum()
+        }
+    }
+
+    pub fn time_to_95_s(&self) -> Option<f64> {
+        let span = self.span_rad();
+        (self.direction() != 0.0)
+            .then(|| {
+                self.ticks
+                    .iter()
+                    .find(|t| (t.theta_rad - self.start_rad) / span >= 0.95)
+                    .map(|t| t.time_s)
+            })
+            .flatten()
+    }
+
+    pub fn overshoot_rad(&self) -> f64 {
+        let direction = self.direction();
+        self.ticks
+            .iter()
+            .map(|t| (t.theta_rad - self.target_rad) * direction)
+            .fold(0.0f64, f64::max)
+    }
+
+    fn errors_deg(&self) -> impl Iterator<Item = f64> + '_ {
+        self.ticks
+            .iter()
+            .map(|t| (t.estimate_rad - t.theta_rad).to_degrees())
+    }
+
+    pub fn rms_estimate_error_deg(&self) -> f64 {
+        let errors: Vec<f64> = self.errors_deg().collect();
+        (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt()
+    }
+
+    pub fn max_estimate_error_deg(&self) -> f64 {
+        self.errors_deg().fold(0.0f64, |m, e| m.max(e.abs()))
+    }
+
+    /// Stage 1: the leg rests on its stop until the torque has grown to the load; its last
+    /// sample before the joint leaves the start by 0.5 deg.
+    pub fn stage1(&self) -> Option<Tick> {
+        let direction = self.direction();
+        let leaves = self
+            .ticks
+            .iter()
+            .position(|t| (t.theta_rad - self.start_rad) * direction > 0.5f64.to_radians());
+        leaves.map(|k| self.ticks[k.saturating_sub(1)])
+    }
+
+    /// The first sample within the band of the target or past it.
+    pub fn at_target(&self) -> Option<Tick> {
+        let direction = self.direction();
+        self.ticks
+            .iter()
+            .find(|t| {
+                (t.theta_rad - self.target_rad).abs() <= self.tol_rad
+                    || (direction != 0.0 && (t.theta_rad - self.target_rad) * direction > 0.0)
+            })
+            .copied()
+    }
+
+    /// From this sample on the angle stays within the band of the target.
+    pub fn settle_s(&self) -> Option<f64> {
+        let mut settle = None;
+        for t in self.ticks.iter().rev() {
+            if (t.theta_rad - self.target_rad).abs() <= self.tol_rad {
+                settle = Some(t.time_s);
+            } else {
+                break;
+            }
+        }
+        settle
+    }
+}

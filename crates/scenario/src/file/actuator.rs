@@ -1,0 +1,244 @@
+//! `[[actuators]]`: one soft actuator, its command, its controller, its valve.
+
+use serde::{Deserialize, Serialize};
+
+use super::LoadMode;
+
+/// `[[actuators]]`: one soft actuator on a joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// URDF joint name (`knee` or `ankle` for the shipped leg).
+    pub joint: String,
+    /// Bending angle at the start, deg (the paper: knee 40, ankle 60).
+    pub start_deg: f64,
+    /// Air mass at the start, g; default: the plant's free (zero-torque) state at the start
+    /// angle, the paper's pre-inflated start.
+    pub initial_mass_g: Option<f64>,
+    /// The set-point profile.
+    pub command: CommandSpec,
+    /// The controller: `[actuators.control]` with its `kind` and its settings (default: the
+    /// PID with [`PidSpec`]'s default gains).
+    pub control: Option<ControlSpec>,
+    /// The older form of `control = { kind = "pid", ... }`: the PID's gains. Still accepted;
+    /// not together with `control`.
+    pub pid: Option<PidSpec>,
+    /// The older form of `control.multibody`: the PID's gains in multibody mode. Still
+    /// accepted; not together with `control`.
+    pub pid_multibody: Option<PidSpec>,
+    /// The valve.
+    #[serde(default)]
+    pub valve: ValveSpec,
+    /// The relief valve's cap, gauge kPa (default 72, the top of the confidence range).
+    #[serde(default = "default_relief_kpa")]
+    pub relief_kpa: f64,
+    /// Leak to atmosphere that the flow sensor does not see, dm^3/min per kPa gauge.
+    #[serde(default)]
+    pub leak_dm3_min_per_kpa: f64,
+    /// Closed-form (paper-mode) mechanics of this joint.
+    #[serde(default)]
+    pub closed_form: ClosedFormSpec,
+}
+
+fn default_relief_kpa() -> f64 {
+    72.0
+}
+
+/// `command = { kind = ... }`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CommandSpec {
+    /// Jump to the target at t = 0 (the paper).
+    Step {
+        /// Target bending angle, deg.
+        target_deg: f64,
+    },
+    /// A minimum-jerk ramp from the start angle.
+    Ramp {
+        /// Target bending angle, deg.
+        target_deg: f64,
+        /// When the ramp starts, s.
+        #[serde(default)]
+        start_s: f64,
+        /// How long it takes, s.
+        duration_s: f64,
+    },
+    /// Minimum-jerk segments through `[time_s, angle_deg]` points.
+    Waypoints {
+        /// The points.
+        points: Vec<[f64; 2]>,
+    },
+    /// The command follows the other actuator's joint through the paper's coupling
+    /// `beta = S (alpha - 40 deg) + 60 deg` (Eq. 25): an ankle follows the knee, a knee the
+    /// ankle.
+    Coupled {
+        /// The joint followed: `knee` or `ankle`; it must have an actuator with a command of
+        /// its own.
+        to: String,
+        /// Follow that joint's command (`command`, default) or the angle its controller feeds
+        /// back (`feedback`: true or estimated, as the scenario's `feedback` says; taken one
+        /// control period late).
+        #[serde(default)]
+        follows: CouplingSource,
+    },
+}
+
+/// What a coupled command follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CouplingSource {
+    /// The other joint's set-point.
+    #[default]
+    Command,
+    /// The other joint's fed-back angle.
+    Feedback,
+}
+
+/// `[actuators.control]`: the actuator's controller, selected by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ControlSpec {
+    /// The paper's PID on the angle error (`kind = "pid"`).
+    Pid(PidControlSpec),
+}
+
+/// `[actuators.control]` with `kind = "pid"`: the gains, and other gains for multibody mode if
+/// they differ (the closed-form joint, a small inertia with the paper's damping, and the Rapier
+/// leg, the body's inertia with the wearer's damping, are different plants).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidControlSpec {
+    /// dm^3/min per deg of error.
+    pub kp_dm3_min_per_deg: f64,
+    /// dm^3/min per deg s of integrated error.
+    pub ki_dm3_min_per_deg_s: f64,
+    /// dm^3/min per deg/s of the measurement's rate.
+    pub kd_dm3_min_s_per_deg: f64,
+    /// Low-pass time constant of the derivative, s.
+    pub derivative_filter_s: f64,
+    /// The gains in multibody mode; default: the ones above.
+    pub multibody: Option<PidSpec>,
+}
+
+impl Default for PidControlSpec {
+    fn default() -> Self {
+        PidControlSpec::from_gains(&PidSpec::default(), None)
+    }
+}
+
+impl PidControlSpec {
+    /// The new form of the older `pid` and `pid_multibody` keys.
+    pub fn from_gains(gains: &PidSpec, multibody: Option<&PidSpec>) -> PidControlSpec {
+        PidControlSpec {
+            kp_dm3_min_per_deg: gains.kp_dm3_min_per_deg,
+            ki_dm3_min_per_deg_s: gains.ki_dm3_min_per_deg_s,
+            kd_dm3_min_s_per_deg: gains.kd_dm3_min_s_per_deg,
+            derivative_filter_s: gains.derivative_filter_s,
+            multibody: multibody.cloned(),
+        }
+    }
+
+    /// The gains for a load mode.
+    pub fn gains(&self, load: LoadMode) -> PidSpec {
+        match (load, &self.multibody) {
+            (LoadMode::Multibody, Some(g)) => g.clone(),
+            _ => PidSpec {
+                kp_dm3_min_per_deg: self.kp_dm3_min_per_deg,
+                ki_dm3_min_per_deg_s: self.ki_dm3_min_per_deg_s,
+                kd_dm3_min_s_per_deg: self.kd_dm3_min_s_per_deg,
+                derivative_filter_s: self.derivative_filter_s,
+            },
+        }
+    }
+}
+
+impl ActuatorSpec {
+    /// The controller, whichever form the file gave it in.
+    pub fn control(&self) -> ControlSpec {
+        match &self.control {
+            Some(c) => c.clone(),
+            None => ControlSpec::Pid(PidControlSpec::from_gains(
+                self.pid.as_ref().unwrap_or(&PidSpec::default()),
+                self.pid_multibody.as_ref(),
+            )),
+        }
+    }
+}
+
+/// The PID's gains in flow per angle (`pid = {...}`, `control.multibody = {...}`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidSpec {
+    /// dm^3/min per deg of error.
+    pub kp_dm3_min_per_deg: f64,
+    /// dm^3/min per deg s of integrated error.
+    pub ki_dm3_min_per_deg_s: f64,
+    /// dm^3/min per deg/s of the measurement's rate.
+    pub kd_dm3_min_s_per_deg: f64,
+    /// Low-pass time constant of the derivative, s.
+    pub derivative_filter_s: f64,
+}
+
+impl Default for PidSpec {
+    fn default() -> Self {
+        PidSpec {
+            kp_dm3_min_per_deg: 1.0,
+            ki_dm3_min_per_deg_s: 0.2,
+            kd_dm3_min_s_per_deg: 0.0,
+            derivative_filter_s: 0.1,
+        }
+    }
+}
+
+/// `[actuators.valve]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ValveSpec {
+    /// Transport delay, s (the paper: 0.2).
+    pub delay_s: f64,
+    /// Largest inflow, dm^3/min.
+    pub max_flow_dm3_min: f64,
+    /// Largest outflow, dm^3/min (negative).
+    pub min_flow_dm3_min: f64,
+}
+
+impl Default for ValveSpec {
+    fn default() -> Self {
+        ValveSpec {
+            delay_s: 0.2,
+            max_flow_dm3_min: 70.0,
+            min_flow_dm3_min: -70.0,
+        }
+    }
+}
+
+/// `[actuators.closed_form]`: the paper's `J theta'' + c theta' + k theta = tau - Load`.
+/// The load and `J` follow from the payload (Eq. 26-31); `c` and `k` default to the paper's
+/// values for the joint (ankle 1 and 0.05, knee 2.5 and 0.02).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClosedFormSpec {
+    /// `c`, N m s/rad.
+    pub damping_nm_s_per_rad: Option<f64>,
+    /// `k`, N m/rad.
+    pub stiffness_nm_per_rad: Option<f64>,
+    /// The one-sided stop the joint rests on, deg; default: the start angle.
+    pub stop_deg: Option<f64>,
+}
+
+impl CommandSpec {
+    /// The final target (deg) and the time from which the command holds it (s), for a command
+    /// of its own; `None` for `coupled`, whose target is the other joint's.
+    pub fn own_target(&self) -> Option<(f64, f64)> {
+        match self {
+            CommandSpec::Step { target_deg } => Some((*target_deg, 0.0)),
+            CommandSpec::Ramp {
+                target_deg,
+                start_s,
+                duration_s,
+            } => Some((*target_deg, start_s + duration_s)),
+            CommandSpec::Waypoints { points } => points.last().map(|p| (p[1], p[0])),
+            CommandSpec::Coupled { .. } => None,
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! The scenario file: a TOML document, every field with its unit in its name.
+//!
+//! Unknown fields and missing required ones are refused by the parser; impossible values by
+//! [`ScenarioFile::validate`], with the dotted path of the field in the message. The actuators'
+//! part is in [`ActuatorSpec`].
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::ScenarioError;
+
+mod actuator;
+mod validate;
+
+pub use actuator::{
+    ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, PidControlSpec,
+    PidSpec, ValveSpec,
+};
+
+/// Where the actuator's load comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadMode {
+    /// The Rapier leg of `assets/leg.urdf`: joint angles and loads from its multibody dynamics.
+    #[default]
+    Multibody,
+    /// The paper's mode: `J theta'' + c theta' + k theta = tau - Load` with its closed-form load
+    /// and inertia functions (Eq. 26-31).
+    ClosedForm,
+}
+
+/// Which angle the PID closes the loop on (the paper's switch).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Feedback {
+    /// A: the true angle of the joint.
+    Measured,
+    /// B: the estimator's `Net_C(M_hat, P)`.
+    #[default]
+    Estimated,
+}
+
+/// What plays the actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantKind {
+    /// The paper: Net_A and Net_B are the plant.
+    #[default]
+    Nn,
+    /// The calibrated physical surrogate is the plant; the nets only estimate.
+    Bench,
+}
+
+/// Segment masses of the leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Segments {
+    /// The URDF's masses (Winter's anthropometry for the shipped leg).
+    #[default]
+    Urdf,
+    /// Segments at 1e-3 of the payload: the paper's massless-segment assumption.
+    NearMassless,
+}
+
+/// What a net does with an input outside its confidence box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OutsidePolicySpec {
+    /// Evaluate at the nearest edge of the box, and count it.
+    #[default]
+    Clamp,
+    /// Extrapolate, and count it.
+    Flag,
+    /// Stop the run with an error.
+    Error,
+}
+
+/// How the plant's pressure and torque are stepped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PredictionSpec {
+    /// Evaluated at the current state.
+    #[default]
+    Direct,
+    /// The paper's backward difference, Eq. 14-15.
+    BackwardDifference,
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name of the run (output file names); default: the file's stem.
+    pub name: Option<String>,
+    /// One line on what it shows.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Seed of the sensor noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Payload on this leg, kg (the paper: 45 kg on one leg).
+    pub payload_kg: f64,
+    /// `multibody` (default) or `closed-form`.
+    #[serde(default)]
+    pub load: LoadMode,
+    /// `estimated` (default) or `measured`.
+    #[serde(default)]
+    pub feedback: Feedback,
+    /// `nn` (default) or `bench`.
+    #[serde(default)]
+    pub plant: PlantKind,
+    /// Physics settings.
+    #[serde(default)]
+    pub physics: Physics,
+    /// Control settings.
+    #[serde(default)]
+    pub control: Control,
+    /// Which nets, and how they are used.
+    #[serde(default)]
+    pub nets: NetsSpec,
+    /// The gas in the actuators.
+    #[serde(default)]
+    pub gas: Gas,
+    /// Errors of the controller's sensors.
+    #[serde(default)]
+    pub sensors: Sensors,
+    /// The wearer's servos (multibody mode).
+    #[serde(default)]
+    pub wearer: Wearer,
+    /// When the run counts as completed.
+    #[serde(default)]
+    pub completion: Completion,
+    /// The actuators, one per joint; none is a run without the device.
+    #[serde(default)]
+    pub actuators: Vec<ActuatorSpec>,
+}
+
+/// `[physics]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Physics {
+    /// Physics time step, s; the control period must be a whole number of steps.
+    pub dt_s: f64,
+    /// Gravity, m/s^2.
+    pub gravity_m_s2: f64,
+    /// The leg; default: the shipped `assets/leg.urdf`. Relative to the scenario file.
+    pub urdf: Option<PathBuf>,
+    /// `urdf` (default) or `near-massless`.
+    pub segments: Segments,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            dt_s: 0.002,
+            gravity_m_s2: 9.81,
+            urdf: None,
+            segments: Segments::Urdf,
+        }
+    }
+}
+
+/// `[control]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Control {
+    /// Sample period of sensors, estimator and PID, s (the paper: 0.05).
+    pub period_s: f64,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Control { period_s: 0.05 }
+    }
+}
+
+/// `[nets]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetsSpec {
+    /// Directory with `net_a.json`, `net_b.json`, `net_c.json`; default: the shipped nets.
+    /// Relative to the scenario file.
+    pub dir: Option<PathBuf>,
+    /// `clamp` (default), `flag` or `error`.
+    pub outside_policy: OutsidePolicySpec,
+    /// `direct` (default) or `backward-difference`.
+    pub prediction: PredictionSpec,
+}
+
+/// `[gas]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gas {
+    /// Air temperature (isothermal), °C.
+    pub temp_c: f64,
+    /// Atmospheric pressure, kPa.
+    pub p_atm_kpa: f64,
+}
+
+impl Default for Gas {
+    fn default() -> Self {
+        Gas {
+            temp_c: 25.0,
+            p_atm_kpa: 101.325,
+        }
+    }
+}
+
+/// `[sensors]`: errors of the controller's flow and pressure sensors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sensors {
+    /// White noise on each pressure reading (standard deviation), kPa.
+    pub pressure_noise_kpa: f64,
+    /// Constant pressure offset, kPa.
+    pub pressure_bias_kpa: f64,
+    /// Pressure offset growth, kPa/s.
+    pub pressure_drift_kpa_s: f64,
+    /// White noise on each flow reading (standard deviation), dm^3/min.
+    pub flow_noise_dm3_min: f64,
+    /// Constant flow offset, dm^3/min.
+    pub flow_bias_dm3_min: f64,
+    /// Flow offset growth, dm^3/min per s.
+    pub flow_drift_dm3_min_s: f64,
+}
+
+/// Who wears the device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WearerKind {
+    /// The cooperative stand-in for a person (`softleg_leg::wearer::Cooperative`): it balances
+    /// at the hip, follows the coupling on a joint no actuator drives, and steers the actuated
+    /// joints toward its intent with the assist PD below.
+    #[default]
+    Cooperative,
+}
+
+/// `[wearer]`: the servos on the joints no actuator drives, and the hip's balance servo.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Wearer {
+    /// Which wearer (`cooperative`, the default).
+    pub kind: WearerKind,
+    /// Stiffness of the knee or ankle servo, N m/rad.
+    pub servo_kp_nm_per_rad: f64,
+    /// Damping of the knee or ankle servo, N m s/rad.
+    pub servo_kd_nm_s_per_rad: f64,
+    /// Stiffness of the hip's balance servo, N m/rad.
+    pub hip_kp_nm_per_rad: f64,
+    /// Damping of the hip's balance servo, N m s/rad.
+    pub hip_kd_nm_s_per_rad: f64,
+    /// The wearer's reaction time: a coupled servo follows the other joint's angle through a
+    /// first-order lag of this time constant, s.
+    pub reaction_lag_s: f64,
+    /// The wearer's own effort on an actuated joint: stiffness of a PD toward the actuator's
+    /// set-point, N m/rad. It has no gravity compensation, so once the actuator's integral action
+    /// holds the joint on target it carries nothing; it steadies the transients, which a
+    /// push-only actuator behind a 0.2 s valve delay cannot do alone on the multibody leg.
+    pub assist_kp_nm_per_rad: f64,
+    /// Damping of that PD, N m s/rad.
+    pub assist_kd_nm_s_per_rad: f64,
+    /// The wearer's own movement: the assist aims at the command, except that a step becomes a
+    /// minimum-jerk movement over this many seconds (nobody stands up in an instant), s.
+    pub movement_s: f64,
+    /// What a coupled wearer servo follows on the actuated joint: the wearer's intent
+    /// (`command`, default: the command, smoothed as above) or its angle (`feedback`).
+    pub coupling_follows: CouplingSource,
+}
+
+impl Default for Wearer {
+    fn default() -> Self {
+        Wearer {
+            kind: WearerKind::Cooperative,
+            servo_kp_nm_per_rad: 1000.0,
+            servo_kd_nm_s_per_rad: 200.0,
+            hip_kp_nm_per_rad: 3000.0,
+            hip_kd_nm_s_per_rad: 150.0,
+            reaction_lag_s: 0.0,
+            assist_kp_nm_per_rad: 300.0,
+            assist_kd_nm_s_per_rad: 600.0,
+            movement_s: 3.0,
+            coupling_follows: CouplingSource::Command,
+        }
+    }
+}
+
+/// `[completion]`: a run is completed when every actuator's true angle is within
+/// `tolerance_deg` of its final target (or, with `extension_stop_counts`, past the target and
+/// within 1 deg of the joint's extension stop) for `hold_s` without a break, after its command
+/// has reached that target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Completion {
+    /// Band around the target, deg.
+    pub tolerance_deg: f64,
+    /// How long the band must be held, s.
+    pub hold_s: f64,
+    /// Resting on the extension stop past the target counts too (a push-only knee past its
+    /// zero-load angle extends to its stop).
+    pub extension_stop_counts: bool,
+}
+
+impl Default for Completion {
+    fn default() -> Self {
+        Completion {
+            tolerance_deg: 2.0,
+            hold_s: 1.0,
+            extension_stop_counts: true,
+        }
+    }
+}
+
+impl ScenarioFile {
+    /// Parses a scenario; `source` names it in messages.
+    pub fn parse(text: &str, source: &str) -> Result<ScenarioFile, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            let message = e.message().replace('\n', " ");
+            ScenarioError::Parse {
+                source_name: source.to_string(),
+                location: line.map_or(String::new(), |l| format!(" line {l}")),
+                message,
+            }
+        })?;
+        file.validate()?;
+        Ok(file)
+    }
+
+    /// The scenario as TOML text (what a run with overrides actually ran).
+    pub fn to_toml(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError::Invalid {
+            field: "(scenario)".into(),
+            message: e.to_string(),
+        })
+    }
+}

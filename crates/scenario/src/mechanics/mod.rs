@@ -1,0 +1,109 @@
+//! What the actuators push on: the Rapier leg with its wearer ([`Multibody`]), or the paper's
+//! closed-form loads ([`ClosedForm`]). Either way the actuators are joint-torque plugins, asked
+//! once per physics step for their torque at their joint's state.
+
+mod closed_form;
+mod multibody;
+
+pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
+pub use multibody::Multibody;
+
+use softleg_actuator::Statics;
+use softleg_leg::Leg;
+
+use crate::channel::Channel;
+pub(crate) use multibody::MultibodyStatics;
+
+/// The mechanics of a run.
+pub(crate) enum Mechanics {
+    /// The Rapier leg and its wearer.
+    Multibody(Box<Multibody>),
+    /// The paper's closed-form joints.
+    ClosedForm(ClosedForm),
+}
+
+impl Mechanics {
+    /// Channel `i`'s bending angle now, rad.
+    pub fn bending_rad(&self, i: usize, ch: &Channel) -> f64 {
+        match self {
+            Mechanics::ClosedForm(c) => c.joints[i].theta_rad,
+            Mechanics::Multibody(m) => m.bending_rad(ch),
+        }
+    }
+
+    /// The load on channel `i`'s joint in its bending sense, N m: the paper's closed-form load,
+    /// or on the leg the quasi-static gravity load.
+    pub fn load_nm(&self, i: usize, ch: &Channel) -> f64 {
+        match self {
+            Mechanics::ClosedForm(c) => c.joints[i].load_nm(),
+            Mechanics::Multibody(m) => m.load_nm(ch),
+        }
+    }
+
+    /// The wearer's torque on channel `ch`'s joint now (0 in closed-form mode), N m.
+    pub fn wearer_torque_nm(&self, ch: &Channel) -> f64 {
+        match self {
+            Mechanics::ClosedForm(_) => 0.0,
+            Mechanics::Multibody(m) => m.wearer_torque_nm(ch),
+        }
+    }
+
+    /// The wearer's torques on its joints without an actuator.
+    pub fn wearer_only_torques(&self, out: &mut Vec<f64>) {
+        out.clear();
+        if let Mechanics::Multibody(m) = self {
+            m.wearer_only_torques(out);
+        }
+    }
+
+    /// The names of the wearer's joints without an actuator.
+    pub fn wearer_only_names(&self) -> Vec<String> {
+        match self {
+            Mechanics::ClosedForm(_) => Vec::new(),
+            Mechanics::Multibody(m) => {
+                let names = m.leg.joint_names();
+                m.wearer_only
+                    .iter()
+                    .map(|j| names[j.0].to_string())
+                    .collect()
+            }
+        }
+    }
+
+    /// The leg, in multibody mode.
+    pub fn leg(&self) -> Option<&Leg> {
+        match self {
+            Mechanics::ClosedForm(_) => None,
+            Mechanics::Multibody(m) => Some(&m.leg),
+        }
+    }
+
+    /// One physics step of `dt_s` from `time_s`, the actuators asked through the plugin
+    /// interface; the work done is added to the channels' statistics and `wearer_work_j`.
+    pub fn step(
+        &mut self,
+        time_s: f64,
+        dt_s: f64,
+        channels: &mut [Channel],
+        wearer_work_j: &mut f64,
+    ) {
+        match self {
+            Mechanics::ClosedForm(c) => c.step(time_s, dt_s, channels),
+            Mechanics::Multibody(m) => m.step(time_s, dt_s, channels, wearer_work_j),
+        }
+    }
+
+    /// The statics model controllers see.
+    pub fn statics<'a>(&'a self, channels: &[Channel]) -> Box<dyn Statics + 'a> {
+        match self {
+            Mechanics::ClosedForm(c) => Box::new(c),
+            Mechanics::Multibody(m) => Box::new(MultibodyStatics {
+                multibody: m,
+                maps: channels
+                    .iter()
+                    .filter_map(|c| c.spec.joint_id.map(|j| (j, c.spec.map)))
+                    .collect(),
+            }),
+        }
+    }
+}

@@ -1,0 +1,290 @@
+//! The Rapier leg with its wearer: the actuators push on it as joint-torque plugins.
+
+use std::cell::RefCell;
+
+use softleg_actuator::{ActuatorError, Statics};
+use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Servo, Wearer};
+use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap, paper};
+use softleg_plugin::JointTorque;
+
+use crate::ScenarioError;
+use crate::channel::Channel;
+use crate::file::{CouplingSource, ScenarioFile, Segments, WearerKind};
+use crate::scenario::Assets;
+
+fn leg_error(e: LegError) -> ScenarioError {
+    ScenarioError::Asset(e.to_string())
+}
+
+/// The leg, its wearer, and the buffers of one step.
+pub struct Multibody {
+    /// The leg.
+    pub leg: Leg,
+    /// Who moves it besides the actuators.
+    pub wearer: Box<dyn Wearer>,
+    /// The wearer's joints that carry no actuator (reported on their own), in its order.
+    pub wearer_only: Vec<JointId>,
+    /// The joint whose angle says whether the multibody has diverged.
+    watch: JointId,
+    /// The wearer's intents for the actuated joints, the plugins' torques, and the joint
+    /// angles before a step (kept to spare allocations per step).
+    intents_q: Vec<(JointId, f64)>,
+    applied: Vec<f64>,
+    q_before: Vec<f64>,
+    wearer_q_before: Vec<f64>,
+    /// A second leg for the statics model, built when first asked.
+    probe: RefCell<Option<Leg>>,
+    probe_config: LegConfig,
+}
+
+impl std::fmt::Debug for Multibody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Multibody")
+            .field("leg", &self.leg)
+            .finish_non_exhaustive()
+    }
+}
+
+fn servo(kp: f64, kd: f64) -> Servo {
+    Servo {
+        kp,
+        kd,
+        effort_limit_nm: f64::INFINITY,
+    }
+}
+
+/// The start posture of the knee and ankle, deg: actuated joints at their start angles, a
+/// joint without an actuator where the coupling puts it, (40, 60) with no actuator.
+fn start_posture_deg(channels: &[Channel]) -> (f64, f64) {
+    let start = |name: &str| {
+        channels
+            .iter()
+            .find(|c| c.spec.joint == name)
+            .map(|c| c.spec.start_rad.to_degrees())
+    };
+    match (start("knee"), start("ankle")) {
+        (Some(k), Some(a)) => (k, a),
+        (Some(k), None) => (k, paper::coupled_ankle_deg(k)),
+        (None, Some(a)) => (paper::coupled_knee_deg(a), a),
+        (None, None) => (40.0, 60.0),
+    }
+}
+
+impl Multibody {
+    /// The Rapier leg in its start posture (the hip where balance puts it), with the wearer;
+    /// sets each channel's joint.
+    pub(crate) fn new(
+        f: &ScenarioFile,
+        assets: &Assets,
+        channels: &mut [Channel],
+    ) -> Result<Multibody, ScenarioError> {
+        let mut config = LegConfig {
+            // Rapier needs mass on every link: a 1 g payload stands in for none.
+            payload_kg: Some(f.payload_kg.max(1e-3)),
+            dt_s: f.physics.dt_s,
+            gravity_m_s2: f.physics.gravity_m_s2,
+            ..LegConfig::default()
+        };
+        if f.physics.segments == Segments::NearMassless {
+            config.segment_mass_fraction_of_payload = Some(1e-3);
+        }
+        let (knee_deg, ankle_deg) = start_posture_deg(channels);
+        config.initial_q = vec![
+            ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
+            ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
+        ];
+        let mut leg = Leg::new(assets.description.clone(), &config).map_err(leg_error)?;
+        let balance = Balance::for_leg(&leg).map_err(leg_error)?;
+        let hip_q = balance.hip_target(&leg).q_rad;
+        leg.set_posture(&[(balance.hip, hip_q)])
+            .map_err(leg_error)?;
+        for ch in channels.iter_mut() {
+            ch.spec.joint_id = Some(leg.joint(&ch.spec.joint).map_err(leg_error)?);
+        }
+        let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
+        let w = &f.wearer;
+        let wearer: Box<dyn Wearer> = match w.kind {
+            WearerKind::Cooperative => Box::new(
+                Cooperative::new(
+                    &mut leg,
+                    &actuated,
+                    CooperativeConfig {
+                        servo: servo(w.servo_kp_nm_per_rad, w.servo_kd_nm_s_per_rad),
+                        hip_servo: servo(w.hip_kp_nm_per_rad, w.hip_kd_nm_s_per_rad),
+                        reaction_lag_s: w.reaction_lag_s,
+                        assist: servo(w.assist_kp_nm_per_rad, w.assist_kd_nm_s_per_rad),
+                        follows_intent: w.coupling_follows == CouplingSource::Command,
+                    },
+                )
+                .map_err(leg_error)?,
+            ),
+        };
+        let wearer_only: Vec<JointId> = wearer
+            .joints()
+            .iter()
+            .copied()
+            .filter(|j| !actuated.contains(j))
+            .collect();
+        config.initial_q.push(("hip".into(), hip_q));
+        Ok(Multibody {
+            watch: balance.hip,
+            wearer_only,
+            intents_q: Vec::with_capacity(channels.len()),
+            applied: Vec::with_capacity(channels.len()),
+            q_before: vec![0.0; channels.len()],
+            wearer_q_before: vec![0.0; wearer.joints().len()],
+            wearer,
+            leg,
+            probe: RefCell::new(None),
+            probe_config: config,
+        })
+    }
+
+    /// Channel `ch`'s bending angle now.
+    pub(crate) fn bending_rad(&self, ch: &Channel) -> f64 {
+        ch.spec
+            .joint_id
+            .map_or(ch.spec.start_rad, |j| ch.spec.map.theta(self.leg.q(j)))
+    }
+
+    /// The quasi-static gravity load on channel `ch`'s joint in its bending sense, N m: the
+    /// torque that would hold the joint still, from the weight of everything beyond it (motion
+    /// adds to it).
+    pub(crate) fn load_nm(&self, ch: &Channel) -> f64 {
+        ch.spec.joint_id.map_or(f64::NAN, |id| {
+            ch.spec.map.sign * -self.leg.gravity_torque_nm(id)
+        })
+    }
+
+    /// The wearer's torque on channel `ch`'s joint now, N m (joint coordinate).
+    pub(crate) fn wearer_torque_nm(&self, ch: &Channel) -> f64 {
+        ch.spec
+            .joint_id
+            .map_or(0.0, |id| self.wearer.torque_nm(&self.leg, id))
+    }
+
+    /// The wearer's torques on its joints without an actuator, in [`Multibody::wearer_only`]'s
+    /// order.
+    pub(crate) fn wearer_only_torques(&self, out: &mut Vec<f64>) {
+        out.extend(
+            self.wearer_only
+                .iter()
+                .map(|j| self.wearer.torque_nm(&self.leg, *j)),
+        );
+    }
+
+    /// One step: the wearer prepares, the leg asks each actuator for its torque (as a plugin)
+    /// and steps; the work of the actuators and the wearer is counted.
+    pub(crate) fn step(
+        &mut self,
+        time_s: f64,
+        dt_s: f64,
+        channels: &mut [Channel],
+        wearer_work_j: &mut f64,
+    ) {
+        self.intents_q.clear();
+        for ch in channels.iter() {
+            if let Some(id) = ch.spec.joint_id {
+                self.intents_q
+                    .push((id, ch.spec.map.q(ch.state.intent_rad)));
+            }
+        }
+        // Joint angles before the step, for the work done over it.
+        for (q0, ch) in self.q_before.iter_mut().zip(channels.iter()) {
+            *q0 = ch.spec.joint_id.map_or(0.0, |j| self.leg.q(j));
+        }
+        for (q0, j) in self.wearer_q_before.iter_mut().zip(self.wearer.joints()) {
+            *q0 = self.leg.q(*j);
+        }
+        let explicit = self.wearer.prepare(&mut self.leg, &self.intents_q, dt_s);
+        let plugins = channels.iter_mut().filter_map(|ch| {
+            let id = ch.spec.joint_id?;
+            Some((id, &mut ch.actuator as &mut dyn JointTorque))
+        });
+        self.leg
+            .step_with_plugins(time_s, plugins, explicit, &mut self.applied);
+        let with_joint = channels.iter_mut().filter(|c| c.spec.joint_id.is_some());
+        for ((ch, tau), q0) in with_joint.zip(&self.applied).zip(&self.q_before) {
+            let Some(j) = ch.spec.joint_id else { continue };
+            let dq = self.leg.q(j) - q0;
+            let wearer = self.wearer.torque_nm(&self.leg, j);
+            ch.stats.work_j += tau * dq;
+            ch.stats.wearer_work_j += wearer * dq;
+            ch.stats.actuator_impulse_nm_s += tau.abs() * dt_s;
+            ch.stats.wearer_impulse_nm_s += wearer.abs() * dt_s;
+        }
+        for (j, q0) in self.wearer.joints().iter().zip(&self.wearer_q_before) {
+            *wearer_work_j += self.wearer.torque_nm(&self.leg, *j) * (self.leg.q(*j) - q0);
+        }
+    }
+
+    /// Whether the multibody has diverged (a non-finite joint angle).
+    pub(crate) fn diverged(&self) -> bool {
+        !self.leg.q(self.watch).is_finite()
+    }
+
+    /// What the wearer could not do at the last step.
+    pub(crate) fn shortfall(&self) -> Option<&str> {
+        self.wearer.shortfall()
+    }
+}
+
+/// The statics model a controller may use: a second leg, put at the asked posture (the
+/// actuated joints at the given bending angles, a joint without an actuator where the coupling
+/// puts it, the hip where balance puts it), and its gravity torques there.
+pub(crate) struct MultibodyStatics<'a> {
+    pub multibody: &'a Multibody,
+    pub maps: Vec<(JointId, ThetaMap)>,
+}
+
+impl Statics for MultibodyStatics<'_> {
+    fn gravity_load_nm(
+        &self,
+        bending_rad: &[f64],
+        load_nm: &mut [f64],
+    ) -> Result<(), ActuatorError> {
+        let m = self.multibody;
+        let config_error = |e: LegError| ActuatorError::Config(format!("statics model: {e}"));
+        let mut probe = m.probe.borrow_mut();
+        if probe.is_none() {
+            *probe =
+                Some(Leg::new(m.leg.description().clone(), &m.probe_config).map_err(config_error)?);
+        }
+        let Some(leg) = probe.as_mut() else {
+            return Ok(());
+        };
+        let (knee, ankle) = (
+            leg.joint("knee").map_err(config_error)?,
+            leg.joint("ankle").map_err(config_error)?,
+        );
+        let find = |j: JointId| {
+            self.maps
+                .iter()
+                .zip(bending_rad)
+                .find(|((id, _), _)| *id == j)
+                .map(|((_, map), theta)| map.q(*theta))
+        };
+        let knee_q = match (find(knee), find(ankle)) {
+            (Some(q), _) => q,
+            (None, Some(ankle_q)) => ThetaMap::KNEE.q(paper::coupled_knee_deg(
+                ThetaMap::ANKLE.theta(ankle_q).to_degrees(),
+            )
+            .to_radians()),
+            (None, None) => m.leg.q(knee),
+        };
+        let ankle_q = find(ankle).unwrap_or_else(|| {
+            let alpha = ThetaMap::KNEE.theta(knee_q).to_degrees();
+            ThetaMap::ANKLE.q(paper::coupled_ankle_deg(alpha).to_radians())
+        });
+        leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])
+            .map_err(config_error)?;
+        let balance = Balance::for_leg(leg).map_err(config_error)?;
+        let hip_q = balance.hip_target(leg).q_rad;
+        leg.set_posture(&[(balance.hip, hip_q)])
+            .map_err(config_error)?;
+        for (((id, map), _), load) in self.maps.iter().zip(bending_rad).zip(load_nm.iter_mut()) {
+            *load = map.sign * -leg.gravity_torque_nm(*id);
+        }
+        Ok(())
+    }
+}

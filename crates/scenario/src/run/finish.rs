@@ -1,0 +1,167 @@
+//! A run's events as they happen, and its summary at the end.
+
+use std::collections::BTreeMap;
+
+use softleg_actuator::ActuatorEvent;
+
+use super::Simulation;
+use crate::ScenarioError;
+use crate::observe::Observer;
+use crate::summary::{ActuatorSummary, Event, Provenance, Summary};
+
+/// The event of a completed run: the targets reached at `time_s` and held.
+pub(super) fn completion_event(time_s: f64, hold_s: f64) -> Event {
+    Event {
+        time_s,
+        joint: String::new(),
+        what: format!("target reached and held for {hold_s} s"),
+    }
+}
+
+/// An actuator's event as a run event.
+fn actuator_event(joint: &str, e: &ActuatorEvent) -> Event {
+    let (time_s, what) = match e {
+        ActuatorEvent::ReliefOpened { time_s, p_gauge_pa } => (
+            *time_s,
+            format!("relief valve opened at {:.2} kPa", p_gauge_pa * 1e-3),
+        ),
+        ActuatorEvent::ReliefClosed { time_s, vented_kg } => (
+            *time_s,
+            format!("relief valve closed after venting {:.4} g", vented_kg * 1e3),
+        ),
+        ActuatorEvent::Empty { time_s } => (
+            *time_s,
+            "the valve drew the actuator empty; outflow cut".into(),
+        ),
+        ActuatorEvent::Full { time_s } => (
+            *time_s,
+            "the bag is full (the nets' largest mass); inflow cut".into(),
+        ),
+    };
+    Event {
+        time_s,
+        joint: joint.to_string(),
+        what,
+    }
+}
+
+impl Simulation<'_> {
+    /// Versions and hashes of what the run ran on.
+    pub(super) fn provenance(&self) -> Provenance {
+        Provenance {
+            softleg_version: env!("CARGO_PKG_VERSION").to_string(),
+            scenario_sha256: self.scenario.source_sha256.clone(),
+            urdf_sha256: self.assets.urdf_sha256.clone(),
+            nets_sha256: self
+                .assets
+                .nets()
+                .iter()
+                .map(|n| (n.file.clone(), n.sha256.clone()))
+                .collect(),
+            seed: self.scenario.file.seed,
+        }
+    }
+
+    /// Hands the events that happened since the last call to the observer, in time order.
+    pub(super) fn emit_events(&mut self, observer: &mut dyn Observer) -> Result<(), ScenarioError> {
+        let mut fresh: Vec<Event> = self.events[self.emitted..].to_vec();
+        self.emitted = self.events.len();
+        for (ch, seen) in self
+            .channels
+            .iter()
+            .zip(self.emitted_per_channel.iter_mut())
+        {
+            let all = ch.actuator.events();
+            fresh.extend(
+                all[*seen..]
+                    .iter()
+                    .map(|e| actuator_event(&ch.spec.joint, e)),
+            );
+            *seen = all.len();
+        }
+        fresh.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        for e in &fresh {
+            observer.event(e)?;
+        }
+        Ok(())
+    }
+
+    /// When every actuator was first inside its band for `hold_s` without a break (the start of
+    /// that window), if ever.
+    fn completed_at_s(&self) -> Option<f64> {
+        let c = &self.scenario.file.completion;
+        let tol = c.tolerance_deg.to_radians();
+        let ok = |k: usize| {
+            self.channels.iter().all(|ch| {
+                let tick = &ch.ticks[k];
+                let s = &ch.spec;
+                tick.time_s >= s.settled_from_s - 1e-9
+                    && ((tick.theta_rad - s.target_rad).abs() <= tol
+                        || (c.extension_stop_counts
+                            && tick.theta_rad > s.target_rad
+                            && tick.theta_rad >= s.extension_stop_rad - 1f64.to_radians()))
+            })
+        };
+        let n = self.channels.first().map_or(0, |ch| ch.ticks.len());
+        let mut window_start: Option<f64> = None;
+        for k in 0..n {
+            let t = self.channels[0].ticks[k].time_s;
+            if ok(k) {
+                let start = *window_start.get_or_insert(t);
+                if t - start >= c.hold_s - 1e-9 {
+                    return Some(start);
+                }
+            } else {
+                window_start = None;
+            }
+        }
+        None
+    }
+
+    /// The run's summary after `steps` physics steps in `wall_s` of wall time.
+    pub(super) fn summarize(&self, steps: u64, wall_s: f64) -> Summary {
+        let f = &self.scenario.file;
+        let tol = f.completion.tolerance_deg.to_radians();
+        let completed_at = self.completed_at_s();
+        let mut events = self.events.clone();
+        let mut actuators = BTreeMap::new();
+        for ch in &self.channels {
+            for e in ch.actuator.events() {
+                events.push(actuator_event(&ch.spec.joint, e));
+            }
+            actuators.insert(
+                ch.spec.joint.clone(),
+                ActuatorSummary::compute(&ch.record(tol)),
+            );
+        }
+        if let Some(t) = completed_at {
+            events.push(completion_event(t, f.completion.hold_s));
+        }
+        events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let counts = self.channels.iter().map(|ch| {
+            let (a, e) = (ch.actuator.out_of_box(), ch.estimator.out_of_box());
+            (a.outside + e.outside, a.evaluations + e.evaluations)
+        });
+        let (outside, evaluations) = counts.fold((0, 0), |(o, n), (a, b)| (o + a, n + b));
+        Summary {
+            name: self.scenario.name.clone(),
+            completed: completed_at.is_some(),
+            completed_at_s: completed_at,
+            duration_s: f.duration_s,
+            payload_kg: f.payload_kg,
+            load: f.load,
+            feedback: f.feedback,
+            plant: f.plant,
+            wearer_work_j: self.wearer_work_j,
+            out_of_box_evals: outside,
+            guarded_evals: evaluations,
+            steps,
+            physics_dt_s: self.dt_s,
+            control_period_s: f.control.period_s,
+            wall_s,
+            actuators,
+            events,
+            provenance: self.provenance(),
+        }
+    }
+}

@@ -1,0 +1,244 @@
+//! Running a scenario: the control loop around the actuators and their mechanics.
+//!
+//! [`Simulation`] owns one run. Each control period it reads every actuator's sensors and
+//! estimator, asks each actuator's [`Controller`] for a flow (with every actuator's signals and
+//! a statics model of the leg in the [`softleg_actuator::ControlContext`]), and commands the
+//! valves; then it takes the period's physics steps, in each of which the mechanics ask the
+//! actuators for their torques through the joint-torque plugin interface. See ARCHITECTURE.md
+//! for who calls whom.
+
+mod control;
+mod finish;
+mod setup;
+
+use std::time::Instant;
+
+use softleg_actuator::{ActuatorSignals, Controller};
+use softleg_pneumatics::units::m3_s_to_dm3_min;
+
+use crate::ScenarioError;
+use crate::channel::Channel;
+use crate::file::LoadMode;
+use crate::mechanics::{ClosedForm, Mechanics, Multibody};
+use crate::observe::{ActuatorFrame, Frame, Observer, Start};
+use crate::scenario::{Assets, RunOutput, Scenario};
+use crate::series::{self, Series};
+use crate::summary::Event;
+
+/// One run of a scenario, built and ready: its channels (one per actuator), its mechanics, its
+/// events. [`Scenario::run`] builds one and runs it; build one yourself to replace a
+/// controller ([`Simulation::set_controller`]) before [`Simulation::run`].
+pub struct Simulation<'a> {
+    scenario: &'a Scenario,
+    assets: &'a Assets,
+    channels: Vec<Channel>,
+    mechanics: Mechanics,
+    dt_s: f64,
+    substeps: usize,
+    wearer_work_j: f64,
+    events: Vec<Event>,
+    shortfall_active: bool,
+    /// Events handed to the observer so far: the run's own, and each actuator's.
+    emitted: usize,
+    emitted_per_channel: Vec<usize>,
+    /// This period's signals of every actuator (kept to spare an allocation per period).
+    signals: Vec<ActuatorSignals>,
+}
+
+impl std::fmt::Debug for Simulation<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("scenario", &self.scenario.name)
+            .field("actuated", &self.actuated())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Simulation<'a> {
+    /// Builds the run: channels, controllers as the file selects them, mechanics, wearer.
+    pub fn new(
+        scenario: &'a Scenario,
+        assets: &'a Assets,
+    ) -> Result<Simulation<'a>, ScenarioError> {
+        let f = &scenario.file;
+        let mut channels = setup::channels(f, assets)?;
+        let mechanics = match f.load {
+            LoadMode::ClosedForm => Mechanics::ClosedForm(ClosedForm::new(f, &channels)?),
+            LoadMode::Multibody => {
+                Mechanics::Multibody(Box::new(Multibody::new(f, assets, &mut channels)?))
+            }
+        };
+        let n = channels.len();
+        Ok(Simulation {
+            scenario,
+            assets,
+            channels,
+            mechanics,
+            dt_s: f.physics.dt_s,
+            substeps: (f.control.period_s / f.physics.dt_s).round() as usize,
+            wearer_work_j: 0.0,
+            events: Vec::new(),
+            shortfall_active: false,
+            emitted: 0,
+            emitted_per_channel: vec![0; n],
+            signals: vec![ActuatorSignals::default(); n],
+        })
+    }
+
+    /// The actuated joints, in the run's order.
+    pub fn actuated(&self) -> Vec<&str> {
+        self.channels
+            .iter()
+            .map(|c| c.spec.joint.as_str())
+            .collect()
+    }
+
+    /// Replaces the controller of the actuator on `joint`.
+    pub fn set_controller(
+        &mut self,
+        joint: &str,
+        controller: Box<dyn Controller>,
+    ) -> Result<(), ScenarioError> {
+        let known = self.actuated().join(", ");
+        let ch = self
+            .channels
+            .iter_mut()
+            .find(|c| c.spec.joint == joint)
+            .ok_or_else(|| ScenarioError::Invalid {
+                field: "actuators".into(),
+                message: format!("no actuator on joint '{joint}' (there are: {known})"),
+            })?;
+        ch.controller = controller;
+        Ok(())
+    }
+
+    /// Runs to the end with an observer watching.
+    pub fn run(mut self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
+        let clock = Instant::now();
+        let f = &self.scenario.file;
+        let period = f.control.period_s;
+        let ticks = (f.duration_s / period).round() as usize;
+        let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.joint.clone()).collect();
+        let wearer_joints = self.mechanics.wearer_only_names();
+        let mut series = Series::new(series::columns(&actuated, &wearer_joints));
+        let mut row = Vec::with_capacity(series.columns().len());
+        let mut steps: u64 = 0;
+        let provenance = self.provenance();
+        observer.start(&Start {
+            name: &self.scenario.name,
+            scenario: f,
+            provenance: &provenance,
+            description: &self.assets.description,
+            actuated,
+            wearer_joints,
+        })?;
+        let frame_period = observer.period_s();
+        let mut next_frame_s = 0.0;
+        let mut frames = vec![ActuatorFrame::default(); self.channels.len()];
+        let mut wearer = Vec::new();
+        for k in 0..=ticks {
+            let t = k as f64 * period;
+            self.control(t)?;
+            self.frames(&mut frames, &mut wearer);
+            series::row(t, &frames, &wearer, &mut row);
+            series.push(&row).map_err(|len| ScenarioError::Run {
+                time_s: t,
+                message: format!(
+                    "a row of {len} values for {} columns",
+                    series.columns().len()
+                ),
+            })?;
+            self.emit_events(observer)?;
+            for s in 0..=self.substeps {
+                let ts = t + s as f64 * self.dt_s;
+                if ts >= next_frame_s - 1e-9 && (s < self.substeps || k == ticks) {
+                    if s > 0 {
+                        self.frames(&mut frames, &mut wearer);
+                    }
+                    observer.frame(&Frame {
+                        time_s: ts,
+                        step: steps,
+                        actuators: &frames,
+                        wearer_torques_nm: &wearer,
+                        leg: self.mechanics.leg(),
+                    })?;
+                    next_frame_s += frame_period;
+                }
+                if k == ticks || s == self.substeps {
+                    break;
+                }
+                self.physics_step(ts)?;
+                steps += 1;
+            }
+        }
+        let wall_s = clock.elapsed().as_secs_f64();
+        let summary = self.summarize(steps, wall_s);
+        self.emit_events(observer)?;
+        // The completion is known only now.
+        if let Some(t) = summary.completed_at_s {
+            observer.event(&finish::completion_event(t, f.completion.hold_s))?;
+        }
+        observer.finish(&summary)?;
+        Ok(RunOutput { series, summary })
+    }
+
+    /// The state now: one frame per actuator, and the wearer's torques on its other joints.
+    fn frames(&self, frames: &mut [ActuatorFrame], wearer: &mut Vec<f64>) {
+        for (i, (ch, fr)) in self.channels.iter().zip(frames.iter_mut()).enumerate() {
+            let theta = self.mechanics.bending_rad(i, ch);
+            let (p, tau) = ch.actuator.peek(theta);
+            let est = ch.estimator.last().copied().unwrap_or_default();
+            *fr = ActuatorFrame {
+                command_deg: ch.state.setpoint_rad.to_degrees(),
+                angle_deg: theta.to_degrees(),
+                estimate_deg: est.theta_rad.to_degrees(),
+                mass_g: ch.actuator.mass_kg() * 1e3,
+                mass_estimate_g: est.mass_kg * 1e3,
+                pressure_kpa: p * 1e-3,
+                pressure_measured_kpa: est.p_gauge_pa * 1e-3,
+                torque_nm: tau.max(0.0),
+                torque_estimate_nm: est.torque_nm,
+                flow_command_dm3_min: m3_s_to_dm3_min(ch.actuator.valve().commanded_m3_s()),
+                flow_mean_dm3_min: m3_s_to_dm3_min(ch.state.mean_flow_m3_s),
+                flow_delivered_dm3_min: m3_s_to_dm3_min(ch.actuator.readout().flow_m3_s),
+                load_nm: self.mechanics.load_nm(i, ch),
+                wearer_torque_nm: self.mechanics.wearer_torque_nm(ch),
+            };
+        }
+        self.mechanics.wearer_only_torques(wearer);
+    }
+
+    /// One physics step from `t`: the mechanics step with the actuators as plugins; then each
+    /// actuator's statistics, its faults, the wearer's shortfalls and divergence are checked.
+    fn physics_step(&mut self, t: f64) -> Result<(), ScenarioError> {
+        let run_error = |message: String| ScenarioError::Run { time_s: t, message };
+        self.mechanics
+            .step(t, self.dt_s, &mut self.channels, &mut self.wearer_work_j);
+        for ch in &mut self.channels {
+            if let Some(e) = ch.actuator.fault() {
+                return Err(run_error(format!("actuator on '{}': {e}", ch.spec.joint)));
+            }
+            ch.note_step();
+        }
+        if let Mechanics::Multibody(m) = &self.mechanics {
+            let shortfall = m.shortfall();
+            if shortfall.is_some() != self.shortfall_active {
+                self.shortfall_active = shortfall.is_some();
+                self.events.push(Event {
+                    time_s: t,
+                    joint: "hip".into(),
+                    what: match shortfall {
+                        Some(why) => format!("balance out of reach: {why}"),
+                        None => "balance restored".into(),
+                    },
+                });
+            }
+            if m.diverged() {
+                return Err(run_error(
+                    "the multibody diverged (non-finite joint angle)".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

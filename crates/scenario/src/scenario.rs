@@ -1,0 +1,194 @@
+//! A scenario and what it runs on: the file, the leg's description and the nets.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use sha2::{Digest, Sha256};
+use softleg_leg::LegDescription;
+use softleg_nets::{Net, NetFile};
+
+use crate::file::ScenarioFile;
+use crate::observe::{Observer, Unobserved};
+use crate::run::Simulation;
+use crate::series::Series;
+use crate::summary::Summary;
+use crate::{ScenarioError, shipped};
+
+/// A scenario ready to run: the parsed file, where it came from, and its hash.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The parsed (and possibly overridden) file.
+    pub file: ScenarioFile,
+    /// Name of the run.
+    pub name: String,
+    /// SHA-256 of the file's bytes as read.
+    pub source_sha256: String,
+    /// Directory relative paths in the file are taken from (`None`: the current directory).
+    pub base_dir: Option<PathBuf>,
+}
+
+/// Hex SHA-256 of some bytes.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let stem = path
+            .file_stem()
+            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+        Scenario::from_text(
+            &text,
+            &stem,
+            path.parent().map(Path::to_path_buf),
+            &path.display().to_string(),
+        )
+    }
+
+    /// A scenario from its text; `default_name` is used when the file has no `name`.
+    pub fn from_text(
+        text: &str,
+        default_name: &str,
+        base_dir: Option<PathBuf>,
+        source: &str,
+    ) -> Result<Scenario, ScenarioError> {
+        let file = ScenarioFile::parse(text, source)?;
+        Ok(Scenario {
+            name: file
+                .name
+                .clone()
+                .unwrap_or_else(|| default_name.to_string()),
+            file,
+            source_sha256: sha256_hex(text.as_bytes()),
+            base_dir,
+        })
+    }
+
+    /// One of the shipped scenarios, built in (see [`shipped::SCENARIOS`]).
+    pub fn shipped(name: &str) -> Result<Scenario, ScenarioError> {
+        let text = shipped::scenario(name).ok_or_else(|| ScenarioError::Invalid {
+            field: "scenario".into(),
+            message: format!(
+                "no shipped scenario '{name}' (there are: {})",
+                shipped::SCENARIOS.map(|s| s.0).join(", ")
+            ),
+        })?;
+        Scenario::from_text(text, name, None, &format!("shipped scenario {name}"))
+    }
+
+    fn resolve(&self, p: &Path) -> PathBuf {
+        match &self.base_dir {
+            Some(dir) if p.is_relative() => dir.join(p),
+            _ => p.to_path_buf(),
+        }
+    }
+
+    /// Loads the leg description and the nets the scenario names (or the shipped ones).
+    pub fn assets(&self) -> Result<Assets, ScenarioError> {
+        let read = |p: &Path| {
+            std::fs::read_to_string(p).map_err(|source| ScenarioError::Io {
+                path: p.display().to_string(),
+                source,
+            })
+        };
+        let (urdf_text, urdf_name) = match &self.file.physics.urdf {
+            Some(p) => {
+                let p = self.resolve(p);
+                (read(&p)?, p.display().to_string())
+            }
+            None => (
+                shipped::LEG_URDF.to_string(),
+                "assets/leg.urdf (shipped)".into(),
+            ),
+        };
+        let description = softleg_leg::parse_urdf(&urdf_text, &urdf_name)
+            .map_err(|e| ScenarioError::Asset(e.to_string()))?;
+        let net = |file: &str, shipped_text: &str| -> Result<NetAsset, ScenarioError> {
+            let (text, name) = match &self.file.nets.dir {
+                Some(dir) => {
+                    let p = self.resolve(dir).join(file);
+                    (read(&p)?, p.display().to_string())
+                }
+                None => (
+                    shipped_text.to_string(),
+                    format!("assets/nets/{file} (shipped)"),
+                ),
+            };
+            let (_, net) =
+                NetFile::parse(&text, &name).map_err(|e| ScenarioError::Asset(e.to_string()))?;
+            Ok(NetAsset {
+                file: file.to_string(),
+                net: Arc::new(net),
+                sha256: sha256_hex(text.as_bytes()),
+            })
+        };
+        Ok(Assets {
+            urdf_sha256: sha256_hex(urdf_text.as_bytes()),
+            description,
+            net_a: net("net_a.json", shipped::NET_A)?,
+            net_b: net("net_b.json", shipped::NET_B)?,
+            net_c: net("net_c.json", shipped::NET_C)?,
+        })
+    }
+
+    /// Runs the scenario.
+    pub fn run(&self) -> Result<RunOutput, ScenarioError> {
+        self.run_observed(&mut Unobserved)
+    }
+
+    /// Runs the scenario with an observer (a recorder) watching.
+    pub fn run_observed(&self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
+        let assets = self.assets()?;
+        Simulation::new(self, &assets)?.run(observer)
+    }
+}
+
+/// The leg description and the nets of a run, with their hashes.
+#[derive(Debug, Clone)]
+pub struct Assets {
+    /// The parsed URDF.
+    pub description: LegDescription,
+    /// SHA-256 of the URDF text.
+    pub urdf_sha256: String,
+    /// Net_A, (mass, angle) -> pressure: the neural plant's first net.
+    pub net_a: NetAsset,
+    /// Net_B, (mass, pressure) -> torque: the plant's second net and the estimator's torque.
+    pub net_b: NetAsset,
+    /// Net_C, (mass, pressure) -> angle: the estimator's angle.
+    pub net_c: NetAsset,
+}
+
+/// A net and the file it came from.
+#[derive(Debug, Clone)]
+pub struct NetAsset {
+    /// File name (`net_a.json`, ...).
+    pub file: String,
+    /// The net.
+    pub net: Arc<Net>,
+    /// SHA-256 of the file's text.
+    pub sha256: String,
+}
+
+impl Assets {
+    /// The nets with their file names, in the order A, B, C.
+    pub fn nets(&self) -> [&NetAsset; 3] {
+        [&self.net_a, &self.net_b, &self.net_c]
+    }
+}
+
+/// What a run produces.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The time series, one row per control period.
+    pub series: Series,
+    /// The summary.
+    pub summary: Summary,
+}
