@@ -70,6 +70,35 @@ pub fn run(args: RunArgs) -> Result<()> {
         Some(path) => Scenario::from_path(path)?,
         None => Scenario::shipped(shipped::DEFAULT_SCENARIO)?,
     };
+    apply_overrides(&mut scenario, &args)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let rrd = args.out.join(format!("{}.rrd", scenario.name));
+    let mut recorder = recorder(&args, &rrd)?;
+    let out = match recorder.as_mut() {
+        Some(r) => scenario.run_observed(r),
+        None => scenario.run(),
+    };
+    // The recording is closed (its footer written, or the viewer given its bounded wait)
+    // whether or not the run failed.
+    let closed = recorder.map_or(Ok(()), RrdRecorder::close);
+    let out = out.with_context(|| format!("scenario {}", scenario.name))?;
+    let mut written = write_outputs(&args, &scenario, &out)?;
+    closed?;
+    if args.json {
+        println!("{}", out.summary.to_json());
+        return Ok(());
+    }
+    print_table(&out.summary)?;
+    if !args.no_rrd && args.connect.is_none() {
+        written.insert(2, rrd.display().to_string());
+    }
+    println!("wrote {}", written.join(", "));
+    Ok(())
+}
+
+/// The command line's overrides of the file.
+fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
     let f = &mut scenario.file;
     if let Some(v) = args.feedback {
         f.feedback = match v {
@@ -93,9 +122,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         f.physics.dt_s = dt;
     }
     f.validate().context("--dt-s")?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let rrd = args.out.join(format!("{}.rrd", scenario.name));
+    Ok(())
+}
+
+/// The recorder the flags ask for: a file, a stream to a viewer, or none.
+fn recorder(args: &RunArgs, rrd: &std::path::Path) -> Result<Option<RrdRecorder>> {
     if !(args.connect_timeout_s.is_finite() && args.connect_timeout_s > 0.0) {
         anyhow::bail!(
             "--connect-timeout-s must be a positive number of seconds, got {}",
@@ -106,7 +137,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         period_s: args.rrd_period_ms * 1e-3,
         ..RecordConfig::default()
     };
-    let mut recorder = match (&args.connect, args.no_rrd) {
+    Ok(match (&args.connect, args.no_rrd) {
         (Some(url), _) => Some(
             RrdRecorder::connect(
                 url,
@@ -115,35 +146,40 @@ pub fn run(args: RunArgs) -> Result<()> {
             )
             .context("--connect")?,
         ),
-        (None, false) => Some(RrdRecorder::to_file(&rrd, config).context("--rrd-period-ms")?),
+        (None, false) => Some(RrdRecorder::to_file(rrd, config).context("--rrd-period-ms")?),
         (None, true) => None,
-    };
-    let out = match recorder.as_mut() {
-        Some(r) => scenario.run_observed(r),
-        None => scenario.run(),
-    };
-    // The recording is closed (its footer written, or the viewer given its bounded wait)
-    // whether or not the run failed.
-    let closed = recorder.map_or(Ok(()), RrdRecorder::close);
-    let out = out.with_context(|| format!("scenario {}", scenario.name))?;
+    })
+}
+
+fn mode_names(s: &softleg_scenario::Summary) -> Result<[String; 3]> {
+    let name = |v: serde_json::Value| v.as_str().unwrap_or("?").to_string();
+    Ok([
+        name(serde_json::to_value(s.load)?),
+        name(serde_json::to_value(s.feedback)?),
+        name(serde_json::to_value(s.plant)?),
+    ])
+}
+
+/// Writes the CSV, the summary and (unless turned off) the figure; returns what it wrote.
+fn write_outputs(
+    args: &RunArgs,
+    scenario: &Scenario,
+    out: &softleg_scenario::RunOutput,
+) -> Result<Vec<String>> {
     let csv = args.out.join(format!("{}.csv", scenario.name));
     std::fs::write(&csv, out.series.to_csv())
         .with_context(|| format!("cannot write {}", csv.display()))?;
     let json_path = args.out.join(format!("{}.summary.json", scenario.name));
-    let json = out.summary.to_json();
-    std::fs::write(&json_path, format!("{json}\n"))
+    std::fs::write(&json_path, format!("{}\n", out.summary.to_json()))
         .with_context(|| format!("cannot write {}", json_path.display()))?;
-    let png = args.out.join(format!("{}.png", scenario.name));
+    let mut written = vec![csv.display().to_string(), json_path.display().to_string()];
     if !args.no_png {
+        let png = args.out.join(format!("{}.png", scenario.name));
         let s = &out.summary;
+        let [load, feedback, plant] = mode_names(s)?;
         let title = format!(
-            "{}: {} load, {} feedback, {} plant, payload {} kg; completed: {}",
-            s.name,
-            serde_json::to_value(s.load)?.as_str().unwrap_or("?"),
-            serde_json::to_value(s.feedback)?.as_str().unwrap_or("?"),
-            serde_json::to_value(s.plant)?.as_str().unwrap_or("?"),
-            s.payload_kg,
-            s.completed
+            "{}: {load} load, {feedback} feedback, {plant} plant, payload {} kg; completed: {}",
+            s.name, s.payload_kg, s.completed
         );
         let joints: Vec<String> = scenario
             .file
@@ -152,19 +188,17 @@ pub fn run(args: RunArgs) -> Result<()> {
             .map(|a| a.joint.clone())
             .collect();
         softleg_record::figure::write_run_png(&png, &title, &out.series, &joints)?;
+        written.push(png.display().to_string());
     }
-    closed?;
-    if args.json {
-        println!("{json}");
-        return Ok(());
-    }
-    let s = &out.summary;
+    Ok(written)
+}
+
+/// The short table: one line for the run, one per actuator.
+fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
+    let [load, feedback, plant] = mode_names(s)?;
     println!(
-        "{}: {} load, {} feedback, {} plant; {} steps of {} s in {:.1} ms; completed: {}{}",
+        "{}: {load} load, {feedback} feedback, {plant} plant; {} steps of {} s in {:.1} ms; completed: {}{}",
         s.name,
-        serde_json::to_value(s.load)?.as_str().unwrap_or("?"),
-        serde_json::to_value(s.feedback)?.as_str().unwrap_or("?"),
-        serde_json::to_value(s.plant)?.as_str().unwrap_or("?"),
         s.steps,
         s.physics_dt_s,
         s.wall_s * 1e3,
@@ -202,13 +236,5 @@ pub fn run(args: RunArgs) -> Result<()> {
             a.min_flow_dm3_min
         );
     }
-    let mut written = vec![csv.display().to_string(), json_path.display().to_string()];
-    if !args.no_rrd && args.connect.is_none() {
-        written.push(rrd.display().to_string());
-    }
-    if !args.no_png {
-        written.push(png.display().to_string());
-    }
-    println!("wrote {}", written.join(", "));
     Ok(())
 }
