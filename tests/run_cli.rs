@@ -175,6 +175,15 @@ fn bad_scenarios_are_refused_with_the_field_named() {
             "actuators[0].command.target_deg",
         ),
         (base.replace("\"step\"", "\"jump\""), "jump"),
+        // The older gain keys beside a control table: the message names the new key.
+        (
+            base.replace("pid = {", "control = { kind = \"pid\" }\npid = {"),
+            "set control.kp_dm3_min_per_deg (and the other gains) instead of pid",
+        ),
+        (
+            base.replace("pid = {", "control = { kind = \"fuzzy\" }\npid = {"),
+            "fuzzy",
+        ),
     ];
     for (k, (text, expected)) in cases.iter().enumerate() {
         let path = dir.join(format!("bad{k}.toml"));

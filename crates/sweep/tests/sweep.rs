@@ -159,3 +159,39 @@ fn bad_sweep_files_are_refused_naming_what_is_wrong() {
     }
     assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
 }
+
+#[test]
+fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_with_the_new_one() {
+    // The shipped scenarios give their gains as `pid = {...}`: that path still sweeps.
+    let old = SMALL.replace(
+        "load = [\"closed-form\"]",
+        "load = [\"closed-form\"]\n\"actuators.0.pid.kp_dm3_min_per_deg\" = [1.0, 2.0]",
+    );
+    let sweep = Sweep::from_text(&old, None, "old.toml").unwrap();
+    assert_eq!(sweep.points.len(), 12);
+    // A base in the [actuators.control] form sweeps its control path, and refuses the old one
+    // with the path to use instead.
+    let dir = scratch("control-form");
+    std::fs::create_dir_all(&dir).unwrap();
+    let base: String = softleg_scenario::shipped::scenario("ankle_45kg")
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("pid_multibody"))
+        .map(|l| l.replace("pid = {", "control = { kind = \"pid\",") + "\n")
+        .collect();
+    std::fs::write(dir.join("ankle_control.toml"), base).unwrap();
+    let new = |axis: &str| {
+        SMALL.replace("ankle_45kg", "ankle_control.toml").replace(
+            "load = [\"closed-form\"]",
+            &format!("load = [\"closed-form\"]\n\"{axis}\" = [1.0, 2.0]"),
+        )
+    };
+    let text = new("actuators.0.control.kp_dm3_min_per_deg");
+    let sweep = Sweep::from_text(&text, Some(&dir), "new.toml").unwrap();
+    assert_eq!(sweep.points.len(), 12);
+    let text = new("actuators.0.pid.kp_dm3_min_per_deg");
+    let err = Sweep::from_text(&text, Some(&dir), "new.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("control.kp_dm3_min_per_deg"), "{err}");
+}
