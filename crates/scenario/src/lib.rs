@@ -1,10 +1,15 @@
 //! Scenario files and their runs.
 //!
-//! A scenario (TOML, see `scenarios/` and [`file::ScenarioFile`]) puts one or two soft
-//! actuators on the knee and ankle of the leg, gives each a command and a PID, and says what
-//! they push on: the Rapier multibody leg with its wearer (`load = "multibody"`), or the paper's
-//! closed-form loads (`load = "closed-form"`). [`Scenario::run`] runs it and returns the time
-//! series and the [`Summary`].
+//! A scenario (TOML, see `scenarios/` and [`file::ScenarioFile`]) puts soft actuators (none,
+//! one or two) on the knee and ankle of the leg, gives each a command and a controller, and says
+//! what they push on: the Rapier multibody leg with its wearer (`load = "multibody"`), or the
+//! paper's closed-form loads (`load = "closed-form"`). [`Scenario::run`] runs it and returns the
+//! time series and the [`Summary`]; [`Simulation`] is the run itself, for replacing a controller
+//! first.
+//!
+//! - [`series`]: the one declaration of what a run records (CSV, recording, figure);
+//! - [`summary`]: the summary and the one declaration of its metrics (JSON, sweep table);
+//! - [`mechanics`]: the leg with its wearer, or the paper's closed-form joints.
 //!
 //! ```
 //! let scenario = softleg_scenario::Scenario::shipped("knee_45kg").unwrap();
@@ -34,6 +39,11 @@ pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};
 
 use softleg_leg::{ThetaMap, paper};
+
+/// The README's Rust examples, run as doctests.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
 
 /// The bending-angle map of a joint of the shipped leg.
 pub fn theta_map(joint: &str) -> Option<ThetaMap> {
