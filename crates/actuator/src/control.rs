@@ -97,6 +97,12 @@ impl<'a> ControlContext<'a> {
     /// `bending_rad`. Each distinct posture is evaluated at most once per control period, however
     /// many controllers ask.
     pub fn gravity_load_nm(&self, bending_rad: &[f64]) -> Result<Vec<f64>, ActuatorError> {
+        if bending_rad.len() != self.actuators.len() || bending_rad.iter().any(|t| !t.is_finite()) {
+            return Err(ActuatorError::Config(format!(
+                "a posture for the statics model needs one finite bending angle per actuator ({}), got {bending_rad:?}",
+                self.actuators.len()
+            )));
+        }
         if let Some((_, load)) = self
             .cache
             .borrow()
@@ -135,8 +141,8 @@ pub trait Controller {
     fn kind(&self) -> &str;
 
     /// The flow to command now for actuator `index` of `ctx.actuators`, m^3/s (positive
-    /// inflates). The run keeps it within that actuator's `flow_min_m3_s..=flow_max_m3_s`, and
-    /// the valve within its own limits.
+    /// inflates); it must be finite. The run keeps it within that actuator's
+    /// `flow_min_m3_s..=flow_max_m3_s`, and the valve within its own limits.
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError>;
 
     /// Figures it adds to its actuator's summary, by name with the unit in the name (none by
@@ -235,6 +241,11 @@ mod tests {
             assert_eq!(load, vec![1.0, 2.0]);
         }
         assert_eq!(ctx.gravity_load_nm(&[0.3, 0.3]).unwrap(), vec![3.0, 3.0]);
+        assert!(
+            ctx.gravity_load_nm(&[0.3]).is_err(),
+            "one angle for two actuators"
+        );
+        assert!(ctx.gravity_load_nm(&[0.3, f64::NAN]).is_err());
         assert_eq!(statics.0.get(), 2);
         assert_eq!(ctx.statics_evaluations(), 2);
     }

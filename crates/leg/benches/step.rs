@@ -12,11 +12,7 @@ use softleg_leg::wearer::{Cooperative, CooperativeConfig, Servo, Wearer};
 use softleg_leg::{JointState, JointTorque, Leg, LegConfig};
 
 fn servo(kp: f64, kd: f64) -> Servo {
-    Servo {
-        kp,
-        kd,
-        effort_limit_nm: f64::INFINITY,
-    }
+    Servo { kp, kd }
 }
 
 fn step(c: &mut Criterion) {

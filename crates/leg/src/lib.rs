@@ -8,7 +8,9 @@
 //! * [`JointTorque`] (re-exported from `softleg-plugin`): the joint-torque plugin trait and the
 //!   map from a joint coordinate to an actuator's bending angle; [`Leg::step_with_plugins`]
 //!   drives plugins.
-//! * [`wearer`]: the balance rule for the hip, and PD servos for the joints no actuator drives.
+//! * [`wearer`]: the [`wearer::Wearer`] seam (implicit joint drives plus explicit torques, called
+//!   once per step) and the cooperative wearer: the balance rule for the hip, the coupling on a
+//!   joint no actuator drives, the assist on the actuated ones.
 //! * [`statics`]: the torques that hold a posture, from the multibody's own dynamics, beside the
 //!   paper's closed-form loads.
 //!

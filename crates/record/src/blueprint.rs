@@ -6,22 +6,37 @@ use rerun::blueprint::{
     TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamResult};
+use softleg_scenario::series::{ACTUATOR_SERIES, Panel};
 
 /// Sends the blueprint, embedded in the recording.
 pub fn send(rec: &RecordingStream, actuated: &[String]) -> RecordingStreamResult<()> {
-    let panel = |title: &str, quantity: &str| -> ContainerLike {
-        TimeSeriesView::new(title)
-            .with_origin("plots")
-            .with_contents(actuated.iter().map(|j| format!("plots/{j}/{quantity}/**")))
-            .into()
-    };
-    let plots = Vertical::new([
-        panel("Bending angle (deg): command, true, estimated", "angle"),
-        panel("Air mass (g): true, estimated", "mass"),
-        panel("Torque (N m): actuator, estimated, wearer, load", "torque"),
-        panel("Gauge pressure (kPa)", "pressure"),
-        panel("Flow (dm3/min): commanded, delivered", "flow"),
-    ]);
+    // One view per panel of the declaration that has recorded quantities, titled with its unit
+    // and what it shows.
+    let mut views: Vec<ContainerLike> = Vec::new();
+    for panel in Panel::ALL {
+        let labels: Vec<&str> = ACTUATOR_SERIES
+            .iter()
+            .filter(|q| q.panel == panel && q.recorded.is_some())
+            .map(|q| q.label)
+            .collect();
+        if labels.is_empty() {
+            continue;
+        }
+        let title = format!(
+            "{} ({}): {}",
+            panel.title(),
+            panel.unit(),
+            labels.join(", ")
+        );
+        let key = panel.key();
+        views.push(
+            TimeSeriesView::new(title)
+                .with_origin("plots")
+                .with_contents(actuated.iter().map(|j| format!("plots/{j}/{key}/**")))
+                .into(),
+        );
+    }
+    let plots = Vertical::new(views);
     let left = Vertical::new([
         ContainerLike::from(Spatial3DView::new("Leg").with_origin("world")),
         TextLogView::new("Events").with_origin("events").into(),

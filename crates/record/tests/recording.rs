@@ -101,6 +101,27 @@ fn the_recording_has_the_leg_every_series_and_the_summarys_numbers() {
             a.peak_pressure_kpa
         );
         assert!(peak <= a.peak_pressure_kpa + 1e-9 && a.peak_pressure_kpa - peak < 0.2);
+        // The recorder and the CSV read the same declaration from the same frames: at every
+        // control sample (every fifth recorded one) each recorded quantity that the CSV also
+        // has is the CSV's number.
+        for (q, column) in [
+            ("angle/command", "command_deg"),
+            ("angle/estimate", "estimate_deg"),
+            ("mass/true", "mass_g"),
+            ("pressure", "pressure_kpa"),
+            ("torque/applied", "torque_nm"),
+            ("torque/load", "load_nm"),
+            ("flow/command", "flow_command_dm3_min"),
+        ] {
+            let recorded = &contents.scalars[&format!("plots/{joint}/{q}")];
+            let csv = out.series.column(&format!("{joint}_{column}")).unwrap();
+            assert_eq!(csv.len(), 321);
+            for (k, value) in csv.iter().enumerate() {
+                let (t, r) = recorded[5 * k];
+                assert!((t - 0.05 * k as f64).abs() < 1e-9);
+                assert_eq!(r, *value, "{joint} {q} at {t} s");
+            }
+        }
     }
     assert!(contents.scalars.contains_key("plots/wearer/hip"));
     // The events are the summary's.

@@ -33,6 +33,29 @@ impl Panel {
         Panel::Flow,
     ];
 
+    /// The first part of the entity path of its quantities in a recording
+    /// (`plots/JOINT/KEY/...`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Panel::Angle => "angle",
+            Panel::Mass => "mass",
+            Panel::Torque => "torque",
+            Panel::Pressure => "pressure",
+            Panel::Flow => "flow",
+        }
+    }
+
+    /// Its unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Panel::Angle => "deg",
+            Panel::Mass => "g",
+            Panel::Torque => "N m",
+            Panel::Pressure => "kPa",
+            Panel::Flow => "dm3/min",
+        }
+    }
+
     /// Its title.
     pub fn title(self) -> &'static str {
         match self {
@@ -273,6 +296,23 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), ACTUATOR_SERIES.len());
+    }
+
+    #[test]
+    fn each_quantity_sits_in_its_panel_everywhere_and_the_figure_draws_only_csv_columns() {
+        for q in ACTUATOR_SERIES {
+            assert_eq!(q.unit, q.panel.unit(), "{}", q.name);
+            if let Some(r) = q.recorded {
+                let first = r.path.split('/').next().unwrap_or_default();
+                assert_eq!(first, q.panel.key(), "{} is recorded at {}", q.name, r.path);
+            }
+            // The figure is drawn from the CSV's series.
+            assert!(
+                q.figured.is_none() || q.csv,
+                "{} is figured but not in the CSV",
+                q.name
+            );
+        }
     }
 
     #[test]

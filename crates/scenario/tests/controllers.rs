@@ -158,36 +158,33 @@ fn the_statics_model_gives_the_papers_loads_with_near_massless_segments() {
     scenario.file.physics.segments = softleg_scenario::file::Segments::NearMassless;
     scenario.file.physics.gravity_m_s2 = paper::PAPER_G_M_S2;
     scenario.file.duration_s = 1.0;
-    for load in [LoadMode::Multibody, LoadMode::ClosedForm] {
-        scenario.file.load = load;
-        let assets = scenario.assets().unwrap();
-        let loads = Rc::new(RefCell::new(Vec::new()));
-        let mut sim = Simulation::new(&scenario, &assets).unwrap();
-        let probing = Probing {
-            pid: squat_knee_pid(),
-            loads: Rc::clone(&loads),
-        };
-        sim.set_controller("knee", Box::new(probing)).unwrap();
-        sim.run(&mut Unobserved).unwrap();
-        let loads = loads.borrow();
-        assert_eq!(loads.len(), 12);
-        for &(knee_deg, ankle_deg, knee_nm, ankle_nm) in loads.iter() {
-            // The paper's Eq. 26-31 with the centre of mass over its line of gravity; the
-            // tolerance is the leg crate's for the same comparison.
-            let knee_paper = paper::knee_load_nm(45.0, ankle_deg);
-            let ankle_paper = paper::ankle_load_nm(45.0);
-            println!(
-                "{load:?} knee {knee_deg:5.1} ankle {ankle_deg:5.2}: knee {knee_nm:7.3} vs {knee_paper:7.3}, ankle {ankle_nm:6.3} vs {ankle_paper:6.3}"
-            );
-            assert!(
-                (knee_nm - knee_paper).abs() < 0.55,
-                "{load:?} knee at {knee_deg}: {knee_nm} vs {knee_paper}"
-            );
-            assert!(
-                (ankle_nm - ankle_paper).abs() < 0.55,
-                "{load:?} ankle at {ankle_deg}: {ankle_nm} vs {ankle_paper}"
-            );
-        }
+    let assets = scenario.assets().unwrap();
+    let loads = Rc::new(RefCell::new(Vec::new()));
+    let mut sim = Simulation::new(&scenario, &assets).unwrap();
+    let probing = Probing {
+        pid: squat_knee_pid(),
+        loads: Rc::clone(&loads),
+    };
+    sim.set_controller("knee", Box::new(probing)).unwrap();
+    sim.run(&mut Unobserved).unwrap();
+    let loads = loads.borrow();
+    assert_eq!(loads.len(), 12);
+    for &(knee_deg, ankle_deg, knee_nm, ankle_nm) in loads.iter() {
+        // The paper's Eq. 26-31 with the centre of mass over its line of gravity: a second
+        // Rapier leg against a formula (they differed by at most 0.077 N m).
+        let knee_paper = paper::knee_load_nm(45.0, ankle_deg);
+        let ankle_paper = paper::ankle_load_nm(45.0);
+        println!(
+            "knee {knee_deg:5.1} ankle {ankle_deg:5.2}: knee {knee_nm:7.3} vs {knee_paper:7.3}, ankle {ankle_nm:6.3} vs {ankle_paper:6.3}"
+        );
+        assert!(
+            (knee_nm - knee_paper).abs() < 0.1,
+            "knee at {knee_deg}: {knee_nm} vs {knee_paper}"
+        );
+        assert!(
+            (ankle_nm - ankle_paper).abs() < 0.1,
+            "ankle at {ankle_deg}: {ankle_nm} vs {ankle_paper}"
+        );
     }
 }
 
@@ -227,4 +224,29 @@ fn the_control_table_and_the_older_pid_keys_run_the_same() {
     let unknown = new.replace("kind = \"pid\"", "kind = \"pie\"");
     let e = Scenario::from_text(&unknown, "knee", None, "test").unwrap_err();
     assert!(e.to_string().contains("pie"), "{e}");
+}
+
+/// Answers with something no valve can deliver.
+struct Broken;
+
+impl Controller for Broken {
+    fn kind(&self) -> &str {
+        "broken"
+    }
+    fn update(&mut self, _: &ControlContext, _: usize) -> Result<f64, ActuatorError> {
+        Ok(f64::NAN)
+    }
+}
+
+#[test]
+fn a_controller_that_answers_nonsense_stops_the_run_naming_itself() {
+    let scenario = Scenario::shipped("ankle_45kg").unwrap();
+    let assets = scenario.assets().unwrap();
+    let mut sim = Simulation::new(&scenario, &assets).unwrap();
+    sim.set_controller("ankle", Box::new(Broken)).unwrap();
+    let e = sim.run(&mut Unobserved).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "at t = 0.000 s: controller 'broken' of 'ankle': asked for a flow of NaN m3/s"
+    );
 }

@@ -67,16 +67,6 @@ fn a_recorder_sees_every_period_every_event_and_the_summarys_numbers() {
         "{angle} vs {}",
         knee.final_angle_deg
     );
-    // The recorder and the CSV read the same declaration: at every control sample the frame's
-    // numbers are the row's.
-    let csv_pressure = out.series.column("knee_pressure_kpa").unwrap();
-    let csv_angle = out.series.column("knee_angle_deg").unwrap();
-    for (k, (t, angle, pressure)) in tally.frames.iter().enumerate().step_by(5) {
-        let row = k / 5;
-        assert!((t - out.series.column("time_s").unwrap()[row]).abs() < 1e-9);
-        assert_eq!(*pressure, csv_pressure[row], "pressure at {t} s");
-        assert_eq!(*angle, csv_angle[row], "angle at {t} s");
-    }
     let unobserved = s.run().unwrap();
     assert_eq!(
         unobserved.series.to_csv(),

@@ -138,12 +138,45 @@ fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<()
     Ok(())
 }
 
+/// An axis into `actuators.N.control` on an actuator that gives its gains in the older form
+/// (`pid = {...}`, `pid_multibody = {...}`): that actuator's gains move into a control table
+/// first, `kind = "pid"` with the same gains and `multibody`, so the axis has a table to set.
+fn upgrade_gain_keys(axis: &str, tree: &mut toml::Value) {
+    let mut parts = axis.split('.');
+    let (Some("actuators"), Some(index), Some("control")) =
+        (parts.next(), parts.next(), parts.next())
+    else {
+        return;
+    };
+    let Some(actuator) = index.parse::<usize>().ok().and_then(|i| {
+        tree.get_mut("actuators")
+            .and_then(toml::Value::as_array_mut)
+            .and_then(|a| a.get_mut(i))
+            .and_then(toml::Value::as_table_mut)
+    }) else {
+        return;
+    };
+    if actuator.contains_key("control") {
+        return;
+    }
+    let mut control = toml::Table::new();
+    control.insert("kind".into(), toml::Value::String("pid".into()));
+    if let Some(toml::Value::Table(gains)) = actuator.remove("pid") {
+        control.extend(gains);
+    }
+    if let Some(multibody) = actuator.remove("pid_multibody") {
+        control.insert("multibody".into(), multibody);
+    }
+    actuator.insert("control".into(), toml::Value::Table(control));
+}
+
 fn apply(
     base: &toml::Value,
     axis: &str,
     value: &toml::Value,
     tree: &mut toml::Value,
 ) -> Result<(), String> {
+    upgrade_gain_keys(axis, tree);
     if axis == "pressure_cap_kpa" {
         let n = base
             .get("actuators")

@@ -169,6 +169,19 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
     );
     let sweep = Sweep::from_text(&old, None, "old.toml").unwrap();
     assert_eq!(sweep.points.len(), 12);
+    // The new path sweeps it too: its gains move into a control table, the others unchanged.
+    let upgraded = SMALL.replace(
+        "load = [\"closed-form\"]",
+        "load = [\"closed-form\"]\n\"actuators.0.control.kp_dm3_min_per_deg\" = [1.0, 2.0]",
+    );
+    let sweep_new = Sweep::from_text(&upgraded, None, "upgraded.toml").unwrap();
+    assert_eq!(sweep_new.points.len(), 12);
+    for (a, b) in sweep.points.iter().zip(&sweep_new.points) {
+        assert_eq!(
+            a.scenario.file.actuators[0].control(),
+            b.scenario.file.actuators[0].control()
+        );
+    }
     // A base in the [actuators.control] form sweeps its control path, and refuses the old one
     // with the path to use instead.
     let dir = scratch("control-form");

@@ -50,30 +50,12 @@ pub trait Wearer {
     }
 }
 
-/// A PD servo that follows a commanded angle: `tau = kp (q* - q) + kd (q*' - q') + feedforward`,
-/// clamped to the joint's effort limit.
+/// A PD servo's gains: stiffness toward its target and damping. The cooperative wearer's servos
+/// are implicit joint drives (Rapier integrates them), which cannot be clamped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Servo {
     /// Stiffness, N m/rad.
     pub kp: f64,
     /// Damping, N m s/rad.
     pub kd: f64,
-    /// Largest torque, N m.
-    pub effort_limit_nm: f64,
-}
-
-impl Servo {
-    /// The torque toward `target_rad` (moving at `target_rate_rad_s`), plus `feedforward_nm`.
-    pub fn torque(
-        &self,
-        q: f64,
-        qdot: f64,
-        target_rad: f64,
-        target_rate_rad_s: f64,
-        feedforward_nm: f64,
-    ) -> f64 {
-        let tau =
-            self.kp * (target_rad - q) + self.kd * (target_rate_rad_s - qdot) + feedforward_nm;
-        tau.clamp(-self.effort_limit_nm, self.effort_limit_nm)
-    }
 }

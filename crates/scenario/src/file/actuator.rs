@@ -116,7 +116,8 @@ pub struct PidControlSpec {
     pub kd_dm3_min_s_per_deg: f64,
     /// Low-pass time constant of the derivative, s.
     pub derivative_filter_s: f64,
-    /// The gains in multibody mode; default: the ones above.
+    /// The gains in multibody mode, if given (a gain left out of it takes [`PidSpec`]'s
+    /// default, as in the older `pid_multibody`); default: the ones above.
     pub multibody: Option<PidSpec>,
 }
 

@@ -189,7 +189,7 @@ fn validate_control(a: &ActuatorSpec, f: &dyn Fn(&str) -> String) -> Result<(), 
                 return bad(
                     &f(name),
                     format!(
-                        "this actuator has a [control] table, so its gains go there: set {new} instead of {name}"
+                        "this actuator has an [actuators.control] table, so its gains go there: set {new} instead of {name}"
                     ),
                 );
             }

@@ -6,7 +6,7 @@ mod closed_form;
 mod multibody;
 
 pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
-pub use multibody::Multibody;
+pub(crate) use multibody::Multibody;
 
 use softleg_actuator::Statics;
 use softleg_leg::Leg;

@@ -17,7 +17,7 @@ fn leg_error(e: LegError) -> ScenarioError {
 }
 
 /// The leg, its wearer, and the buffers of one step.
-pub struct Multibody {
+pub(crate) struct Multibody {
     /// The leg.
     pub leg: Leg,
     /// Who moves it besides the actuators.
@@ -46,11 +46,7 @@ impl std::fmt::Debug for Multibody {
 }
 
 fn servo(kp: f64, kd: f64) -> Servo {
-    Servo {
-        kp,
-        kd,
-        effort_limit_nm: f64::INFINITY,
-    }
+    Servo { kp, kd }
 }
 
 /// The start posture of the knee and ankle, deg: actuated joints at their start angles, a
@@ -131,7 +127,7 @@ impl Multibody {
             wearer_only,
             intents_q: Vec::with_capacity(channels.len()),
             applied: Vec::with_capacity(channels.len()),
-            q_before: vec![0.0; channels.len()],
+            q_before: Vec::with_capacity(channels.len()),
             wearer_q_before: vec![0.0; wearer.joints().len()],
             wearer,
             leg,
@@ -189,10 +185,14 @@ impl Multibody {
                     .push((id, ch.spec.map.q(ch.state.intent_rad)));
             }
         }
-        // Joint angles before the step, for the work done over it.
-        for (q0, ch) in self.q_before.iter_mut().zip(channels.iter()) {
-            *q0 = ch.spec.joint_id.map_or(0.0, |j| self.leg.q(j));
-        }
+        // Joint angles before the step, for the work done over it (the actuated joints in the
+        // plugins' order, then the wearer's).
+        self.q_before.clear();
+        self.q_before.extend(
+            channels
+                .iter()
+                .filter_map(|ch| ch.spec.joint_id.map(|j| self.leg.q(j))),
+        );
         for (q0, j) in self.wearer_q_before.iter_mut().zip(self.wearer.joints()) {
             *q0 = self.leg.q(*j);
         }

@@ -53,14 +53,20 @@ impl Simulation<'_> {
         let ctx = ControlContext::new(t, period, &signals, statics.as_ref());
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let s = &signals[i];
-            let u = ch
-                .controller
-                .update(&ctx, i)
-                .map_err(|e| ScenarioError::Run {
-                    time_s: t,
-                    message: format!("controller of '{}': {e}", ch.spec.joint),
-                })?
-                .clamp(s.flow_min_m3_s, s.flow_max_m3_s);
+            let answer = ch.controller.update(&ctx, i);
+            let fail = |message: String| ScenarioError::Run {
+                time_s: t,
+                message: format!(
+                    "controller '{}' of '{}': {message}",
+                    ch.controller.kind(),
+                    ch.spec.joint
+                ),
+            };
+            let u = answer.map_err(|e| fail(e.to_string()))?;
+            if !u.is_finite() {
+                return Err(fail(format!("asked for a flow of {u} m3/s")));
+            }
+            let u = u.clamp(s.flow_min_m3_s, s.flow_max_m3_s);
             ch.state.setpoint_rad = s.setpoint_rad;
             ch.state.intent_rad = match (&ch.setpoint, leads.intent[i]) {
                 (_, Some(own_intent)) => own_intent,

@@ -61,6 +61,8 @@ impl<'a> Simulation<'a> {
         assets: &'a Assets,
     ) -> Result<Simulation<'a>, ScenarioError> {
         let f = &scenario.file;
+        // The file's fields are public: check them again, whoever set them.
+        f.validate()?;
         let mut channels = setup::channels(f, assets)?;
         let mechanics = match f.load {
             LoadMode::ClosedForm => Mechanics::ClosedForm(ClosedForm::new(f, &channels)?),
