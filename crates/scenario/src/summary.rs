@@ -171,31 +171,12 @@ actuator_metrics! {
 }
 
 /// The run's figures in the sweep table (after its `outcome` and `error` columns).
+#[rustfmt::skip]
 pub const RUN_METRICS: &[Metric<Summary>] = &[
-    Metric {
-        name: "completed",
-        unit: "",
-        in_table: true,
-        cell: |s| s.completed.cell(),
-    },
-    Metric {
-        name: "completed_at_s",
-        unit: "s",
-        in_table: true,
-        cell: |s| s.completed_at_s.cell(),
-    },
-    Metric {
-        name: "out_of_box_evals",
-        unit: "",
-        in_table: true,
-        cell: |s| s.out_of_box_evals.cell(),
-    },
-    Metric {
-        name: "wearer_work_j",
-        unit: "J",
-        in_table: true,
-        cell: |s| s.wearer_work_j.cell(),
-    },
+    Metric { name: "completed", unit: "", in_table: true, cell: |s| s.completed.cell() },
+    Metric { name: "completed_at_s", unit: "s", in_table: true, cell: |s| s.completed_at_s.cell() },
+    Metric { name: "out_of_box_evals", unit: "", in_table: true, cell: |s| s.out_of_box_evals.cell() },
+    Metric { name: "wearer_work_j", unit: "J", in_table: true, cell: |s| s.wearer_work_j.cell() },
 ];
 
 /// Something that happened during the run.

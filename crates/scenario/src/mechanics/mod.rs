@@ -12,7 +12,6 @@ use softleg_actuator::Statics;
 use softleg_leg::Leg;
 
 use crate::channel::Channel;
-pub(crate) use multibody::MultibodyStatics;
 
 /// The mechanics of a run.
 pub(crate) enum Mechanics {
@@ -94,16 +93,10 @@ impl Mechanics {
     }
 
     /// The statics model controllers see.
-    pub fn statics<'a>(&'a self, channels: &[Channel]) -> Box<dyn Statics + 'a> {
+    pub fn statics(&self) -> &dyn Statics {
         match self {
-            Mechanics::ClosedForm(c) => Box::new(c),
-            Mechanics::Multibody(m) => Box::new(MultibodyStatics {
-                multibody: m,
-                maps: channels
-                    .iter()
-                    .filter_map(|c| c.spec.joint_id.map(|j| (j, c.spec.map)))
-                    .collect(),
-            }),
+            Mechanics::ClosedForm(c) => c,
+            Mechanics::Multibody(m) => m.as_ref(),
         }
     }
 }

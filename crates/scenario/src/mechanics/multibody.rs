@@ -32,6 +32,9 @@ pub(crate) struct Multibody {
     applied: Vec<f64>,
     q_before: Vec<f64>,
     wearer_q_before: Vec<f64>,
+    /// Each actuated joint and its bending-angle map, in the run's order (what the statics
+    /// model's postures and loads are given in).
+    actuated_maps: Vec<(JointId, ThetaMap)>,
     /// A second leg for the statics model, built when first asked.
     probe: RefCell<Option<Leg>>,
     probe_config: LegConfig,
@@ -131,6 +134,10 @@ impl Multibody {
             wearer_q_before: vec![0.0; wearer.joints().len()],
             wearer,
             leg,
+            actuated_maps: channels
+                .iter()
+                .filter_map(|c| c.spec.joint_id.map(|j| (j, c.spec.map)))
+                .collect(),
             probe: RefCell::new(None),
             probe_config: config,
         })
@@ -232,18 +239,13 @@ impl Multibody {
 /// The statics model a controller may use: a second leg, put at the asked posture (the
 /// actuated joints at the given bending angles, a joint without an actuator where the coupling
 /// puts it, the hip where balance puts it), and its gravity torques there.
-pub(crate) struct MultibodyStatics<'a> {
-    pub multibody: &'a Multibody,
-    pub maps: Vec<(JointId, ThetaMap)>,
-}
-
-impl Statics for MultibodyStatics<'_> {
+impl Statics for Multibody {
     fn gravity_load_nm(
         &self,
         bending_rad: &[f64],
         load_nm: &mut [f64],
     ) -> Result<(), ActuatorError> {
-        let m = self.multibody;
+        let m = self;
         let config_error = |e: LegError| ActuatorError::Config(format!("statics model: {e}"));
         let mut probe = m.probe.borrow_mut();
         if probe.is_none() {
@@ -258,7 +260,7 @@ impl Statics for MultibodyStatics<'_> {
             leg.joint("ankle").map_err(config_error)?,
         );
         let find = |j: JointId| {
-            self.maps
+            self.actuated_maps
                 .iter()
                 .zip(bending_rad)
                 .find(|((id, _), _)| *id == j)
@@ -282,7 +284,12 @@ impl Statics for MultibodyStatics<'_> {
         let hip_q = balance.hip_target(leg).q_rad;
         leg.set_posture(&[(balance.hip, hip_q)])
             .map_err(config_error)?;
-        for (((id, map), _), load) in self.maps.iter().zip(bending_rad).zip(load_nm.iter_mut()) {
+        for (((id, map), _), load) in self
+            .actuated_maps
+            .iter()
+            .zip(bending_rad)
+            .zip(load_nm.iter_mut())
+        {
             *load = map.sign * -leg.gravity_torque_nm(*id);
         }
         Ok(())

@@ -49,8 +49,7 @@ impl Simulation<'_> {
             *s = self.sense(i, t, &leads)?;
         }
         let period = self.scenario.file.control.period_s;
-        let statics = self.mechanics.statics(&self.channels);
-        let ctx = ControlContext::new(t, period, &signals, statics.as_ref());
+        let ctx = ControlContext::new(t, period, &signals, self.mechanics.statics());
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let s = &signals[i];
             let answer = ch.controller.update(&ctx, i);
@@ -78,7 +77,6 @@ impl Simulation<'_> {
             };
             ch.actuator.command_flow(t, u);
         }
-        drop(statics);
         self.signals = signals;
         Ok(())
     }
