@@ -23,6 +23,8 @@ use softleg_actuator::{
 use softleg_bench::GasConditions;
 use softleg_leg::{JointTorque, Leg, LegConfig, ThetaMap};
 use softleg_nets::{NetFile, OutsidePolicy};
+use softleg_units::convert::{dm3_min_to_m3_s, g_to_kg};
+use softleg_units::{NonNegative, NonPositive, Positive};
 
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
@@ -38,8 +40,8 @@ fn main() -> Result<()> {
             ("ankle".into(), 19f64.to_radians()),
             ("hip".into(), 61f64.to_radians()),
         ],
-        dt_s: 0.002,
-        payload_kg: Some(1.0),
+        dt_s: Positive::constant(0.002),
+        payload_kg: Some(Positive::constant(1.0)),
         ..LegConfig::default()
     };
     let mut leg = Leg::from_urdf_file(&urdf, &config).context("loading the leg")?;
@@ -65,22 +67,22 @@ fn main() -> Result<()> {
     )?;
     // The bending angle is the interior knee angle: 180 deg + q.
     let map = ThetaMap::KNEE;
-    let initial_mass_kg = plant.free_mass_kg(map.theta(start_q))?;
+    let initial_mass_kg = Positive::new(plant.free_mass_kg(map.theta(start_q))?)?;
     let mut config = SoftActuatorConfig::new(map, initial_mass_kg);
     // The nets know nothing past their largest training mass: call the bag full there.
-    config.max_mass_kg = Some(net_a_max_mass_g * 1e-3);
+    config.max_mass_kg = Some(Positive::new(g_to_kg(net_a_max_mass_g))?);
     let mut actuator = SoftActuator::new(config, plant)?;
 
     // A PID from angle error (rad) to flow (m^3/s), within the valve's +-70 dm^3/min.
-    let max_flow = softleg_actuator::dm3_min_to_m3_s(70.0);
+    let max_flow = dm3_min_to_m3_s(70.0);
     let mut pid = Pid::new(PidGains {
-        kp: 1e-3,
-        ki: 2e-4,
-        kd: 0.0,
-        derivative_filter_s: 0.1,
-        out_min: -max_flow,
-        out_max: max_flow,
-    })?;
+        kp: NonNegative::constant(1e-3),
+        ki: NonNegative::constant(2e-4),
+        kd: NonNegative::ZERO,
+        derivative_filter_s: NonNegative::constant(0.1),
+        out_min: NonPositive::new(-max_flow)?,
+        out_max: Positive::new(max_flow)?,
+    });
     let target = map.theta(start_q) + 5f64.to_radians();
     let others: Vec<_> = leg
         .joint_names()

@@ -69,11 +69,12 @@ fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "ankle_45kg".into());
     let mut scenario = Scenario::shipped(&name)?;
-    scenario.file.load = match args.next().as_deref() {
+    let load = match args.next().as_deref() {
         None | Some("closed-form") => LoadMode::ClosedForm,
         Some("multibody") => LoadMode::Multibody,
         Some(other) => bail!("load mode '{other}': say closed-form or multibody"),
     };
+    scenario.edit(|f| f.load = load)?;
     let assets = scenario.assets()?;
     let pid = Simulation::new(&scenario, &assets)?.run(&mut Unobserved)?;
     let mut sim = Simulation::new(&scenario, &assets)?;
@@ -84,7 +85,7 @@ fn main() -> Result<()> {
     let bang = sim.run(&mut Unobserved).context("the bang-bang run")?;
     println!(
         "{name}, {:?} load, same movement and seed:",
-        scenario.file.load
+        scenario.file().load
     );
     println!(
         "{:<8} {:<10} {:>9} {:>10} {:>9} {:>12} {:>9}",

@@ -3,27 +3,11 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use softleg_record::{RecordConfig, RrdRecorder};
 use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario, shipped};
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum FeedbackArg {
-    Measured,
-    Estimated,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum LoadArg {
-    Multibody,
-    ClosedForm,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum PlantArg {
-    Nn,
-    Bench,
-}
+use softleg_units::convert::ms_to_s;
+use softleg_units::{Positive, Quantity};
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -31,16 +15,16 @@ pub struct RunArgs {
     scenario: Option<PathBuf>,
     /// Close the loop on the true (measured) or the estimated angle; overrides the file.
     #[arg(long, value_enum)]
-    feedback: Option<FeedbackArg>,
+    feedback: Option<Feedback>,
     /// Loads from the Rapier leg or the paper's closed-form functions; overrides the file.
     #[arg(long, value_enum)]
-    load: Option<LoadArg>,
+    load: Option<LoadMode>,
     /// The neural plant (the paper) or the calibrated surrogate; overrides the file.
     #[arg(long, value_enum)]
-    plant: Option<PlantArg>,
+    plant: Option<PlantKind>,
     /// Physics time step, s; overrides the file.
     #[arg(long)]
-    dt_s: Option<f64>,
+    dt_s: Option<Positive>,
     /// Output directory for NAME.csv and NAME.summary.json.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -55,14 +39,14 @@ pub struct RunArgs {
     #[arg(long)]
     connect: Option<String>,
     /// How long to wait for the viewer when closing the stream, s.
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
-    connect_timeout_s: f64,
+    #[arg(long, default_value = "2", allow_negative_numbers = true)]
+    connect_timeout_s: Positive,
     /// Do not draw the figure (DIR/NAME.png).
     #[arg(long)]
     no_png: bool,
     /// Recording period, ms of simulated time.
-    #[arg(long, default_value_t = 10.0)]
-    rrd_period_ms: f64,
+    #[arg(long, default_value = "10", allow_negative_numbers = true)]
+    rrd_period_ms: Positive,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -99,42 +83,20 @@ pub fn run(args: RunArgs) -> Result<()> {
 
 /// The command line's overrides of the file.
 fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
-    let f = &mut scenario.file;
-    if let Some(v) = args.feedback {
-        f.feedback = match v {
-            FeedbackArg::Measured => Feedback::Measured,
-            FeedbackArg::Estimated => Feedback::Estimated,
-        };
-    }
-    if let Some(v) = args.load {
-        f.load = match v {
-            LoadArg::Multibody => LoadMode::Multibody,
-            LoadArg::ClosedForm => LoadMode::ClosedForm,
-        };
-    }
-    if let Some(v) = args.plant {
-        f.plant = match v {
-            PlantArg::Nn => PlantKind::Nn,
-            PlantArg::Bench => PlantKind::Bench,
-        };
-    }
-    if let Some(dt) = args.dt_s {
-        f.physics.dt_s = dt;
-    }
-    f.validate().context("--dt-s")?;
-    Ok(())
+    scenario
+        .edit(|f| {
+            f.feedback = args.feedback.unwrap_or(f.feedback);
+            f.load = args.load.unwrap_or(f.load);
+            f.plant = args.plant.unwrap_or(f.plant);
+            f.physics.dt_s = args.dt_s.unwrap_or(f.physics.dt_s);
+        })
+        .context("--dt-s")
 }
 
 /// The recorder the flags ask for: a file, a stream to a viewer, or none.
 fn recorder(args: &RunArgs, rrd: &std::path::Path) -> Result<Option<RrdRecorder>> {
-    if !(args.connect_timeout_s.is_finite() && args.connect_timeout_s > 0.0) {
-        anyhow::bail!(
-            "--connect-timeout-s must be a positive number of seconds, got {}",
-            args.connect_timeout_s
-        );
-    }
     let config = RecordConfig {
-        period_s: args.rrd_period_ms * 1e-3,
+        period_s: args.rrd_period_ms.map(ms_to_s).context("--rrd-period-ms")?,
         ..RecordConfig::default()
     };
     Ok(match (&args.connect, args.no_rrd) {
@@ -142,7 +104,8 @@ fn recorder(args: &RunArgs, rrd: &std::path::Path) -> Result<Option<RrdRecorder>
             RrdRecorder::connect(
                 url,
                 config,
-                std::time::Duration::from_secs_f64(args.connect_timeout_s),
+                std::time::Duration::try_from_secs_f64(args.connect_timeout_s.get())
+                    .context("--connect-timeout-s")?,
             )
             .context("--connect")?,
         ),
@@ -182,7 +145,7 @@ fn write_outputs(
             s.name, s.payload_kg, s.completed
         );
         let joints: Vec<String> = scenario
-            .file
+            .file()
             .actuators
             .iter()
             .map(|a| a.joint.clone())

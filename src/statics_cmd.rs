@@ -1,5 +1,6 @@
 //! `softleg statics`: the torques that hold a posture, multibody beside the paper's formulas.
 
+use softleg_units::Positive;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
@@ -18,7 +19,7 @@ pub struct StaticsArgs {
     ankle_deg: f64,
     /// Payload mass, kg (default: the URDF's payload link, 45 kg).
     #[arg(long, allow_negative_numbers = true)]
-    payload_kg: Option<f64>,
+    payload_kg: Option<Positive>,
     /// Give every segment 1e-3 of the payload's mass, as the paper's formulas assume none.
     #[arg(long)]
     massless_segments: bool,
@@ -41,7 +42,9 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     }
     let config = LegConfig {
         payload_kg: args.payload_kg,
-        segment_mass_fraction_of_payload: args.massless_segments.then_some(1e-3),
+        segment_mass_fraction_of_payload: args
+            .massless_segments
+            .then_some(Positive::constant(1e-3)),
         limits: false,
         ..LegConfig::default()
     };

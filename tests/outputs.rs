@@ -53,7 +53,7 @@ fn check(name: &str, text: &str, csv: Option<&str>) -> Option<String> {
 }
 
 /// The summary without its wall time (the one field that differs between identical runs), and
-/// the hash of the series' CSV; or the run's error.
+/// the hash of the series' CSV; or the run's error with its causes.
 fn run_record(scenario: &Scenario) -> (String, Option<String>) {
     match scenario.run() {
         Ok(out) => {
@@ -72,7 +72,7 @@ fn run_record(scenario: &Scenario) -> (String, Option<String>) {
             )
         }
         Err(e) => (
-            serde_json::to_string_pretty(&serde_json::json!({ "error": e.to_string() })).unwrap()
+            serde_json::to_string_pretty(&serde_json::json!({ "error": chain(&e) })).unwrap()
                 + "\n",
             None,
         ),
@@ -89,12 +89,16 @@ fn every_shipped_scenario_gives_todays_outputs() {
         ] {
             for variant in ["as-shipped", "plant-bench", "feedback-measured"] {
                 let mut scenario = Scenario::shipped(name).unwrap();
-                scenario.file.load = load;
-                match variant {
-                    "plant-bench" => scenario.file.plant = PlantKind::Bench,
-                    "feedback-measured" => scenario.file.feedback = Feedback::Measured,
-                    _ => {}
-                }
+                scenario
+                    .edit(|f| {
+                        f.load = load;
+                        match variant {
+                            "plant-bench" => f.plant = PlantKind::Bench,
+                            "feedback-measured" => f.feedback = Feedback::Measured,
+                            _ => {}
+                        }
+                    })
+                    .unwrap();
                 let (record, csv) = run_record(&scenario);
                 let file = format!("{name}.{load_tag}.{variant}.json");
                 mismatches.extend(check(&file, &record, csv.as_deref()));
@@ -164,4 +168,15 @@ fn statics_and_estimate_give_todays_outputs() {
         mismatches.is_empty(),
         "outputs differ from tests/fixtures/outputs (this build's are in target/outputs-actual): {mismatches:?}"
     );
+}
+
+/// An error and its causes on one line, as the binary prints them.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    text
 }

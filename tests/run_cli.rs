@@ -325,7 +325,7 @@ fn a_run_writes_its_recording_unless_told_not_to() {
             "--out",
             out,
         ],
-        "recording period",
+        "--rrd-period-ms",
     );
 }
 

@@ -98,10 +98,10 @@ impl<'a> ControlContext<'a> {
     /// many controllers ask.
     pub fn gravity_load_nm(&self, bending_rad: &[f64]) -> Result<Vec<f64>, ActuatorError> {
         if bending_rad.len() != self.actuators.len() || bending_rad.iter().any(|t| !t.is_finite()) {
-            return Err(ActuatorError::Config(format!(
-                "a posture for the statics model needs one finite bending angle per actuator ({}), got {bending_rad:?}",
-                self.actuators.len()
-            )));
+            return Err(ActuatorError::Posture {
+                actuators: self.actuators.len(),
+                posture_rad: bending_rad.to_vec(),
+            });
         }
         if let Some((_, load)) = self
             .cache
@@ -161,10 +161,10 @@ pub struct PidController {
 
 impl PidController {
     /// A PID at rest with these gains (rad in, m^3/s out).
-    pub fn new(gains: PidGains) -> Result<PidController, ActuatorError> {
-        Ok(PidController {
-            pid: Pid::new(gains)?,
-        })
+    pub fn new(gains: PidGains) -> PidController {
+        PidController {
+            pid: Pid::new(gains),
+        }
     }
 
     /// The PID inside.
@@ -179,11 +179,9 @@ impl Controller for PidController {
     }
 
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
-        let a = ctx.actuators.get(index).ok_or_else(|| {
-            ActuatorError::Config(format!(
-                "no actuator {index} in a context of {}",
-                ctx.actuators.len()
-            ))
+        let a = ctx.actuators.get(index).ok_or(ActuatorError::NoActuator {
+            index,
+            actuators: ctx.actuators.len(),
         })?;
         Ok(self.pid.update_within(
             a.setpoint_rad,
@@ -250,19 +248,21 @@ mod tests {
         assert_eq!(ctx.statics_evaluations(), 2);
     }
 
+    use softleg_units::{NonNegative, NonPositive, Positive};
+
     #[test]
     fn the_pid_controller_is_the_pid_within_the_actuators_limits() {
         let gains = PidGains {
-            kp: 2.0,
-            ki: 1.0,
-            kd: 0.0,
-            derivative_filter_s: 0.0,
-            out_min: -10.0,
-            out_max: 10.0,
+            kp: NonNegative::constant(2.0),
+            ki: NonNegative::constant(1.0),
+            kd: NonNegative::ZERO,
+            derivative_filter_s: NonNegative::ZERO,
+            out_min: NonPositive::constant(-10.0),
+            out_max: Positive::constant(10.0),
         };
         let statics = Counting(Cell::new(0));
-        let mut controller = PidController::new(gains).unwrap();
-        let mut pid = Pid::new(gains).unwrap();
+        let mut controller = PidController::new(gains);
+        let mut pid = Pid::new(gains);
         // A full bag: nothing more may go in, so the output is capped at 0.
         let mut a = signals(0.5);
         a.flow_max_m3_s = 0.0;
@@ -274,7 +274,7 @@ mod tests {
         // By hand, without the cap: e = 0.5, u = 2 * 0.5 + 1 * 0.5 * 0.1 = 1.05.
         let actuators = [signals(0.5)];
         let ctx = ControlContext::new(0.1, 0.1, &actuators, &statics);
-        let mut fresh = PidController::new(gains).unwrap();
+        let mut fresh = PidController::new(gains);
         assert!((fresh.update(&ctx, 0).unwrap() - 1.05).abs() < 1e-12);
         assert!(controller.update(&ctx, 3).is_err());
         assert_eq!(statics.0.get(), 0, "a PID never asks for the load");

@@ -6,45 +6,26 @@ use softleg_bench::rng::SeededRng;
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
+use softleg_units::{Finite, NonNegative};
+
 use crate::ActuatorError;
 
-/// Errors of the controller's flow and pressure sensors (all zero: ideal sensors).
+/// Errors of the controller's flow and pressure sensors (all zero: ideal sensors). Noise levels
+/// are at or above zero, offsets and drifts any finite number.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SensorErrors {
     /// Standard deviation of the white noise on each pressure reading, Pa.
-    pub pressure_noise_pa: f64,
+    pub pressure_noise_pa: NonNegative,
     /// Constant offset of the pressure sensor, Pa.
-    pub pressure_bias_pa: f64,
+    pub pressure_bias_pa: Finite,
     /// Offset growth of the pressure sensor, Pa/s.
-    pub pressure_drift_pa_s: f64,
+    pub pressure_drift_pa_s: Finite,
     /// Standard deviation of the white noise on each flow reading, m^3/s.
-    pub flow_noise_m3_s: f64,
+    pub flow_noise_m3_s: NonNegative,
     /// Constant offset of the flow sensor, m^3/s.
-    pub flow_bias_m3_s: f64,
+    pub flow_bias_m3_s: Finite,
     /// Offset growth of the flow sensor, m^3/s per s.
-    pub flow_drift_m3_s2: f64,
-}
-
-impl SensorErrors {
-    fn validate(&self) -> Result<(), ActuatorError> {
-        let fields = [
-            ("pressure noise", self.pressure_noise_pa, true),
-            ("pressure bias", self.pressure_bias_pa, false),
-            ("pressure drift", self.pressure_drift_pa_s, false),
-            ("flow noise", self.flow_noise_m3_s, true),
-            ("flow bias", self.flow_bias_m3_s, false),
-            ("flow drift", self.flow_drift_m3_s2, false),
-        ];
-        for (name, v, non_negative) in fields {
-            if !v.is_finite() || (non_negative && v < 0.0) {
-                return Err(ActuatorError::Config(format!(
-                    "sensor {name} must be finite{}, got {v}",
-                    if non_negative { " and >= 0" } else { "" }
-                )));
-            }
-        }
-        Ok(())
-    }
+    pub flow_drift_m3_s2: Finite,
 }
 
 /// One control period's estimate.
@@ -94,7 +75,6 @@ impl Estimator {
         policy: OutsidePolicy,
         seed: u64,
     ) -> Result<Estimator, ActuatorError> {
-        errors.validate()?;
         let names =
             |n: &Net| -> Vec<String> { n.inputs().iter().map(|s| s.name.clone()).collect() };
         for (net, what, out) in [
@@ -144,13 +124,13 @@ impl Estimator {
     ) -> Result<Estimate, ActuatorError> {
         let e = self.errors;
         let p = true_p_gauge_pa
-            + e.pressure_bias_pa
-            + e.pressure_drift_pa_s * time_s
-            + e.pressure_noise_pa * self.rng.normal();
+            + e.pressure_bias_pa.get()
+            + e.pressure_drift_pa_s.get() * time_s
+            + e.pressure_noise_pa.get() * self.rng.normal();
         let flow = true_mean_flow_m3_s
-            + e.flow_bias_m3_s
-            + e.flow_drift_m3_s2 * time_s
-            + e.flow_noise_m3_s * self.rng.normal();
+            + e.flow_bias_m3_s.get()
+            + e.flow_drift_m3_s2.get() * time_s
+            + e.flow_noise_m3_s.get() * self.rng.normal();
         let mass_kg = self.integrator.push(&FlowSample {
             time_s,
             flow_m3_s: flow,

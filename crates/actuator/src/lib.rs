@@ -28,7 +28,7 @@ mod plant;
 mod soft;
 mod valve;
 
-pub use command::Command;
+pub use command::{Command, WaypointError, Waypoints};
 pub use control::{ActuatorSignals, ControlContext, Controller, PidController, Statics};
 pub use estimator::{Estimate, Estimator, SensorErrors};
 pub use pid::{Pid, PidGains};
@@ -36,39 +36,43 @@ pub use plant::{Plant, PlantModel, Prediction};
 pub use soft::{ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig};
 pub use valve::{Valve, ValveConfig};
 
-/// Errors of the actuator, its plant, the estimator and the controller.
-#[derive(Debug, Clone, thiserror::Error)]
+/// Errors of the actuator, its plant, the estimator and the controller: one variant per kind of
+/// failure, with its data and, where there is one, its cause as `source()`.
+#[derive(Debug, thiserror::Error)]
 pub enum ActuatorError {
     /// A configuration value is impossible; the message names it.
     #[error("{0}")]
     Config(String),
-    /// A net refused its input (policy `error`) or is malformed.
-    #[error("{0}")]
-    Net(String),
+    /// A net refused its input (policy `error`) or is malformed (the net's error says which).
+    #[error(transparent)]
+    Net(#[from] softleg_nets::NetError),
     /// The surrogate plant was driven outside its domain.
-    #[error("{0}")]
-    Surrogate(String),
+    #[error("the surrogate plant")]
+    Surrogate(#[from] softleg_bench::BenchError),
     /// The air-mass integration got an impossible sample.
-    #[error("{0}")]
-    Pneumatics(String),
-}
-
-impl From<softleg_nets::NetError> for ActuatorError {
-    fn from(e: softleg_nets::NetError) -> Self {
-        ActuatorError::Net(e.to_string())
-    }
-}
-
-impl From<softleg_bench::BenchError> for ActuatorError {
-    fn from(e: softleg_bench::BenchError) -> Self {
-        ActuatorError::Surrogate(e.to_string())
-    }
-}
-
-impl From<softleg_pneumatics::PneumaticsError> for ActuatorError {
-    fn from(e: softleg_pneumatics::PneumaticsError) -> Self {
-        ActuatorError::Pneumatics(e.to_string())
-    }
+    #[error("the air-mass integration")]
+    Pneumatics(#[from] softleg_pneumatics::PneumaticsError),
+    /// A posture given to the statics model has the wrong number of angles or a non-finite one.
+    #[error(
+        "a posture for the statics model needs one finite bending angle per actuator ({actuators}), got {posture_rad:?}"
+    )]
+    Posture {
+        /// Actuators in the run.
+        actuators: usize,
+        /// The posture given, rad.
+        posture_rad: Vec<f64>,
+    },
+    /// A controller asked for an actuator the context does not have.
+    #[error("no actuator {index} in a control context of {actuators}")]
+    NoActuator {
+        /// The index asked for.
+        index: usize,
+        /// Actuators in the context.
+        actuators: usize,
+    },
+    /// The statics model could not evaluate a posture (its own error is the cause).
+    #[error("the statics model")]
+    Statics(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// Converts dm^3/min (the paper's flow unit) to m^3/s.

@@ -1,47 +1,23 @@
 //! A sampled PID controller with anti-windup, derivative on the measurement and output limits.
 
-use crate::ActuatorError;
+use softleg_units::{NonNegative, NonPositive, Positive};
 
 /// Gains and limits, in the controller's own units (here: angle in rad in, flow in m^3/s out).
+/// The types hold the rules: gains at or above zero, the output range around zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidGains {
     /// Proportional gain.
-    pub kp: f64,
+    pub kp: NonNegative,
     /// Integral gain (per second).
-    pub ki: f64,
+    pub ki: NonNegative,
     /// Derivative gain (seconds).
-    pub kd: f64,
+    pub kd: NonNegative,
     /// Time constant of the first-order filter on the derivative, s (0: unfiltered).
-    pub derivative_filter_s: f64,
+    pub derivative_filter_s: NonNegative,
     /// Lowest output.
-    pub out_min: f64,
+    pub out_min: NonPositive,
     /// Highest output.
-    pub out_max: f64,
-}
-
-impl PidGains {
-    /// Checks the gains; the message names the bad value.
-    pub fn validate(&self) -> Result<(), ActuatorError> {
-        for (name, v) in [
-            ("kp", self.kp),
-            ("ki", self.ki),
-            ("kd", self.kd),
-            ("derivative_filter_s", self.derivative_filter_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ActuatorError::Config(format!(
-                    "PID {name} must be >= 0, got {v}"
-                )));
-            }
-        }
-        if !(self.out_min.is_finite() && self.out_max.is_finite() && self.out_min < self.out_max) {
-            return Err(ActuatorError::Config(format!(
-                "PID output limits must be finite with min < max, got [{}, {}]",
-                self.out_min, self.out_max
-            )));
-        }
-        Ok(())
-    }
+    pub out_max: Positive,
 }
 
 /// The controller: `u = kp e + I - kd y'` with `e = r - y`, clamped to the output limits.
@@ -60,14 +36,13 @@ pub struct Pid {
 
 impl Pid {
     /// A controller at rest.
-    pub fn new(gains: PidGains) -> Result<Pid, ActuatorError> {
-        gains.validate()?;
-        Ok(Pid {
+    pub fn new(gains: PidGains) -> Pid {
+        Pid {
             gains,
             integral: 0.0,
             previous_measurement: None,
             derivative: 0.0,
-        })
+        }
     }
 
     /// The gains.
@@ -102,34 +77,36 @@ impl Pid {
         lo: f64,
         hi: f64,
     ) -> f64 {
-        let mut g = self.gains;
-        g.out_min = g.out_min.max(lo.min(g.out_max));
-        g.out_max = g.out_max.min(hi.max(g.out_min));
+        let g = self.gains;
+        let (kp, ki, kd) = (g.kp.get(), g.ki.get(), g.kd.get());
+        let (full_min, full_max) = (g.out_min.get(), g.out_max.get());
+        let out_min = full_min.max(lo.min(full_max));
+        let out_max = full_max.min(hi.max(out_min));
         let error = setpoint - measurement;
         if let Some(previous) = self.previous_measurement {
             let raw = (measurement - previous) / dt_s;
-            let a = dt_s / (g.derivative_filter_s + dt_s);
+            let a = dt_s / (g.derivative_filter_s.get() + dt_s);
             self.derivative += a * (raw - self.derivative);
         }
         self.previous_measurement = Some(measurement);
-        let without_integral = g.kp * error - g.kd * self.derivative;
-        let candidate = self.integral + g.ki * error * dt_s;
+        let without_integral = kp * error - kd * self.derivative;
+        let candidate = self.integral + ki * error * dt_s;
         let unsaturated = without_integral + candidate;
         let winding_up =
-            (unsaturated > g.out_max && error > 0.0) || (unsaturated < g.out_min && error < 0.0);
+            (unsaturated > out_max && error > 0.0) || (unsaturated < out_min && error < 0.0);
         if !winding_up {
-            self.integral = candidate.clamp(self.gains.out_min, self.gains.out_max);
+            self.integral = candidate.clamp(full_min, full_max);
         }
         // Narrowed limits (a full or empty actuator) also empty the integral's store on that
         // side: a full bag has no use for a stored push, so the output follows the error at once
         // when it turns.
-        if g.out_max < self.gains.out_max {
+        if out_max < full_max {
             self.integral = self.integral.min(0.0);
         }
-        if g.out_min > self.gains.out_min {
+        if out_min > full_min {
             self.integral = self.integral.max(0.0);
         }
-        (without_integral + self.integral).clamp(g.out_min, g.out_max)
+        (without_integral + self.integral).clamp(out_min, out_max)
     }
 }
 
@@ -139,23 +116,22 @@ mod tests {
 
     fn gains() -> PidGains {
         PidGains {
-            kp: 2.0,
-            ki: 1.0,
-            kd: 0.0,
-            derivative_filter_s: 0.0,
-            out_min: -1.0,
-            out_max: 1.0,
+            kp: NonNegative::constant(2.0),
+            ki: NonNegative::constant(1.0),
+            kd: NonNegative::ZERO,
+            derivative_filter_s: NonNegative::ZERO,
+            out_min: NonPositive::constant(-1.0),
+            out_max: Positive::constant(1.0),
         }
     }
 
     #[test]
     fn proportional_and_integral_terms_add_up_by_hand() {
         let mut pid = Pid::new(PidGains {
-            out_min: -100.0,
-            out_max: 100.0,
+            out_min: NonPositive::constant(-100.0),
+            out_max: Positive::constant(100.0),
             ..gains()
-        })
-        .unwrap();
+        });
         // e = 1: u = 2*1 + 1*1*0.1 = 2.1, then 2 + 0.2 = 2.2.
         assert!((pid.update(1.0, 0.0, 0.1) - 2.1).abs() < 1e-12);
         assert!((pid.update(1.0, 0.0, 0.1) - 2.2).abs() < 1e-12);
@@ -164,14 +140,13 @@ mod tests {
     #[test]
     fn a_set_point_step_gives_no_derivative_kick() {
         let mut pid = Pid::new(PidGains {
-            kp: 0.0,
-            ki: 0.0,
-            kd: 5.0,
-            out_min: -100.0,
-            out_max: 100.0,
+            kp: NonNegative::ZERO,
+            ki: NonNegative::ZERO,
+            kd: NonNegative::constant(5.0),
+            out_min: NonPositive::constant(-100.0),
+            out_max: Positive::constant(100.0),
             ..gains()
-        })
-        .unwrap();
+        });
         assert_eq!(pid.update(0.0, 0.0, 0.05), 0.0);
         assert_eq!(pid.update(10.0, 0.0, 0.05), 0.0);
         // The measurement moving up by 0.1 in 0.05 s: -kd * 2 = -10.
@@ -181,11 +156,10 @@ mod tests {
     #[test]
     fn a_narrowed_limit_stops_the_integral_too() {
         let mut pid = Pid::new(PidGains {
-            out_min: -100.0,
-            out_max: 100.0,
+            out_min: NonPositive::constant(-100.0),
+            out_max: Positive::constant(100.0),
             ..gains()
-        })
-        .unwrap();
+        });
         // A full actuator: nothing more can go in, so the error must not pile up.
         for _ in 0..100 {
             assert_eq!(pid.update_within(1.0, 0.0, 0.1, -100.0, 0.0), 0.0);
@@ -198,7 +172,7 @@ mod tests {
 
     #[test]
     fn the_integral_does_not_wind_up_while_saturated() {
-        let mut pid = Pid::new(gains()).unwrap();
+        let mut pid = Pid::new(gains());
         for _ in 0..1000 {
             assert_eq!(pid.update(10.0, 0.0, 0.05), 1.0);
         }

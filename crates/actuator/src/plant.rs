@@ -24,8 +24,9 @@ pub enum PlantModel {
     Surrogate(Actuator),
 }
 
-/// How pressure and torque follow the state within a step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How pressure and torque follow the state within a step (`[nets] prediction` in a scenario).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Prediction {
     /// Evaluated at the current mass and angle.
     #[default]

@@ -4,9 +4,11 @@ use softleg_nets::OutOfBoxCount;
 use softleg_plugin::{JointState, JointTorque, ThetaMap};
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal, mass_increment_kg};
 
+use softleg_units::{NonNegative, Positive};
+
 use crate::{ActuatorError, Plant, Valve, ValveConfig};
 
-/// How the actuator is built, beyond its plant.
+/// How the actuator is built, beyond its plant. The types hold the rules.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SoftActuatorConfig {
     /// From the joint coordinate to the bending angle, and the torque back.
@@ -16,51 +18,28 @@ pub struct SoftActuatorConfig {
     /// The relief valve opens above this gauge pressure (default 72 kPa, the top of the
     /// paper's confidence range). It vents through the flow sensor's line, so the sensor sees
     /// the air it lets out.
-    pub relief_gauge_pa: f64,
+    pub relief_gauge_pa: Positive,
     /// A leak to atmosphere that the flow sensor does not see: volumetric flow (at actuator
     /// pressure) per pascal of gauge pressure, m^3/(s Pa). Zero: airtight.
-    pub leak_m3_s_per_pa: f64,
+    pub leak_m3_s_per_pa: NonNegative,
     /// The air mass the actuator starts with.
-    pub initial_mass_kg: f64,
+    pub initial_mass_kg: Positive,
     /// The bag is full at this mass: the valve delivers no more (for a neural plant, the largest
     /// mass its nets were fitted on; beyond it they would only extrapolate). `None`: no limit.
-    pub max_mass_kg: Option<f64>,
+    pub max_mass_kg: Option<Positive>,
 }
 
 impl SoftActuatorConfig {
     /// The defaults (0.2 s valve delay, +-70 dm^3/min, 72 kPa relief, airtight) on a joint.
-    pub fn new(theta_map: ThetaMap, initial_mass_kg: f64) -> Self {
+    pub fn new(theta_map: ThetaMap, initial_mass_kg: Positive) -> Self {
         SoftActuatorConfig {
             theta_map,
             valve: ValveConfig::default(),
-            relief_gauge_pa: 72_000.0,
-            leak_m3_s_per_pa: 0.0,
+            relief_gauge_pa: Positive::constant(72_000.0),
+            leak_m3_s_per_pa: NonNegative::ZERO,
             initial_mass_kg,
             max_mass_kg: None,
         }
-    }
-
-    fn validate(&self) -> Result<(), ActuatorError> {
-        self.valve.validate()?;
-        if !(self.relief_gauge_pa.is_finite() && self.relief_gauge_pa > 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "relief pressure must be > 0, got {} Pa",
-                self.relief_gauge_pa
-            )));
-        }
-        if !(self.leak_m3_s_per_pa.is_finite() && self.leak_m3_s_per_pa >= 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "leak must be >= 0, got {} m3/(s Pa)",
-                self.leak_m3_s_per_pa
-            )));
-        }
-        if !(self.initial_mass_kg.is_finite() && self.initial_mass_kg > 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "initial air mass must be > 0, got {} kg",
-                self.initial_mass_kg
-            )));
-        }
-        Ok(())
     }
 }
 
@@ -144,7 +123,7 @@ pub struct Readout {
 /// absolute pressure, as in the paper). As a [`JointTorque`] it returns the torque in the joint's
 /// coordinate; a failure of the plant (a net refusing its input, the surrogate leaving its
 /// domain) makes it push nothing from then on and is kept in [`SoftActuator::fault`].
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct SoftActuator {
     config: SoftActuatorConfig,
     plant: Plant,
@@ -166,12 +145,11 @@ pub struct SoftActuator {
 impl SoftActuator {
     /// An actuator holding `config.initial_mass_kg` of air.
     pub fn new(config: SoftActuatorConfig, plant: Plant) -> Result<SoftActuator, ActuatorError> {
-        config.validate()?;
         Ok(SoftActuator {
-            valve: Valve::new(config.valve)?,
-            mass_kg: config.initial_mass_kg,
+            valve: Valve::new(config.valve),
+            mass_kg: config.initial_mass_kg.get(),
             ledger: AirLedger {
-                initial_kg: config.initial_mass_kg,
+                initial_kg: config.initial_mass_kg.get(),
                 ..AirLedger::default()
             },
             config,
@@ -229,6 +207,11 @@ impl SoftActuator {
         self.fault.as_ref()
     }
 
+    /// Takes the first plant failure out (to report it as the cause of a stopped run).
+    pub fn take_fault(&mut self) -> Option<ActuatorError> {
+        self.fault.take()
+    }
+
     /// Whether the last step found the bag empty (outflow cut).
     pub fn is_empty(&self) -> bool {
         self.empty
@@ -283,7 +266,7 @@ impl SoftActuator {
     /// returns the actuator torque (>= 0, in the bending sense) to apply over the step.
     pub fn step(&mut self, theta_rad: f64, time_s: f64, dt_s: f64) -> Result<f64, ActuatorError> {
         let (mut p, mut tau) = self.plant.step(self.mass_kg, theta_rad, &mut self.count)?;
-        let cap = self.config.relief_gauge_pa;
+        let cap = self.config.relief_gauge_pa.get();
         if p > cap {
             let m_cap = self
                 .plant
@@ -327,10 +310,10 @@ impl SoftActuator {
         let previous = sample(0.0, self.previous_p_gauge_pa.unwrap_or(p));
         let reference = FlowReference::LinePressure;
         let mut dm_flow = mass_increment_kg(&previous, &sample(flow, p), dt_s, thermal, reference);
-        let leak_flow = -self.config.leak_m3_s_per_pa * p.max(0.0);
+        let leak_flow = -self.config.leak_m3_s_per_pa.get() * p.max(0.0);
         let dm_leak = mass_increment_kg(&previous, &sample(leak_flow, p), dt_s, thermal, reference);
         // The valve cannot draw out air that is not there: keep a tenth of the start mass.
-        let floor = 0.1 * self.config.initial_mass_kg;
+        let floor = 0.1 * self.config.initial_mass_kg.get();
         let mut delivered = flow;
         let empty = self.mass_kg + dm_flow + dm_leak < floor;
         if empty {
@@ -347,9 +330,9 @@ impl SoftActuator {
         let full = self
             .config
             .max_mass_kg
-            .is_some_and(|max| self.mass_kg + dm_flow + dm_leak > max);
+            .is_some_and(|max| self.mass_kg + dm_flow + dm_leak > max.get());
         if full {
-            let max = self.config.max_mass_kg.unwrap_or(f64::INFINITY);
+            let max = self.config.max_mass_kg.map_or(f64::INFINITY, Positive::get);
             let allowed = (max - self.mass_kg - dm_leak).max(0.0);
             if dm_flow > allowed {
                 delivered = if dm_flow > 0.0 {

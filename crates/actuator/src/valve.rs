@@ -2,52 +2,29 @@
 
 use std::collections::VecDeque;
 
-use crate::ActuatorError;
+use softleg_units::convert::dm3_min_to_m3_s;
+use softleg_units::{NonNegative, NonPositive, Positive};
 
-/// How the valve behaves.
+/// How the valve behaves. Its types hold its rules: a delay at or above zero, an inflow limit
+/// above zero, an outflow limit at or below zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ValveConfig {
     /// Time from a command to the flow it sets (the paper: 0.2 s).
-    pub delay_s: f64,
-    /// Largest flow into the actuator, m^3/s (positive).
-    pub max_flow_m3_s: f64,
-    /// Largest flow out of it, m^3/s (negative or zero).
-    pub min_flow_m3_s: f64,
+    pub delay_s: NonNegative,
+    /// Largest flow into the actuator, m^3/s.
+    pub max_flow_m3_s: Positive,
+    /// Largest flow out of it, m^3/s.
+    pub min_flow_m3_s: NonPositive,
 }
 
 impl Default for ValveConfig {
     /// 0.2 s delay and +-70 dm^3/min.
     fn default() -> Self {
         ValveConfig {
-            delay_s: 0.2,
-            max_flow_m3_s: crate::dm3_min_to_m3_s(70.0),
-            min_flow_m3_s: crate::dm3_min_to_m3_s(-70.0),
+            delay_s: NonNegative::constant(0.2),
+            max_flow_m3_s: Positive::constant(dm3_min_to_m3_s(70.0)),
+            min_flow_m3_s: NonPositive::constant(dm3_min_to_m3_s(-70.0)),
         }
-    }
-}
-
-impl ValveConfig {
-    /// Checks the values; the message names the bad one.
-    pub fn validate(&self) -> Result<(), ActuatorError> {
-        if !(self.delay_s.is_finite() && self.delay_s >= 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "valve delay_s must be >= 0, got {}",
-                self.delay_s
-            )));
-        }
-        if !(self.max_flow_m3_s.is_finite() && self.max_flow_m3_s > 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "valve max flow must be > 0, got {} m3/s",
-                self.max_flow_m3_s
-            )));
-        }
-        if !(self.min_flow_m3_s.is_finite() && self.min_flow_m3_s <= 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "valve min flow must be <= 0, got {} m3/s",
-                self.min_flow_m3_s
-            )));
-        }
-        Ok(())
     }
 }
 
@@ -67,13 +44,12 @@ pub struct Valve {
 
 impl Valve {
     /// A shut valve.
-    pub fn new(config: ValveConfig) -> Result<Valve, ActuatorError> {
-        config.validate()?;
-        Ok(Valve {
+    pub fn new(config: ValveConfig) -> Valve {
+        Valve {
             config,
             queue: VecDeque::with_capacity(16),
             last_command_m3_s: 0.0,
-        })
+        }
     }
 
     /// Its configuration.
@@ -85,12 +61,16 @@ impl Valve {
     /// time order.
     pub fn command(&mut self, time_s: f64, flow_m3_s: f64) -> f64 {
         let flow = if flow_m3_s.is_finite() {
-            flow_m3_s.clamp(self.config.min_flow_m3_s, self.config.max_flow_m3_s)
+            flow_m3_s.clamp(
+                self.config.min_flow_m3_s.get(),
+                self.config.max_flow_m3_s.get(),
+            )
         } else {
             0.0
         };
         self.last_command_m3_s = flow;
-        self.queue.push_back((time_s + self.config.delay_s, flow));
+        self.queue
+            .push_back((time_s + self.config.delay_s.get(), flow));
         flow
     }
 
@@ -118,11 +98,10 @@ mod tests {
     #[test]
     fn a_command_arrives_after_the_delay_and_is_saturated() {
         let mut v = Valve::new(ValveConfig {
-            delay_s: 0.2,
-            max_flow_m3_s: 1.0,
-            min_flow_m3_s: -0.5,
-        })
-        .unwrap();
+            delay_s: NonNegative::constant(0.2),
+            max_flow_m3_s: Positive::constant(1.0),
+            min_flow_m3_s: NonPositive::constant(-0.5),
+        });
         assert_eq!(v.command(0.0, 3.0), 1.0);
         assert_eq!(v.command(0.05, -2.0), -0.5);
         assert_eq!(v.delivered_m3_s(0.0), 0.0);
@@ -131,14 +110,5 @@ mod tests {
         assert_eq!(v.delivered_m3_s(0.249), 1.0);
         assert_eq!(v.delivered_m3_s(0.25), -0.5);
         assert_eq!(v.delivered_m3_s(10.0), -0.5);
-    }
-
-    #[test]
-    fn bad_settings_are_named() {
-        let bad = ValveConfig {
-            delay_s: -1.0,
-            ..ValveConfig::default()
-        };
-        assert!(Valve::new(bad).unwrap_err().to_string().contains("delay_s"));
     }
 }

@@ -4,6 +4,7 @@
 //! are state-dependent stand-ins for the actuators (whose own cost `softleg-scenario`'s
 //! benchmark includes).
 
+use softleg_units::Positive;
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -23,8 +24,8 @@ fn step(c: &mut Criterion) {
             ("knee".into(), -1.6),
             ("hip".into(), 1.4),
         ],
-        dt_s: 0.002,
-        payload_kg: Some(45.0),
+        dt_s: Positive::constant(0.002),
+        payload_kg: Some(Positive::constant(45.0)),
         ..LegConfig::default()
     };
     let mut leg = match Leg::from_urdf_file(&path, &config) {

@@ -4,6 +4,7 @@
 // Fixtures (the shipped URDF, fixed postures) are valid: failing to load one fails the test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use softleg_units::{Finite, Positive};
 use std::path::PathBuf;
 
 use softleg_leg::wearer::Balance;
@@ -52,8 +53,8 @@ fn with_near_massless_segments_the_multibody_gives_the_papers_closed_form_loads(
     // (a) Segments of 1e-3 of the payload, the paper's g, the centre of mass over x1.
     let config = LegConfig {
         limits: false,
-        gravity_m_s2: paper::PAPER_G_M_S2,
-        segment_mass_fraction_of_payload: Some(1e-3),
+        gravity_m_s2: Finite::constant(paper::PAPER_G_M_S2),
+        segment_mass_fraction_of_payload: Some(Positive::constant(1e-3)),
         ..LegConfig::default()
     };
     for (knee, ankle) in squat_to_stand() {
@@ -88,7 +89,7 @@ fn realistic_segments_add_to_the_load_and_the_difference_is_reported() {
     // (b) The URDF's segment masses: reported, not asserted away.
     let config = LegConfig {
         limits: false,
-        gravity_m_s2: paper::PAPER_G_M_S2,
+        gravity_m_s2: Finite::constant(paper::PAPER_G_M_S2),
         ..LegConfig::default()
     };
     println!(
@@ -165,7 +166,7 @@ fn swing_energy_drift(dt_s: f64) -> (f64, f64) {
     let rest = LegConfig {
         initial_q: vec![("ankle".into(), pi)],
         limits: false,
-        dt_s,
+        dt_s: Positive::new(dt_s).unwrap(),
         ..LegConfig::default()
     };
     let e_rest = Leg::from_urdf_file(&urdf_path(), &rest)
@@ -244,7 +245,7 @@ fn torque_reaches_the_joint_by_virtual_work() {
     // gets -10 N m, and with gravity off the kinetic energy gained equals the work
     // integral of tau d(beta), which equals that of tau_q dq.
     let config = LegConfig {
-        gravity_m_s2: 0.0,
+        gravity_m_s2: Finite::constant(0.0),
         limits: false,
         initial_q: vec![
             ("ankle".into(), 0.2),
@@ -374,16 +375,8 @@ fn bad_urdfs_and_names_are_refused_by_name() {
         err.contains("'elbow'") && err.contains("ankle, knee, hip"),
         "{err}"
     );
-    let err = Leg::from_urdf_file(
-        &urdf_path(),
-        &LegConfig {
-            payload_kg: Some(-5.0),
-            ..LegConfig::default()
-        },
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("payload mass"), "{err}");
+    // A negative payload cannot reach the leg: its type refuses it.
+    assert!(Positive::new(-5.0).is_err());
     let err = Leg::from_urdf_file(
         &urdf_path(),
         &LegConfig {
@@ -423,11 +416,11 @@ fn an_implicit_joint_spring_holds_a_light_link_where_the_same_explicit_torque_di
     // a 2 ms step: the explicit spring torque overshoots and grows; Rapier's implicit spring
     // settles on its rest angle, and reports the torque it exerts.
     let config = LegConfig {
-        gravity_m_s2: 0.0,
+        gravity_m_s2: Finite::constant(0.0),
         limits: false,
-        dt_s: 2e-3,
-        segment_mass_fraction_of_payload: Some(1e-3),
-        payload_kg: Some(1e-3),
+        dt_s: Positive::constant(2e-3),
+        segment_mass_fraction_of_payload: Some(Positive::constant(1e-3)),
+        payload_kg: Some(Positive::constant(1e-3)),
         ..LegConfig::default()
     };
     let (k, d, rest) = (2.0e4, 50.0, 0.1);

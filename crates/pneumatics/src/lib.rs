@@ -32,7 +32,8 @@
 pub mod gas;
 mod integrator;
 mod predictor;
-pub mod units;
+/// Unit conversions (moved to `softleg-units`; kept here for the paths that use them).
+pub use softleg_units::convert as units;
 
 pub use gas::{AIR_MOLAR_MASS_KG_PER_MOL, GAS_CONSTANT_J_PER_MOL_K, STANDARD_ATMOSPHERE_PA};
 pub use integrator::{

@@ -9,7 +9,7 @@ use rerun::StoreKind;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 
-use crate::RecordError;
+use crate::{BoxError, RecordError};
 
 /// The recording's data, decoded: every entity path, and each scalar series as
 /// `(sim_time_s, value)` in time order.
@@ -29,11 +29,14 @@ impl Contents {
     /// Decodes a file. A file cut short (a run killed midway) yields what was written before
     /// the cut; a file that is not an `.rrd` at all is an error.
     pub fn read(path: &Path) -> Result<Contents, RecordError> {
-        let fail = |message: String| RecordError::Rerun {
+        let fail = |e: BoxError| RecordError::Decode {
             path: path.display().to_string(),
-            message,
+            source: e,
         };
-        let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+        let file = std::fs::File::open(path).map_err(|e| RecordError::Io {
+            path: path.display().to_string(),
+            source: Box::new(e),
+        })?;
         let mut contents = Contents::default();
         let scalar_component = rerun::Scalars::descriptor_scalars().component;
         let text_component = rerun::TextLog::descriptor_text().component;
@@ -42,7 +45,7 @@ impl Contents {
                 Ok(msg) => msg,
                 // A cut-off tail: keep what came before it.
                 Err(_) if !contents.entities.is_empty() => break,
-                Err(e) => return Err(fail(e.to_string())),
+                Err(e) => return Err(fail(Box::new(e))),
             };
             let LogMsg::ArrowMsg(store, arrow) = msg else {
                 continue;
@@ -51,7 +54,7 @@ impl Contents {
                 contents.has_blueprint = true;
                 continue;
             }
-            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| fail(e.to_string()))?;
+            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| fail(Box::new(e)))?;
             let entity = chunk.entity_path().to_string();
             let entity = entity.trim_start_matches('/').to_string();
             *contents.entities.entry(entity.clone()).or_default() += chunk.num_rows();

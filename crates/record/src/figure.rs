@@ -25,7 +25,7 @@ fn register_font() -> Result<(), RecordError> {
         )
         .is_err()
         {
-            result = Err(RecordError::Config("the bundled font did not load".into()));
+            result = Err(RecordError::Font);
         }
     });
     result
@@ -103,8 +103,8 @@ pub fn run_panels(actuated: &[String]) -> Vec<Panel> {
     panels
 }
 
-fn draw_error(e: impl std::fmt::Display) -> RecordError {
-    RecordError::Config(format!("drawing the figure: {e}"))
+fn draw_error(e: impl std::error::Error + Send + Sync + 'static) -> RecordError {
+    RecordError::Draw(Box::new(e))
 }
 
 /// Draws stacked panels of a series against its `time_s` column and writes a PNG.
@@ -118,7 +118,7 @@ pub fn write_panels_png(
     register_font()?;
     let time = series
         .column("time_s")
-        .ok_or_else(|| RecordError::Config("the series has no time_s column".into()))?;
+        .ok_or(RecordError::MissingColumn { column: "time_s" })?;
     let t_end = time.last().copied().unwrap_or(1.0).max(1e-6);
     let (w, h) = size;
     let mut buffer = vec![255u8; (w as usize) * (h as usize) * 3];
@@ -316,16 +316,16 @@ pub fn write_heatmap_png(
 }
 
 fn write_png(path: &Path, buffer: &[u8], w: u32, h: u32) -> Result<(), RecordError> {
-    let file = std::fs::File::create(path).map_err(|e| RecordError::Rerun {
+    let file = std::fs::File::create(path).map_err(|e| RecordError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: Box::new(e),
     })?;
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
-    let io = |e: png::EncodingError| RecordError::Rerun {
+    let io = |e: png::EncodingError| RecordError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: Box::new(e),
     };
     let mut writer = encoder.write_header().map_err(io)?;
     writer.write_image_data(buffer).map_err(io)?;

@@ -25,35 +25,100 @@ mod series;
 use std::path::{Path, PathBuf};
 
 use rerun::RecordingStream;
-use softleg_scenario::{Event, Frame, Observer, ScenarioError, Start, Summary};
+use softleg_scenario::{Event, Frame, Observer, Start, Summary};
+use softleg_units::Positive;
 
 pub use crate::decode::Contents;
 use crate::leg3d::Leg3d;
 use crate::series::SeriesBuffer;
 
-/// Errors of the recorder.
+/// A cause of another library's type (Rerun's, plotters') kept as it came.
+pub type BoxError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Errors of the recorder, the figures and the decoder: one variant per kind of failure, the
+/// cause as `source()`.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// Rerun refused to open the sink or to take data.
-    #[error("recording {path}: {message}")]
+    #[error("recording {path}")]
     Rerun {
         /// The file (or URL) recorded to.
         path: String,
         /// What Rerun said.
-        message: String,
+        source: BoxError,
     },
-    /// A setting is impossible.
-    #[error("recording: {0}")]
-    Config(String),
+    /// No viewer took a stream's data before the deadline.
+    #[error("recording {path}: no Rerun viewer took the data within {timeout:?}")]
+    NoViewer {
+        /// The URL streamed to.
+        path: String,
+        /// How long it waited.
+        timeout: std::time::Duration,
+        /// What Rerun said.
+        source: BoxError,
+    },
+    /// The recording was used after it was closed.
+    #[error("recording {path}: already closed")]
+    Closed {
+        /// The file (or URL).
+        path: String,
+    },
+    /// The flush interval is shorter than the recording period.
+    #[error(
+        "recording: the flush interval ({flush_s} s) must be at least the recording period ({period_s} s)"
+    )]
+    FlushInterval {
+        /// The flush interval, s.
+        flush_s: f64,
+        /// The recording period, s.
+        period_s: f64,
+    },
+    /// The summary or provenance could not be written as JSON.
+    #[error("recording {path}: JSON")]
+    Json {
+        /// The file (or URL).
+        path: String,
+        /// Cause.
+        source: serde_json::Error,
+    },
+    /// A figure could not be drawn.
+    #[error("drawing the figure")]
+    Draw(#[source] BoxError),
+    /// The bundled font did not load.
+    #[error("the figure's bundled font did not load")]
+    Font,
+    /// The series lacks a column a figure needs.
+    #[error("the series has no {column} column")]
+    MissingColumn {
+        /// The column.
+        column: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("cannot read or write {path}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Cause.
+        source: BoxError,
+    },
+    /// A file is not a Rerun recording.
+    #[error("{path}: not a Rerun recording")]
+    Decode {
+        /// The file.
+        path: String,
+        /// What the decoder said.
+        source: BoxError,
+    },
 }
 
 /// How a run is recorded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordConfig {
     /// Simulated time between recorded samples, s (default 0.01).
-    pub period_s: f64,
-    /// Simulated time between sends of the buffered columns, s (default 1).
-    pub flush_s: f64,
+    pub period_s: Positive,
+    /// Simulated time between sends of the buffered columns, s (default 1; at least the
+    /// period).
+    pub flush_s: Positive,
     /// Every how many samples the 3D leg is logged (default 10: every 100 ms of simulated time;
     /// row by row, it costs more than all the series together).
     pub leg_every: usize,
@@ -62,8 +127,8 @@ pub struct RecordConfig {
 impl Default for RecordConfig {
     fn default() -> Self {
         RecordConfig {
-            period_s: 0.01,
-            flush_s: 1.0,
+            period_s: Positive::constant(0.01),
+            flush_s: Positive::constant(1.0),
             leg_every: 10,
         }
     }
@@ -95,10 +160,10 @@ impl std::fmt::Debug for RrdRecorder {
     }
 }
 
-fn rerun_error(path: &Path, e: impl std::fmt::Display) -> RecordError {
+fn rerun_error(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> RecordError {
     RecordError::Rerun {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: Box::new(e),
     }
 }
 
@@ -151,17 +216,11 @@ impl RrdRecorder {
     }
 
     fn check(config: &RecordConfig) -> Result<(), RecordError> {
-        if !(config.period_s.is_finite() && config.period_s > 0.0) {
-            return Err(RecordError::Config(format!(
-                "the recording period must be > 0 s, got {}",
-                config.period_s
-            )));
-        }
-        if !(config.flush_s.is_finite() && config.flush_s >= config.period_s) {
-            return Err(RecordError::Config(format!(
-                "the flush interval must be at least the recording period, got {} s",
-                config.flush_s
-            )));
+        if config.flush_s < config.period_s {
+            return Err(RecordError::FlushInterval {
+                flush_s: config.flush_s.get(),
+                period_s: config.period_s.get(),
+            });
         }
         Ok(())
     }
@@ -191,15 +250,23 @@ impl RrdRecorder {
             let _ = done.send(());
         });
         let _ = wait.recv_timeout(timeout);
-        flushed.map_err(|e| RecordError::Rerun {
+        flushed.map_err(|e| RecordError::NoViewer {
             path: self.path.display().to_string(),
-            message: format!("no Rerun viewer took the data within {timeout:?} ({e})"),
+            timeout,
+            source: Box::new(e),
         })
     }
 
-    fn rec(&self) -> Result<&RecordingStream, ScenarioError> {
-        self.rec.as_ref().ok_or_else(|| {
-            ScenarioError::Asset(format!("{}: recording closed", self.path.display()))
+    fn rec(&self) -> Result<&RecordingStream, RecordError> {
+        self.rec.as_ref().ok_or_else(|| RecordError::Closed {
+            path: self.path.display().to_string(),
+        })
+    }
+
+    fn json(&self, value: &serde_json::Value) -> Result<String, RecordError> {
+        serde_json::to_string_pretty(value).map_err(|source| RecordError::Json {
+            path: self.path.display().to_string(),
+            source,
         })
     }
 
@@ -220,24 +287,18 @@ impl Drop for RrdRecorder {
     }
 }
 
-fn to_scenario_error(e: RecordError) -> ScenarioError {
-    ScenarioError::Asset(e.to_string())
-}
-
 impl Observer for RrdRecorder {
+    type Error = RecordError;
+
     fn period_s(&self) -> f64 {
-        self.config.period_s
+        self.config.period_s.get()
     }
 
-    fn start(&mut self, start: &Start) -> Result<(), ScenarioError> {
+    fn start(&mut self, start: &Start) -> Result<(), RecordError> {
         self.series = SeriesBuffer::new(&start.actuated, &start.wearer_joints);
         let leg = Leg3d::new(start.description, &start.actuated);
         let path = self.path.clone();
-        let fail = |e: rerun::RecordingStreamError| {
-            ScenarioError::Asset(rerun_error(&path, e).to_string())
-        };
-        let rec = self.rec()?;
-        rec.send_recording_name(start.name).map_err(fail)?;
+        let fail = |e: rerun::RecordingStreamError| rerun_error(&path, e);
         let provenance = serde_json::json!({
             "name": start.name,
             "provenance": start.provenance,
@@ -245,8 +306,9 @@ impl Observer for RrdRecorder {
             "feedback": start.scenario.feedback,
             "plant": start.scenario.plant,
         });
-        let text = serde_json::to_string_pretty(&provenance)
-            .map_err(|e| ScenarioError::Asset(e.to_string()))?;
+        let text = self.json(&provenance)?;
+        let rec = self.rec()?;
+        rec.send_recording_name(start.name).map_err(fail)?;
         rec.log_static("provenance", &rerun::TextDocument::new(text))
             .map_err(fail)?;
         self.series.log_styles(rec).map_err(fail)?;
@@ -256,7 +318,7 @@ impl Observer for RrdRecorder {
         Ok(())
     }
 
-    fn frame(&mut self, frame: &Frame) -> Result<(), ScenarioError> {
+    fn frame(&mut self, frame: &Frame) -> Result<(), RecordError> {
         self.series.push(frame);
         let leg_due = self.samples.is_multiple_of(self.config.leg_every);
         self.samples += 1;
@@ -265,16 +327,16 @@ impl Observer for RrdRecorder {
             rec.set_duration_secs("sim_time", frame.time_s);
             rec.set_time_sequence("step", frame.step as i64);
             leg.log_frame(rec, multibody, frame)
-                .map_err(|e| ScenarioError::Asset(rerun_error(&self.path, e).to_string()))?;
+                .map_err(|e| rerun_error(&self.path, e))?;
         }
-        if frame.time_s - self.last_flush_s >= self.config.flush_s - 1e-9 {
-            self.flush().map_err(to_scenario_error)?;
+        if frame.time_s - self.last_flush_s >= self.config.flush_s.get() - 1e-9 {
+            self.flush()?;
             self.last_flush_s = frame.time_s;
         }
         Ok(())
     }
 
-    fn event(&mut self, event: &Event) -> Result<(), ScenarioError> {
+    fn event(&mut self, event: &Event) -> Result<(), RecordError> {
         let rec = self.rec()?;
         rec.set_duration_secs("sim_time", event.time_s);
         let text = if event.joint.is_empty() {
@@ -286,20 +348,21 @@ impl Observer for RrdRecorder {
             "events",
             &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::INFO),
         )
-        .map_err(|e| ScenarioError::Asset(rerun_error(&self.path, e).to_string()))
+        .map_err(|e| rerun_error(&self.path, e))
     }
 
-    fn finish(&mut self, summary: &Summary) -> Result<(), ScenarioError> {
-        self.flush().map_err(to_scenario_error)?;
+    fn finish(&mut self, summary: &Summary) -> Result<(), RecordError> {
+        self.flush()?;
         // The summary without its wall time, so that the same run gives the same recording.
-        let mut value =
-            serde_json::to_value(summary).map_err(|e| ScenarioError::Asset(e.to_string()))?;
+        let mut value = serde_json::to_value(summary).map_err(|source| RecordError::Json {
+            path: self.path.display().to_string(),
+            source,
+        })?;
         value["wall_s"] = serde_json::Value::Null;
-        let text = serde_json::to_string_pretty(&value)
-            .map_err(|e| ScenarioError::Asset(e.to_string()))?;
+        let text = self.json(&value)?;
         let rec = self.rec()?;
         rec.log_static("summary", &rerun::TextDocument::new(text))
-            .map_err(|e| ScenarioError::Asset(rerun_error(&self.path, e).to_string()))?;
+            .map_err(|e| rerun_error(&self.path, e))?;
         Ok(())
     }
 }

@@ -8,7 +8,7 @@ use softleg_scenario::{LoadMode, Scenario};
 #[test]
 fn every_panel_of_the_figure_has_its_lines_and_the_same_run_draws_the_same_png() {
     let mut s = Scenario::shipped("ankle_45kg").unwrap();
-    s.file.load = LoadMode::ClosedForm;
+    s.edit(|f| f.load = LoadMode::ClosedForm).unwrap();
     let out = s.run().unwrap();
     let dir = std::env::temp_dir().join(format!("softleg-figure-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

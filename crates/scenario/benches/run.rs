@@ -13,7 +13,7 @@ fn run(c: &mut Criterion) {
         ("knee_45kg", LoadMode::ClosedForm),
     ] {
         let mut scenario = Scenario::shipped(name).unwrap();
-        scenario.file.load = load;
+        scenario.edit(|f| f.load = load).unwrap();
         let label = format!("{name}/{load:?}");
         group.bench_function(label, |b| b.iter(|| scenario.run().unwrap()));
     }

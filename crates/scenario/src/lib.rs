@@ -12,11 +12,13 @@
 //! - [`mechanics`]: the leg with its wearer, or the paper's closed-form joints.
 //!
 //! ```
-//! let scenario = softleg_scenario::Scenario::shipped("knee_45kg").unwrap();
-//! let mut short = scenario.clone();
-//! short.file.duration_s = 0.5;
-//! let out = short.run().unwrap();
+//! use softleg_units::Positive;
+//!
+//! let mut short = softleg_scenario::Scenario::shipped("knee_45kg")?;
+//! short.edit(|f| f.duration_s = Positive::constant(0.5))?;
+//! let out = short.run()?;
 //! assert_eq!(out.summary.steps, 250);
+//! # Ok::<(), softleg_scenario::ScenarioError>(())
 //! ```
 #![warn(missing_docs)]
 
@@ -65,28 +67,25 @@ pub(crate) fn paper_coupling(leader_joint: &str, leader_rad: f64) -> f64 {
     follower.to_radians()
 }
 
-/// What can go wrong loading or running a scenario.
+/// What can go wrong loading or running a scenario. Each variant's message says what and where;
+/// its cause, when there is one, is its `source()` (print the chain, as `{:#}` with anyhow does,
+/// for the whole story on one line).
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// A file cannot be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// File.
         path: String,
         /// Cause.
         source: std::io::Error,
     },
-    /// The scenario is not valid TOML or does not match the schema.
-    #[error("{source_name}{location}: {message}")]
-    Parse {
-        /// File (or other source) name.
-        source_name: String,
-        /// " line N", or empty.
-        location: String,
-        /// The parser's message (names the field).
-        message: String,
-    },
-    /// A field has an impossible value.
+    /// The scenario is not valid TOML, does not match the schema, or has a value its field's
+    /// type refuses (the message names the field and the line).
+    #[error(transparent)]
+    Parse(#[from] file::TomlError),
+    /// Fields that contradict each other, or a value the run's set-up refuses (an angle outside
+    /// the joint's range, a joint the leg does not have).
     #[error("{field}: {message}")]
     Invalid {
         /// Dotted path of the field.
@@ -94,15 +93,77 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
-    /// The leg or a net file is unusable.
-    #[error("{0}")]
-    Asset(String),
-    /// The run failed partway.
+    /// The scenario cannot be written as TOML.
+    #[error("scenario as TOML")]
+    Serialize(#[source] toml::ser::Error),
+    /// The leg's description is unusable, or the leg refused its set-up.
+    #[error("leg")]
+    Leg(#[from] softleg_leg::LegError),
+    /// A net's file is unusable (the net's error names the file).
+    #[error(transparent)]
+    Net(#[from] softleg_nets::NetError),
+    /// An actuator (its plant or its estimator) failed partway through the run.
+    #[error("at t = {time_s:.3} s: the {part} of the actuator on '{joint}'")]
+    Actuator {
+        /// Simulated time, s.
+        time_s: f64,
+        /// The joint.
+        joint: String,
+        /// `plant` or `estimator`.
+        part: &'static str,
+        /// Cause.
+        source: softleg_actuator::ActuatorError,
+    },
+    /// A controller failed.
+    #[error("at t = {time_s:.3} s: controller '{controller}' of '{joint}'")]
+    Controller {
+        /// Simulated time, s.
+        time_s: f64,
+        /// The joint.
+        joint: String,
+        /// The controller's kind.
+        controller: String,
+        /// Cause.
+        source: softleg_actuator::ActuatorError,
+    },
+    /// A controller asked for a flow that is not a number.
+    #[error(
+        "at t = {time_s:.3} s: controller '{controller}' of '{joint}' asked for a flow of {flow_m3_s} m3/s"
+    )]
+    NonFiniteFlow {
+        /// Simulated time, s.
+        time_s: f64,
+        /// The joint.
+        joint: String,
+        /// The controller's kind.
+        controller: String,
+        /// What it asked for.
+        flow_m3_s: f64,
+    },
+    /// The leg failed partway through the run (the wearer could not balance, a joint went
+    /// wrong).
+    #[error("at t = {time_s:.3} s: the leg")]
+    LegRun {
+        /// Simulated time, s.
+        time_s: f64,
+        /// Cause.
+        source: softleg_leg::LegError,
+    },
+    /// The simulation produced a value that is not a number, or a row that does not fit the
+    /// series' declaration.
     #[error("at t = {time_s:.3} s: {message}")]
-    Run {
-        /// Simulated time.
+    Diverged {
+        /// Simulated time, s.
         time_s: f64,
         /// What happened.
         message: String,
+    },
+    /// The observer (a recorder) failed.
+    #[error("at t = {time_s:.3} s: the observer")]
+    Observer {
+        /// Simulated time, s.
+        time_s: f64,
+        /// Cause: the observer's own error type.
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }

@@ -2,7 +2,7 @@
 
 use softleg_leg::{Leg, LegDescription};
 
-use crate::{Event, Provenance, ScenarioError, ScenarioFile, Summary};
+use crate::{Event, Provenance, ScenarioFile, Summary};
 
 /// What an observer learns before the first step.
 #[derive(Debug)]
@@ -78,16 +78,19 @@ pub struct Frame<'a> {
 /// Something that watches a run: it is shown a [`Frame`] every [`Observer::period_s`] of
 /// simulated time, every event as it happens, and the summary at the end.
 pub trait Observer {
+    /// What goes wrong in it (a recorder's own error); the run stops with it as the cause of
+    /// [`ScenarioError::Observer`](crate::ScenarioError::Observer).
+    type Error: std::error::Error + Send + Sync + 'static;
     /// How often it wants a frame, s of simulated time.
     fn period_s(&self) -> f64;
     /// Before the first step.
-    fn start(&mut self, start: &Start) -> Result<(), ScenarioError>;
+    fn start(&mut self, start: &Start) -> Result<(), Self::Error>;
     /// At each period.
-    fn frame(&mut self, frame: &Frame) -> Result<(), ScenarioError>;
+    fn frame(&mut self, frame: &Frame) -> Result<(), Self::Error>;
     /// As each event happens.
-    fn event(&mut self, event: &Event) -> Result<(), ScenarioError>;
+    fn event(&mut self, event: &Event) -> Result<(), Self::Error>;
     /// After the last step.
-    fn finish(&mut self, summary: &Summary) -> Result<(), ScenarioError>;
+    fn finish(&mut self, summary: &Summary) -> Result<(), Self::Error>;
 }
 
 /// An observer that watches nothing.
@@ -95,19 +98,20 @@ pub trait Observer {
 pub struct Unobserved;
 
 impl Observer for Unobserved {
+    type Error = std::convert::Infallible;
     fn period_s(&self) -> f64 {
         f64::INFINITY
     }
-    fn start(&mut self, _: &Start) -> Result<(), ScenarioError> {
+    fn start(&mut self, _: &Start) -> Result<(), Self::Error> {
         Ok(())
     }
-    fn frame(&mut self, _: &Frame) -> Result<(), ScenarioError> {
+    fn frame(&mut self, _: &Frame) -> Result<(), Self::Error> {
         Ok(())
     }
-    fn event(&mut self, _: &Event) -> Result<(), ScenarioError> {
+    fn event(&mut self, _: &Event) -> Result<(), Self::Error> {
         Ok(())
     }
-    fn finish(&mut self, _: &Summary) -> Result<(), ScenarioError> {
+    fn finish(&mut self, _: &Summary) -> Result<(), Self::Error> {
         Ok(())
     }
 }

@@ -14,11 +14,15 @@ use crate::series::Series;
 use crate::summary::Summary;
 use crate::{ScenarioError, shipped};
 
-/// A scenario ready to run: the parsed file, where it came from, and its hash.
+/// A scenario ready to run: the checked file, where it came from, and its hash.
+///
+/// The file is reachable only through [`Scenario::file`] and changed only through
+/// [`Scenario::edit`], which checks the rules between fields again: a `Scenario` always holds a
+/// file that passed them, so nothing downstream checks it twice.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    /// The parsed (and possibly overridden) file.
-    pub file: ScenarioFile,
+    /// The checked (and possibly overridden) file.
+    pub(crate) file: ScenarioFile,
     /// Name of the run.
     pub name: String,
     /// SHA-256 of the file's bytes as read.
@@ -84,6 +88,29 @@ impl Scenario {
         Scenario::from_text(text, name, None, &format!("shipped scenario {name}"))
     }
 
+    /// The file.
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// Changes the file (an override, a sweep point, a test's variant) and checks it again;
+    /// on a refusal the scenario keeps its previous file.
+    ///
+    /// ```
+    /// use softleg_scenario::{LoadMode, Scenario};
+    /// let mut s = Scenario::shipped("knee_45kg")?;
+    /// s.edit(|f| f.load = LoadMode::ClosedForm)?;
+    /// assert_eq!(s.file().load, LoadMode::ClosedForm);
+    /// # Ok::<(), softleg_scenario::ScenarioError>(())
+    /// ```
+    pub fn edit(&mut self, change: impl FnOnce(&mut ScenarioFile)) -> Result<(), ScenarioError> {
+        let mut file = self.file.clone();
+        change(&mut file);
+        file.check_consistency()?;
+        self.file = file;
+        Ok(())
+    }
+
     fn resolve(&self, p: &Path) -> PathBuf {
         match &self.base_dir {
             Some(dir) if p.is_relative() => dir.join(p),
@@ -109,8 +136,7 @@ impl Scenario {
                 "assets/leg.urdf (shipped)".into(),
             ),
         };
-        let description = softleg_leg::parse_urdf(&urdf_text, &urdf_name)
-            .map_err(|e| ScenarioError::Asset(e.to_string()))?;
+        let description = softleg_leg::parse_urdf(&urdf_text, &urdf_name)?;
         let net = |file: &str, shipped_text: &str| -> Result<NetAsset, ScenarioError> {
             let (text, name) = match &self.file.nets.dir {
                 Some(dir) => {
@@ -122,8 +148,7 @@ impl Scenario {
                     format!("assets/nets/{file} (shipped)"),
                 ),
             };
-            let (_, net) =
-                NetFile::parse(&text, &name).map_err(|e| ScenarioError::Asset(e.to_string()))?;
+            let (_, net) = NetFile::parse(&text, &name)?;
             Ok(NetAsset {
                 file: file.to_string(),
                 net: Arc::new(net),
@@ -145,7 +170,10 @@ impl Scenario {
     }
 
     /// Runs the scenario with an observer (a recorder) watching.
-    pub fn run_observed(&self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
+    pub fn run_observed<O: Observer + ?Sized>(
+        &self,
+        observer: &mut O,
+    ) -> Result<RunOutput, ScenarioError> {
         let assets = self.assets()?;
         Simulation::new(self, &assets)?.run(observer)
     }

@@ -2,6 +2,7 @@
 //! model it may ask, and the scenario forms that select it.
 #![allow(clippy::unwrap_used)]
 
+use softleg_units::{NonNegative, NonPositive, Positive};
 use std::cell::RefCell;
 use std::rc::Rc;
 
@@ -35,15 +36,15 @@ impl Controller for Watching {
 fn squat_knee_pid() -> PidController {
     // scenarios/squat_to_stand_45kg.toml's knee gains, in SI.
     let per_deg = dm3_min_to_m3_s(1.0) / 1f64.to_radians();
+    let gain = |g: f64| NonNegative::new(g * per_deg).unwrap();
     PidController::new(PidGains {
-        kp: 2.0 * per_deg,
-        ki: 0.5 * per_deg,
-        kd: 0.3 * per_deg,
-        derivative_filter_s: 0.1,
-        out_min: dm3_min_to_m3_s(-70.0),
-        out_max: dm3_min_to_m3_s(70.0),
+        kp: gain(2.0),
+        ki: gain(0.5),
+        kd: gain(0.3),
+        derivative_filter_s: NonNegative::constant(0.1),
+        out_min: NonPositive::constant(dm3_min_to_m3_s(-70.0)),
+        out_max: Positive::constant(dm3_min_to_m3_s(70.0)),
     })
-    .unwrap()
 }
 
 #[test]
@@ -155,9 +156,15 @@ impl Controller for Probing {
 #[test]
 fn the_statics_model_gives_the_papers_loads_with_near_massless_segments() {
     let mut scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
-    scenario.file.physics.segments = softleg_scenario::file::Segments::NearMassless;
-    scenario.file.physics.gravity_m_s2 = paper::PAPER_G_M_S2;
-    scenario.file.duration_s = 1.0;
+    scenario
+        .edit(|f| f.physics.segments = softleg_scenario::file::Segments::NearMassless)
+        .unwrap();
+    scenario
+        .edit(|f| f.physics.gravity_m_s2 = Positive::constant(paper::PAPER_G_M_S2))
+        .unwrap();
+    scenario
+        .edit(|f| f.duration_s = Positive::constant(1.0))
+        .unwrap();
     let assets = scenario.assets().unwrap();
     let loads = Rc::new(RefCell::new(Vec::new()));
     let mut sim = Simulation::new(&scenario, &assets).unwrap();
@@ -205,7 +212,7 @@ fn the_control_table_and_the_older_pid_keys_run_the_same() {
     for load in [LoadMode::Multibody, LoadMode::ClosedForm] {
         let run = |text: &str| {
             let mut s = Scenario::from_text(text, "knee", None, "test").unwrap();
-            s.file.load = load;
+            s.edit(|f| f.load = load).unwrap();
             s.run().unwrap().series.to_csv()
         };
         assert_eq!(run(old), run(&new), "{load:?}");

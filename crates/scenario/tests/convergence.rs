@@ -4,12 +4,14 @@
 #![allow(clippy::unwrap_used)]
 
 use softleg_scenario::Scenario;
+use softleg_units::Positive;
 
 #[test]
 fn halving_the_physics_step_changes_the_squat_to_stand_by_less_than_the_bounds() {
     let run = |dt: f64| {
         let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
-        s.file.physics.dt_s = dt;
+        s.edit(|f| f.physics.dt_s = Positive::new(dt).unwrap())
+            .unwrap();
         s.run().unwrap()
     };
     let (coarse, fine) = (run(0.002), run(0.001));

@@ -3,6 +3,7 @@
 
 use softleg_scenario::Scenario;
 use softleg_scenario::mechanics::{ClosedFormJoint, LoadLaw};
+use softleg_units::{Finite, NonNegative, Positive};
 
 fn ankle(payload_kg: f64, c: f64, k: f64) -> ClosedFormJoint {
     ClosedFormJoint {
@@ -80,9 +81,12 @@ fn a_run_accounts_for_all_its_air() {
     // Inflow, outflow, relief and a leak: start + supplied - drawn - vented - leaked = end.
     for name in ["knee_45kg", "squat_cycles_45kg"] {
         let mut s = Scenario::shipped(name).unwrap();
-        s.file.load = softleg_scenario::LoadMode::ClosedForm;
-        s.file.actuators[0].relief_kpa = 40.0;
-        s.file.actuators[0].leak_dm3_min_per_kpa = 0.05;
+        s.edit(|f| f.load = softleg_scenario::LoadMode::ClosedForm)
+            .unwrap();
+        s.edit(|f| f.actuators[0].relief_kpa = Positive::constant(40.0))
+            .unwrap();
+        s.edit(|f| f.actuators[0].leak_dm3_min_per_kpa = NonNegative::constant(0.05))
+            .unwrap();
         let out = s.run().unwrap();
         for (joint, a) in &out.summary.actuators {
             let ledger = a.air_initial_g + a.air_supplied_g
@@ -116,7 +120,8 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
     // The estimator's mass differs from the plant's only by sampling (0.05 s against the
     // physics step), so the estimate error stays small on the ankle scenario.
     let mut s = Scenario::shipped("ankle_45kg").unwrap();
-    s.file.load = softleg_scenario::LoadMode::ClosedForm;
+    s.edit(|f| f.load = softleg_scenario::LoadMode::ClosedForm)
+        .unwrap();
     let out = s.run().unwrap();
     let m = out.series.column("ankle_mass_g").unwrap();
     let m_hat = out.series.column("ankle_mass_estimate_g").unwrap();
@@ -127,7 +132,8 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
         .fold(0.0, f64::max);
     assert!(worst < 0.01, "mass estimate off by {:.3} %", worst * 100.0);
     // A biased pressure sensor makes it worse: the test can fail.
-    s.file.sensors.pressure_bias_kpa = 3.0;
+    s.edit(|f| f.sensors.pressure_bias_kpa = Finite::constant(3.0))
+        .unwrap();
     let biased = s.run().unwrap();
     let a0 = &out.summary.actuators["ankle"];
     let a1 = &biased.summary.actuators["ankle"];

@@ -12,7 +12,7 @@ payload_kg = 45.0
 #[test]
 fn without_actuators_the_wearer_holds_the_squat_and_the_run_reports_it() {
     let s = Scenario::from_text(NO_DEVICE, "no_device", None, "test").unwrap();
-    assert!(s.file.actuators.is_empty());
+    assert!(s.file().actuators.is_empty());
     let out = s.run().unwrap();
     let columns = out.series.columns();
     // Time and the wearer's torque on each joint it moves: no actuator columns.
@@ -47,7 +47,7 @@ fn without_actuators_the_wearer_holds_the_squat_and_the_run_reports_it() {
     );
     // The run does nothing in closed-form mode, but runs.
     let mut cf = s.clone();
-    cf.file.load = LoadMode::ClosedForm;
+    cf.edit(|f| f.load = LoadMode::ClosedForm).unwrap();
     let out = cf.run().unwrap();
     assert_eq!(out.series.columns(), ["time_s"]);
     assert_eq!(out.series.rows().len(), 41);

@@ -2,7 +2,7 @@
 //! summary reports.
 #![allow(clippy::unwrap_used)]
 
-use softleg_scenario::{Event, Frame, Observer, Scenario, ScenarioError, Start, Summary};
+use softleg_scenario::{Event, Frame, Observer, Scenario, Start, Summary};
 
 #[derive(Default)]
 struct Tally {
@@ -14,27 +14,28 @@ struct Tally {
 }
 
 impl Observer for Tally {
+    type Error = std::convert::Infallible;
     fn period_s(&self) -> f64 {
         0.01
     }
-    fn start(&mut self, start: &Start) -> Result<(), ScenarioError> {
+    fn start(&mut self, start: &Start) -> Result<(), Self::Error> {
         self.starts += 1;
         assert_eq!(start.actuated, ["knee", "ankle"]);
         assert_eq!(start.wearer_joints, ["hip"]);
         Ok(())
     }
-    fn frame(&mut self, frame: &Frame) -> Result<(), ScenarioError> {
+    fn frame(&mut self, frame: &Frame) -> Result<(), Self::Error> {
         self.leg_seen |= frame.leg.is_some();
         let knee = &frame.actuators[0];
         self.frames
             .push((frame.time_s, knee.angle_deg, knee.pressure_kpa));
         Ok(())
     }
-    fn event(&mut self, event: &Event) -> Result<(), ScenarioError> {
+    fn event(&mut self, event: &Event) -> Result<(), Self::Error> {
         self.events.push(event.clone());
         Ok(())
     }
-    fn finish(&mut self, summary: &Summary) -> Result<(), ScenarioError> {
+    fn finish(&mut self, summary: &Summary) -> Result<(), Self::Error> {
         self.finished = Some(summary.clone());
         Ok(())
     }

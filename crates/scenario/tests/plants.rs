@@ -2,19 +2,19 @@
 //! the paper's backward-difference form.
 #![allow(clippy::unwrap_used)]
 
-use softleg_scenario::file::PredictionSpec;
+use softleg_actuator::Prediction;
 use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario};
 
 fn ankle_closed_form() -> Scenario {
     let mut s = Scenario::shipped("ankle_45kg").unwrap();
-    s.file.load = LoadMode::ClosedForm;
+    s.edit(|f| f.load = LoadMode::ClosedForm).unwrap();
     s
 }
 
 #[test]
 fn the_surrogate_as_plant_still_reaches_the_ankle_target_on_estimated_feedback() {
     let mut s = ankle_closed_form();
-    s.file.plant = PlantKind::Bench;
+    s.edit(|f| f.plant = PlantKind::Bench).unwrap();
     let out = s.run().unwrap();
     let a = &out.summary.actuators["ankle"];
     assert!(out.summary.completed);
@@ -28,7 +28,8 @@ fn the_backward_difference_form_changes_the_ankle_run_by_little() {
     // At a 2 ms physics step the one-step extrapolation of Eq. 14-15 is a small correction.
     let direct = ankle_closed_form().run().unwrap();
     let mut s = ankle_closed_form();
-    s.file.nets.prediction = PredictionSpec::BackwardDifference;
+    s.edit(|f| f.nets.prediction = Prediction::BackwardDifference)
+        .unwrap();
     let bd = s.run().unwrap();
     let (a, b) = (
         &direct.summary.actuators["ankle"],
@@ -52,11 +53,11 @@ fn on_the_leg_the_surrogate_plant_stands_up_with_measured_feedback() {
     // the squat-to-stand completes; with the estimate it does not (see the README), because the
     // leg drives the actuators into states the quasi-static bench data never had.
     let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
-    s.file.plant = PlantKind::Bench;
-    s.file.feedback = Feedback::Measured;
+    s.edit(|f| f.plant = PlantKind::Bench).unwrap();
+    s.edit(|f| f.feedback = Feedback::Measured).unwrap();
     let out = s.run().unwrap();
     assert!(out.summary.completed, "{:?}", out.summary.events);
-    s.file.feedback = Feedback::Estimated;
+    s.edit(|f| f.feedback = Feedback::Estimated).unwrap();
     let est = s.run().unwrap();
     for (joint, a) in &est.summary.actuators {
         println!(

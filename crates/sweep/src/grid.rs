@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use softleg_scenario::file::from_toml;
 use softleg_scenario::{Scenario, sha256_hex, shipped};
 
 use crate::SweepError;
@@ -204,10 +205,7 @@ impl Sweep {
 
     /// As [`Sweep::from_path`], from the text; `dir` is where relative paths start.
     pub fn from_text(text: &str, dir: Option<&Path>, source: &str) -> Result<Sweep, SweepError> {
-        let file: SweepFile = toml::from_str(text).map_err(|e| SweepError::Invalid {
-            field: source.to_string(),
-            message: e.message().replace('\n', " "),
-        })?;
+        let file: SweepFile = from_toml(text, source)?;
         let (base_text, base_name, base_dir) = match shipped::scenario(&file.base) {
             Some(t) => (t.to_string(), file.base.clone(), None),
             None => {
@@ -223,13 +221,8 @@ impl Sweep {
                 (t, stem, p.parent().map(Path::to_path_buf))
             }
         };
-        let base = Scenario::from_text(&base_text, &base_name, base_dir.clone(), &file.base)
-            .map_err(SweepError::Scenario)?;
-        let base_tree: toml::Value =
-            toml::from_str(&base_text).map_err(|e| SweepError::Invalid {
-                field: "base".into(),
-                message: e.message().replace('\n', " "),
-            })?;
+        let base = Scenario::from_text(&base_text, &base_name, base_dir.clone(), &file.base)?;
+        let base_tree: toml::Value = from_toml(&base_text, &file.base)?;
         if file.axes.is_empty() {
             return Err(SweepError::Invalid {
                 field: "axes".into(),
@@ -265,16 +258,15 @@ impl Sweep {
                     }
                 })?;
             }
-            let scenario_text = toml::to_string(&tree).map_err(|e| SweepError::Invalid {
-                field: "axes".into(),
-                message: e.to_string(),
-            })?;
+            let point = |source| SweepError::Point {
+                params: describe(&params),
+                source,
+            };
+            let scenario_text = toml::to_string(&tree)
+                .map_err(|e| point(softleg_scenario::ScenarioError::Serialize(e)))?;
             let mut scenario =
                 Scenario::from_text(&scenario_text, &base.name, base_dir.clone(), "sweep point")
-                    .map_err(|e| SweepError::Invalid {
-                        field: format!("axes ({})", describe(&params)),
-                        message: e.to_string(),
-                    })?;
+                    .map_err(point)?;
             // The point's provenance is the base file's (the axes are in the sweep's hash).
             scenario.source_sha256 = base.source_sha256.clone();
             points.push(Point {

@@ -24,13 +24,17 @@ pub use table::{Outcome, Row, Table, largest_payloads};
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A file cannot be read or written.
-    #[error("cannot read or write {path}: {source}")]
+    #[error("cannot read or write {path}")]
     Io {
         /// File.
         path: String,
         /// Cause.
         source: std::io::Error,
     },
+    /// The sweep file is not valid TOML or does not match its schema (the message names the
+    /// field and the line).
+    #[error(transparent)]
+    Parse(#[from] softleg_scenario::file::TomlError),
     /// The sweep file is invalid; the message names the field.
     #[error("{field}: {message}")]
     Invalid {
@@ -40,9 +44,38 @@ pub enum SweepError {
         message: String,
     },
     /// The base scenario is invalid.
-    #[error("base scenario: {0}")]
-    Scenario(softleg_scenario::ScenarioError),
-    /// The output directory holds results of another sweep or model.
+    #[error("base scenario")]
+    Scenario(#[from] softleg_scenario::ScenarioError),
+    /// A grid point is not a valid scenario.
+    #[error("axes ({params})")]
+    Point {
+        /// The point's values, `a = 1, b = 2`.
+        params: String,
+        /// Why the scenario refused them.
+        source: softleg_scenario::ScenarioError,
+    },
+    /// A `sweep.json` is not a sweep record.
+    #[error("{path}: not a sweep record")]
+    NotARecord {
+        /// The file.
+        path: String,
+        /// What the JSON reader said.
+        source: serde_json::Error,
+    },
+    /// The sweep record cannot be written as JSON.
+    #[error("the sweep record as JSON")]
+    Json(#[source] serde_json::Error),
+    /// The thread pool could not be built.
+    #[error("the sweep's thread pool")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// A run panicked while it held the results file (its lock is poisoned).
+    #[error("{path}: a run failed while writing it")]
+    Poisoned {
+        /// The results file.
+        path: String,
+    },
+    /// The output directory holds results of another sweep or model, or shards do not fit
+    /// together.
     #[error("{0}")]
     Mismatch(String),
 }
@@ -104,7 +137,7 @@ pub struct Key {
 impl Key {
     /// The key of a sweep.
     pub fn of(sweep: &Sweep) -> Result<Key, SweepError> {
-        let assets = sweep.base.assets().map_err(SweepError::Scenario)?;
+        let assets = sweep.base.assets()?;
         let mut model = vec![
             ("scenario".to_string(), sweep.base.source_sha256.clone()),
             ("urdf".to_string(), assets.urdf_sha256.clone()),
@@ -138,9 +171,11 @@ pub fn claim_dir(dir: &Path, key: &Key) -> Result<(), SweepError> {
     let path = dir.join("sweep.json");
     match std::fs::read_to_string(&path) {
         Ok(text) => {
-            let old: Key = serde_json::from_str(&text).map_err(|e| {
-                SweepError::Mismatch(format!("{}: not a sweep record ({e})", path.display()))
-            })?;
+            let old: Key =
+                serde_json::from_str(&text).map_err(|source| SweepError::NotARecord {
+                    path: path.display().to_string(),
+                    source,
+                })?;
             if &old != key {
                 return Err(SweepError::Mismatch(format!(
                     "{} holds results of another sweep or model (sweep file {} against {}); \
@@ -153,8 +188,7 @@ pub fn claim_dir(dir: &Path, key: &Key) -> Result<(), SweepError> {
             Ok(())
         }
         Err(_) => {
-            let text = serde_json::to_string_pretty(key)
-                .map_err(|e| SweepError::Mismatch(e.to_string()))?;
+            let text = serde_json::to_string_pretty(key).map_err(SweepError::Json)?;
             std::fs::write(&path, text).map_err(|e| io(&path, e))
         }
     }
@@ -206,16 +240,15 @@ pub fn run_sweep(
     let clock = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()
-        .map_err(|e| SweepError::Mismatch(format!("thread pool: {e}")))?;
+        .build()?;
     let outcome: Result<(), SweepError> = pool.install(|| {
         todo.par_iter().try_for_each(|point| {
             let row = Row::run(point, dir, rrd, &columns);
             let line = row.to_line(&columns);
             {
-                let mut f = file
-                    .lock()
-                    .map_err(|_| SweepError::Mismatch("results file lock".into()))?;
+                let mut f = file.lock().map_err(|_| SweepError::Poisoned {
+                    path: results.display().to_string(),
+                })?;
                 // One write of a whole line, flushed: a kill leaves no half row.
                 f.write_all(line.as_bytes()).map_err(|e| io(&results, e))?;
                 f.flush().map_err(|e| io(&results, e))?;
@@ -245,8 +278,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Table, SweepError> {
     for dir in dirs {
         let path = dir.join("sweep.json");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
-        let k: Key = serde_json::from_str(&text).map_err(|e| {
-            SweepError::Mismatch(format!("{}: not a sweep record ({e})", path.display()))
+        let k: Key = serde_json::from_str(&text).map_err(|source| SweepError::NotARecord {
+            path: path.display().to_string(),
+            source,
         })?;
         if let Some(first) = &key
             && first != &k

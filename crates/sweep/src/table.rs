@@ -88,7 +88,7 @@ impl Row {
         cells.extend(point.params.iter().map(|(_, v)| value_cell(v)));
         let joints: Vec<String> = point
             .scenario
-            .file
+            .file()
             .actuators
             .iter()
             .map(|a| a.joint.clone())
@@ -165,7 +165,7 @@ impl Table {
                 .filter(|m| m.in_table)
                 .map(|m| m.name.to_string()),
         );
-        for a in &sweep.base.file.actuators {
+        for a in &sweep.base.file().actuators {
             c.extend(
                 ACTUATOR_METRICS
                     .iter()

@@ -178,8 +178,8 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
     assert_eq!(sweep_new.points.len(), 12);
     for (a, b) in sweep.points.iter().zip(&sweep_new.points) {
         assert_eq!(
-            a.scenario.file.actuators[0].control(),
-            b.scenario.file.actuators[0].control()
+            a.scenario.file().actuators[0].control(),
+            b.scenario.file().actuators[0].control()
         );
     }
     // A base in the [actuators.control] form sweeps its control path, and refuses the old one

@@ -7,16 +7,17 @@ use rapier3d::prelude::*;
 
 use super::{JointInfo, Leg, LinkInfo, rotation_from_rpy, v3};
 use crate::description::{JointKind, LegDescription};
+use softleg_units::Positive;
+
 use crate::{LegConfig, LegError};
 
 impl Leg {
     /// Builds the leg from a checked description.
     pub fn new(mut description: LegDescription, config: &LegConfig) -> Result<Leg, LegError> {
-        check_config(config)?;
         scale_masses(&mut description, config)?;
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -(config.gravity_m_s2 as f32));
-        world.integration_parameters.dt = config.dt_s as f32;
+        world.gravity = Vector::new(0.0, 0.0, -(config.gravity_m_s2.get() as f32));
+        world.integration_parameters.dt = config.dt_s.get() as f32;
         world.integration_parameters.num_solver_iterations = 1;
         let links = insert_bodies(&mut world, &description)?;
         let handles = insert_joints(&mut world, &description, &links, config)?;
@@ -38,8 +39,8 @@ impl Leg {
             links,
             joints,
             multibody: first,
-            gravity_m_s2: config.gravity_m_s2,
-            dt_s: config.dt_s,
+            gravity_m_s2: config.gravity_m_s2.get(),
+            dt_s: config.dt_s.get(),
             time_s: 0.0,
             steps: 0,
             torque_buffer: Vec::new(),
@@ -81,25 +82,6 @@ impl Leg {
     }
 }
 
-fn check_config(config: &LegConfig) -> Result<(), LegError> {
-    if !(config.dt_s.is_finite() && config.dt_s > 0.0) {
-        return Err(LegError::Config(format!(
-            "dt_s must be positive, got {}",
-            config.dt_s
-        )));
-    }
-    if !(config.body_mass_scale.is_finite() && config.body_mass_scale > 0.0) {
-        return Err(LegError::Config(format!(
-            "body_mass_scale must be positive, got {}",
-            config.body_mass_scale
-        )));
-    }
-    if !config.gravity_m_s2.is_finite() {
-        return Err(LegError::Config("gravity must be finite".into()));
-    }
-    Ok(())
-}
-
 /// Sets the payload's mass and scales every other moving link (mass and inertia alike).
 fn scale_masses(description: &mut LegDescription, config: &LegConfig) -> Result<(), LegError> {
     let known_links = description
@@ -119,12 +101,7 @@ fn scale_masses(description: &mut LegDescription, config: &LegConfig) -> Result<
             known: known_links,
         });
     };
-    if let Some(w) = config.payload_kg {
-        if !(w.is_finite() && w > 0.0) {
-            return Err(LegError::Config(format!(
-                "payload mass must be positive, got {w} kg"
-            )));
-        }
+    if let Some(w) = config.payload_kg.map(Positive::get) {
         let link = &mut description.links[payload_index];
         let scale = w / link.mass_kg;
         link.mass_kg = w;
@@ -136,13 +113,8 @@ fn scale_masses(description: &mut LegDescription, config: &LegConfig) -> Result<
             continue;
         }
         let scale = match config.segment_mass_fraction_of_payload {
-            Some(f) if f.is_finite() && f > 0.0 => f * payload_kg / link.mass_kg,
-            Some(f) => {
-                return Err(LegError::Config(format!(
-                    "segment mass fraction must be positive, got {f}"
-                )));
-            }
-            None => config.body_mass_scale,
+            Some(f) => f.get() * payload_kg / link.mass_kg,
+            None => config.body_mass_scale.get(),
         };
         link.mass_kg *= scale;
         link.inertia.iter_mut().flatten().for_each(|v| *v *= scale);

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use rapier3d::math::{Rotation, Vector};
 use rapier3d::prelude::*;
+use softleg_units::{Finite, Positive};
 
 use crate::description::{LegDescription, rotation_matrix};
 use crate::{JointTorque, LegError};
@@ -25,19 +26,19 @@ pub struct LegConfig {
     /// The link that carries the payload.
     pub payload_link: String,
     /// Payload mass; `None` keeps the URDF's value.
-    pub payload_kg: Option<f64>,
+    pub payload_kg: Option<Positive>,
     /// Factor on the mass and inertia of every moving link except the payload (body-mass scale).
-    pub body_mass_scale: f64,
+    pub body_mass_scale: Positive,
     /// Instead of the scale: every moving link except the payload gets this fraction of the
     /// payload's mass (inertia scaled alike). The paper's closed-form loads assume massless
     /// segments; 1e-3 comes close without a singular mass matrix.
-    pub segment_mass_fraction_of_payload: Option<f64>,
+    pub segment_mass_fraction_of_payload: Option<Positive>,
     /// Joint angles to start from, rad (Rapier's multibody joints start at zero otherwise).
     pub initial_q: Vec<(String, f64)>,
     /// Physics time step.
-    pub dt_s: f64,
+    pub dt_s: Positive,
     /// Gravity, pointing down -z.
-    pub gravity_m_s2: f64,
+    pub gravity_m_s2: Finite,
     /// Enforce the URDF's joint limits as one-sided stops.
     pub limits: bool,
     /// Apply the URDF's `<dynamics>` damping and friction.
@@ -49,11 +50,11 @@ impl Default for LegConfig {
         LegConfig {
             payload_link: "payload".into(),
             payload_kg: None,
-            body_mass_scale: 1.0,
+            body_mass_scale: Positive::constant(1.0),
             segment_mass_fraction_of_payload: None,
             initial_q: Vec::new(),
-            dt_s: 1e-3,
-            gravity_m_s2: 9.81,
+            dt_s: Positive::constant(1e-3),
+            gravity_m_s2: Finite::constant(9.81),
             limits: true,
             joint_dynamics: true,
         }

@@ -1,6 +1,8 @@
 //! `[[actuators]]`: one soft actuator, its command, its controller, its valve.
 
 use serde::{Deserialize, Serialize};
+use softleg_actuator::Waypoints;
+use softleg_units::{BendingDeg, Finite, NonNegative, NonPositive, Positive};
 
 use super::LoadMode;
 
@@ -11,10 +13,10 @@ pub struct ActuatorSpec {
     /// URDF joint name (`knee` or `ankle` for the shipped leg).
     pub joint: String,
     /// Bending angle at the start, deg (the paper: knee 40, ankle 60).
-    pub start_deg: f64,
+    pub start_deg: BendingDeg,
     /// Air mass at the start, g; default: the plant's free (zero-torque) state at the start
     /// angle, the paper's pre-inflated start.
-    pub initial_mass_g: Option<f64>,
+    pub initial_mass_g: Option<Positive>,
     /// The set-point profile.
     pub command: CommandSpec,
     /// The controller: `[actuators.control]` with its `kind` and its settings (default: the
@@ -31,17 +33,17 @@ pub struct ActuatorSpec {
     pub valve: ValveSpec,
     /// The relief valve's cap, gauge kPa (default 72, the top of the confidence range).
     #[serde(default = "default_relief_kpa")]
-    pub relief_kpa: f64,
+    pub relief_kpa: Positive,
     /// Leak to atmosphere that the flow sensor does not see, dm^3/min per kPa gauge.
     #[serde(default)]
-    pub leak_dm3_min_per_kpa: f64,
+    pub leak_dm3_min_per_kpa: NonNegative,
     /// Closed-form (paper-mode) mechanics of this joint.
     #[serde(default)]
     pub closed_form: ClosedFormSpec,
 }
 
-fn default_relief_kpa() -> f64 {
-    72.0
+fn default_relief_kpa() -> Positive {
+    Positive::constant(72.0)
 }
 
 /// `command = { kind = ... }`.
@@ -51,22 +53,22 @@ pub enum CommandSpec {
     /// Jump to the target at t = 0 (the paper).
     Step {
         /// Target bending angle, deg.
-        target_deg: f64,
+        target_deg: Finite,
     },
     /// A minimum-jerk ramp from the start angle.
     Ramp {
         /// Target bending angle, deg.
-        target_deg: f64,
+        target_deg: Finite,
         /// When the ramp starts, s.
         #[serde(default)]
-        start_s: f64,
+        start_s: NonNegative,
         /// How long it takes, s.
-        duration_s: f64,
+        duration_s: Positive,
     },
     /// Minimum-jerk segments through `[time_s, angle_deg]` points.
     Waypoints {
         /// The points.
-        points: Vec<[f64; 2]>,
+        points: Waypoints,
     },
     /// The command follows the other actuator's joint through the paper's coupling
     /// `beta = S (alpha - 40 deg) + 60 deg` (Eq. 25): an ankle follows the knee, a knee the
@@ -109,13 +111,13 @@ pub enum ControlSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct PidControlSpec {
     /// dm^3/min per deg of error.
-    pub kp_dm3_min_per_deg: f64,
+    pub kp_dm3_min_per_deg: NonNegative,
     /// dm^3/min per deg s of integrated error.
-    pub ki_dm3_min_per_deg_s: f64,
+    pub ki_dm3_min_per_deg_s: NonNegative,
     /// dm^3/min per deg/s of the measurement's rate.
-    pub kd_dm3_min_s_per_deg: f64,
+    pub kd_dm3_min_s_per_deg: NonNegative,
     /// Low-pass time constant of the derivative, s.
-    pub derivative_filter_s: f64,
+    pub derivative_filter_s: NonNegative,
     /// The gains in multibody mode, if given (a gain left out of it takes [`PidSpec`]'s
     /// default, as in the older `pid_multibody`); default: the ones above.
     pub multibody: Option<PidSpec>,
@@ -171,22 +173,22 @@ impl ActuatorSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct PidSpec {
     /// dm^3/min per deg of error.
-    pub kp_dm3_min_per_deg: f64,
+    pub kp_dm3_min_per_deg: NonNegative,
     /// dm^3/min per deg s of integrated error.
-    pub ki_dm3_min_per_deg_s: f64,
+    pub ki_dm3_min_per_deg_s: NonNegative,
     /// dm^3/min per deg/s of the measurement's rate.
-    pub kd_dm3_min_s_per_deg: f64,
+    pub kd_dm3_min_s_per_deg: NonNegative,
     /// Low-pass time constant of the derivative, s.
-    pub derivative_filter_s: f64,
+    pub derivative_filter_s: NonNegative,
 }
 
 impl Default for PidSpec {
     fn default() -> Self {
         PidSpec {
-            kp_dm3_min_per_deg: 1.0,
-            ki_dm3_min_per_deg_s: 0.2,
-            kd_dm3_min_s_per_deg: 0.0,
-            derivative_filter_s: 0.1,
+            kp_dm3_min_per_deg: NonNegative::constant(1.0),
+            ki_dm3_min_per_deg_s: NonNegative::constant(0.2),
+            kd_dm3_min_s_per_deg: NonNegative::ZERO,
+            derivative_filter_s: NonNegative::constant(0.1),
         }
     }
 }
@@ -196,19 +198,19 @@ impl Default for PidSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct ValveSpec {
     /// Transport delay, s (the paper: 0.2).
-    pub delay_s: f64,
+    pub delay_s: NonNegative,
     /// Largest inflow, dm^3/min.
-    pub max_flow_dm3_min: f64,
+    pub max_flow_dm3_min: Positive,
     /// Largest outflow, dm^3/min (negative).
-    pub min_flow_dm3_min: f64,
+    pub min_flow_dm3_min: NonPositive,
 }
 
 impl Default for ValveSpec {
     fn default() -> Self {
         ValveSpec {
-            delay_s: 0.2,
-            max_flow_dm3_min: 70.0,
-            min_flow_dm3_min: -70.0,
+            delay_s: NonNegative::constant(0.2),
+            max_flow_dm3_min: Positive::constant(70.0),
+            min_flow_dm3_min: NonPositive::constant(-70.0),
         }
     }
 }
@@ -220,11 +222,11 @@ impl Default for ValveSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct ClosedFormSpec {
     /// `c`, N m s/rad.
-    pub damping_nm_s_per_rad: Option<f64>,
+    pub damping_nm_s_per_rad: Option<Positive>,
     /// `k`, N m/rad.
-    pub stiffness_nm_per_rad: Option<f64>,
+    pub stiffness_nm_per_rad: Option<NonNegative>,
     /// The one-sided stop the joint rests on, deg; default: the start angle.
-    pub stop_deg: Option<f64>,
+    pub stop_deg: Option<Finite>,
 }
 
 impl CommandSpec {
@@ -232,13 +234,16 @@ impl CommandSpec {
     /// of its own; `None` for `coupled`, whose target is the other joint's.
     pub fn own_target(&self) -> Option<(f64, f64)> {
         match self {
-            CommandSpec::Step { target_deg } => Some((*target_deg, 0.0)),
+            CommandSpec::Step { target_deg } => Some((target_deg.get(), 0.0)),
             CommandSpec::Ramp {
                 target_deg,
                 start_s,
                 duration_s,
-            } => Some((*target_deg, start_s + duration_s)),
-            CommandSpec::Waypoints { points } => points.last().map(|p| (p[1], p[0])),
+            } => Some((target_deg.get(), start_s.get() + duration_s.get())),
+            CommandSpec::Waypoints { points } => {
+                let (time_s, angle_deg) = points.last();
+                Some((angle_deg, time_s))
+            }
             CommandSpec::Coupled { .. } => None,
         }
     }

@@ -7,6 +7,9 @@
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
+use softleg_actuator::Prediction;
+use softleg_nets::OutsidePolicy;
+use softleg_units::{Finite, NonNegative, Positive, TemperatureC};
 
 use crate::ScenarioError;
 
@@ -20,6 +23,7 @@ pub use actuator::{
 
 /// Where the actuator's load comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum LoadMode {
     /// The Rapier leg of `assets/leg.urdf`: joint angles and loads from its multibody dynamics.
@@ -32,6 +36,7 @@ pub enum LoadMode {
 
 /// Which angle the PID closes the loop on (the paper's switch).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Feedback {
     /// A: the true angle of the joint.
@@ -43,6 +48,7 @@ pub enum Feedback {
 
 /// What plays the actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantKind {
     /// The paper: Net_A and Net_B are the plant.
@@ -63,30 +69,6 @@ pub enum Segments {
     NearMassless,
 }
 
-/// What a net does with an input outside its confidence box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OutsidePolicySpec {
-    /// Evaluate at the nearest edge of the box, and count it.
-    #[default]
-    Clamp,
-    /// Extrapolate, and count it.
-    Flag,
-    /// Stop the run with an error.
-    Error,
-}
-
-/// How the plant's pressure and torque are stepped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PredictionSpec {
-    /// Evaluated at the current state.
-    #[default]
-    Direct,
-    /// The paper's backward difference, Eq. 14-15.
-    BackwardDifference,
-}
-
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -97,12 +79,12 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub description: String,
     /// Simulated time, s.
-    pub duration_s: f64,
+    pub duration_s: Positive,
     /// Seed of the sensor noise.
     #[serde(default)]
     pub seed: u64,
     /// Payload on this leg, kg (the paper: 45 kg on one leg).
-    pub payload_kg: f64,
+    pub payload_kg: NonNegative,
     /// `multibody` (default) or `closed-form`.
     #[serde(default)]
     pub load: LoadMode,
@@ -143,9 +125,9 @@ pub struct ScenarioFile {
 #[serde(deny_unknown_fields, default)]
 pub struct Physics {
     /// Physics time step, s; the control period must be a whole number of steps.
-    pub dt_s: f64,
+    pub dt_s: Positive,
     /// Gravity, m/s^2.
-    pub gravity_m_s2: f64,
+    pub gravity_m_s2: Positive,
     /// The leg; default: the shipped `assets/leg.urdf`. Relative to the scenario file.
     pub urdf: Option<PathBuf>,
     /// `urdf` (default) or `near-massless`.
@@ -155,8 +137,8 @@ pub struct Physics {
 impl Default for Physics {
     fn default() -> Self {
         Physics {
-            dt_s: 0.002,
-            gravity_m_s2: 9.81,
+            dt_s: Positive::constant(0.002),
+            gravity_m_s2: Positive::constant(9.81),
             urdf: None,
             segments: Segments::Urdf,
         }
@@ -168,12 +150,14 @@ impl Default for Physics {
 #[serde(deny_unknown_fields, default)]
 pub struct Control {
     /// Sample period of sensors, estimator and PID, s (the paper: 0.05).
-    pub period_s: f64,
+    pub period_s: Positive,
 }
 
 impl Default for Control {
     fn default() -> Self {
-        Control { period_s: 0.05 }
+        Control {
+            period_s: Positive::constant(0.05),
+        }
     }
 }
 
@@ -184,10 +168,12 @@ pub struct NetsSpec {
     /// Directory with `net_a.json`, `net_b.json`, `net_c.json`; default: the shipped nets.
     /// Relative to the scenario file.
     pub dir: Option<PathBuf>,
-    /// `clamp` (default), `flag` or `error`.
-    pub outside_policy: OutsidePolicySpec,
-    /// `direct` (default) or `backward-difference`.
-    pub prediction: PredictionSpec,
+    /// What a net does with an input outside its confidence box: `clamp` (default: evaluate at
+    /// the box's nearest edge, and count it), `flag` (extrapolate, and count it) or `error`.
+    pub outside_policy: OutsidePolicy,
+    /// How the plant's pressure and torque are stepped: `direct` (default: at the current
+    /// state) or `backward-difference` (the paper's Eq. 14-15).
+    pub prediction: Prediction,
 }
 
 /// `[gas]`.
@@ -195,16 +181,16 @@ pub struct NetsSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct Gas {
     /// Air temperature (isothermal), °C.
-    pub temp_c: f64,
+    pub temp_c: TemperatureC,
     /// Atmospheric pressure, kPa.
-    pub p_atm_kpa: f64,
+    pub p_atm_kpa: Positive,
 }
 
 impl Default for Gas {
     fn default() -> Self {
         Gas {
-            temp_c: 25.0,
-            p_atm_kpa: 101.325,
+            temp_c: TemperatureC::constant(25.0),
+            p_atm_kpa: Positive::constant(101.325),
         }
     }
 }
@@ -214,17 +200,17 @@ impl Default for Gas {
 #[serde(deny_unknown_fields, default)]
 pub struct Sensors {
     /// White noise on each pressure reading (standard deviation), kPa.
-    pub pressure_noise_kpa: f64,
+    pub pressure_noise_kpa: NonNegative,
     /// Constant pressure offset, kPa.
-    pub pressure_bias_kpa: f64,
+    pub pressure_bias_kpa: Finite,
     /// Pressure offset growth, kPa/s.
-    pub pressure_drift_kpa_s: f64,
+    pub pressure_drift_kpa_s: Finite,
     /// White noise on each flow reading (standard deviation), dm^3/min.
-    pub flow_noise_dm3_min: f64,
+    pub flow_noise_dm3_min: NonNegative,
     /// Constant flow offset, dm^3/min.
-    pub flow_bias_dm3_min: f64,
+    pub flow_bias_dm3_min: Finite,
     /// Flow offset growth, dm^3/min per s.
-    pub flow_drift_dm3_min_s: f64,
+    pub flow_drift_dm3_min_s: Finite,
 }
 
 /// Who wears the device.
@@ -245,26 +231,26 @@ pub struct Wearer {
     /// Which wearer (`cooperative`, the default).
     pub kind: WearerKind,
     /// Stiffness of the knee or ankle servo, N m/rad.
-    pub servo_kp_nm_per_rad: f64,
+    pub servo_kp_nm_per_rad: NonNegative,
     /// Damping of the knee or ankle servo, N m s/rad.
-    pub servo_kd_nm_s_per_rad: f64,
+    pub servo_kd_nm_s_per_rad: NonNegative,
     /// Stiffness of the hip's balance servo, N m/rad.
-    pub hip_kp_nm_per_rad: f64,
+    pub hip_kp_nm_per_rad: NonNegative,
     /// Damping of the hip's balance servo, N m s/rad.
-    pub hip_kd_nm_s_per_rad: f64,
+    pub hip_kd_nm_s_per_rad: NonNegative,
     /// The wearer's reaction time: a coupled servo follows the other joint's angle through a
     /// first-order lag of this time constant, s.
-    pub reaction_lag_s: f64,
+    pub reaction_lag_s: NonNegative,
     /// The wearer's own effort on an actuated joint: stiffness of a PD toward the actuator's
     /// set-point, N m/rad. It has no gravity compensation, so once the actuator's integral action
     /// holds the joint on target it carries nothing; it steadies the transients, which a
     /// push-only actuator behind a 0.2 s valve delay cannot do alone on the multibody leg.
-    pub assist_kp_nm_per_rad: f64,
+    pub assist_kp_nm_per_rad: NonNegative,
     /// Damping of that PD, N m s/rad.
-    pub assist_kd_nm_s_per_rad: f64,
+    pub assist_kd_nm_s_per_rad: NonNegative,
     /// The wearer's own movement: the assist aims at the command, except that a step becomes a
     /// minimum-jerk movement over this many seconds (nobody stands up in an instant), s.
-    pub movement_s: f64,
+    pub movement_s: Positive,
     /// What a coupled wearer servo follows on the actuated joint: the wearer's intent
     /// (`command`, default: the command, smoothed as above) or its angle (`feedback`).
     pub coupling_follows: CouplingSource,
@@ -274,14 +260,14 @@ impl Default for Wearer {
     fn default() -> Self {
         Wearer {
             kind: WearerKind::Cooperative,
-            servo_kp_nm_per_rad: 1000.0,
-            servo_kd_nm_s_per_rad: 200.0,
-            hip_kp_nm_per_rad: 3000.0,
-            hip_kd_nm_s_per_rad: 150.0,
-            reaction_lag_s: 0.0,
-            assist_kp_nm_per_rad: 300.0,
-            assist_kd_nm_s_per_rad: 600.0,
-            movement_s: 3.0,
+            servo_kp_nm_per_rad: NonNegative::constant(1000.0),
+            servo_kd_nm_s_per_rad: NonNegative::constant(200.0),
+            hip_kp_nm_per_rad: NonNegative::constant(3000.0),
+            hip_kd_nm_s_per_rad: NonNegative::constant(150.0),
+            reaction_lag_s: NonNegative::ZERO,
+            assist_kp_nm_per_rad: NonNegative::constant(300.0),
+            assist_kd_nm_s_per_rad: NonNegative::constant(600.0),
+            movement_s: Positive::constant(3.0),
             coupling_follows: CouplingSource::Command,
         }
     }
@@ -295,9 +281,9 @@ impl Default for Wearer {
 #[serde(deny_unknown_fields, default)]
 pub struct Completion {
     /// Band around the target, deg.
-    pub tolerance_deg: f64,
+    pub tolerance_deg: Positive,
     /// How long the band must be held, s.
-    pub hold_s: f64,
+    pub hold_s: NonNegative,
     /// Resting on the extension stop past the target counts too (a push-only knee past its
     /// zero-load angle extends to its stop).
     pub extension_stop_counts: bool,
@@ -306,36 +292,60 @@ pub struct Completion {
 impl Default for Completion {
     fn default() -> Self {
         Completion {
-            tolerance_deg: 2.0,
-            hold_s: 1.0,
+            tolerance_deg: Positive::constant(2.0),
+            hold_s: NonNegative::constant(1.0),
             extension_stop_counts: true,
         }
     }
 }
 
 impl ScenarioFile {
-    /// Parses a scenario; `source` names it in messages.
+    /// Parses a scenario and checks the rules between its fields; `source` names it in
+    /// messages.
     pub fn parse(text: &str, source: &str) -> Result<ScenarioFile, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            let message = e.message().replace('\n', " ");
-            ScenarioError::Parse {
-                source_name: source.to_string(),
-                location: line.map_or(String::new(), |l| format!(" line {l}")),
-                message,
-            }
-        })?;
-        file.validate()?;
+        let file: ScenarioFile = from_toml(text, source)?;
+        file.check_consistency()?;
         Ok(file)
     }
 
     /// The scenario as TOML text (what a run with overrides actually ran).
     pub fn to_toml(&self) -> Result<String, ScenarioError> {
-        toml::to_string(self).map_err(|e| ScenarioError::Invalid {
-            field: "(scenario)".into(),
-            message: e.to_string(),
-        })
+        toml::to_string(self).map_err(ScenarioError::Serialize)
     }
+}
+
+/// A TOML file that does not parse into its schema: where, which field, and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{source_name}{}: {}{message}", line.map_or(String::new(), |l| format!(" line {l}")), field.as_ref().map_or(String::new(), |f| format!("{f}: ")))]
+pub struct TomlError {
+    /// The file (or other source) name.
+    pub source_name: String,
+    /// The line of the offending value or key, if the parser knows it.
+    pub line: Option<usize>,
+    /// The dotted path of the field (`actuators[0].valve.delay_s`), if inside one.
+    pub field: Option<String>,
+    /// What is wrong (the value's rule, an unknown key, a missing field).
+    pub message: String,
+}
+
+/// Reads a TOML document into `T`: a value its type refuses is reported with the field's
+/// dotted path and its line (`source_name` names the file).
+pub fn from_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source_name: &str,
+) -> Result<T, TomlError> {
+    let error = |e: toml::de::Error, field: Option<String>| TomlError {
+        source_name: source_name.to_string(),
+        line: e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
+        field,
+        message: e.message().replace('\n', " "),
+    };
+    let deserializer = toml::Deserializer::parse(text).map_err(|e| error(e, None))?;
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let path = e.path().to_string();
+        let field = (path != ".").then_some(path);
+        error(e.into_inner(), field)
+    })
 }

@@ -4,6 +4,9 @@ use softleg_actuator::{ActuatorError, Statics};
 use softleg_leg::paper;
 use softleg_plugin::{JointState, JointTorque};
 
+use softleg_units::convert::deg_to_rad;
+use softleg_units::{Finite, NonNegative, Positive};
+
 use crate::ScenarioError;
 use crate::channel::Channel;
 use crate::file::ScenarioFile;
@@ -114,12 +117,19 @@ impl ClosedForm {
                     });
                 }
             };
-            let stop_rad = a.closed_form.stop_deg.unwrap_or(a.start_deg).to_radians();
+            let stop_deg = a
+                .closed_form
+                .stop_deg
+                .map_or(a.start_deg.get(), Finite::get);
+            let stop_rad = deg_to_rad(stop_deg);
             joints.push(ClosedFormJoint {
                 law,
-                payload_kg: f.payload_kg,
-                damping_nm_s_per_rad: a.closed_form.damping_nm_s_per_rad.unwrap_or(c),
-                stiffness_nm_per_rad: a.closed_form.stiffness_nm_per_rad.unwrap_or(k),
+                payload_kg: f.payload_kg.get(),
+                damping_nm_s_per_rad: a.closed_form.damping_nm_s_per_rad.map_or(c, Positive::get),
+                stiffness_nm_per_rad: a
+                    .closed_form
+                    .stiffness_nm_per_rad
+                    .map_or(k, NonNegative::get),
                 stop_rad,
                 upper_stop_rad: std::f64::consts::PI,
                 theta_rad: ch.spec.start_rad.max(stop_rad),

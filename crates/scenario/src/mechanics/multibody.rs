@@ -7,14 +7,12 @@ use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Servo, Wearer
 use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap, paper};
 use softleg_plugin::JointTorque;
 
+use softleg_units::{NonNegative, Positive};
+
 use crate::ScenarioError;
 use crate::channel::Channel;
 use crate::file::{CouplingSource, ScenarioFile, Segments, WearerKind};
 use crate::scenario::Assets;
-
-fn leg_error(e: LegError) -> ScenarioError {
-    ScenarioError::Asset(e.to_string())
-}
 
 /// The leg, its wearer, and the buffers of one step.
 pub(crate) struct Multibody {
@@ -48,9 +46,15 @@ impl std::fmt::Debug for Multibody {
     }
 }
 
-fn servo(kp: f64, kd: f64) -> Servo {
-    Servo { kp, kd }
+fn servo(kp: NonNegative, kd: NonNegative) -> Servo {
+    Servo {
+        kp: kp.get(),
+        kd: kd.get(),
+    }
 }
+
+/// The payload that stands in for none (Rapier needs mass on every link).
+const ONE_GRAM_KG: Positive = Positive::constant(1e-3);
 
 /// The start posture of the knee and ankle, deg: actuated joints at their start angles, a
 /// joint without an actuator where the coupling puts it, (40, 60) with no actuator.
@@ -78,45 +82,42 @@ impl Multibody {
         channels: &mut [Channel],
     ) -> Result<Multibody, ScenarioError> {
         let mut config = LegConfig {
-            // Rapier needs mass on every link: a 1 g payload stands in for none.
-            payload_kg: Some(f.payload_kg.max(1e-3)),
+            // Rapier needs mass on every link: a 1 g payload stands in for none (a payload
+            // beyond f64's range is refused by the file's type before this).
+            payload_kg: Some(Positive::new(f.payload_kg.get().max(1e-3)).unwrap_or(ONE_GRAM_KG)),
             dt_s: f.physics.dt_s,
-            gravity_m_s2: f.physics.gravity_m_s2,
+            gravity_m_s2: f.physics.gravity_m_s2.into(),
             ..LegConfig::default()
         };
         if f.physics.segments == Segments::NearMassless {
-            config.segment_mass_fraction_of_payload = Some(1e-3);
+            config.segment_mass_fraction_of_payload = Some(Positive::constant(1e-3));
         }
         let (knee_deg, ankle_deg) = start_posture_deg(channels);
         config.initial_q = vec![
             ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
             ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
         ];
-        let mut leg = Leg::new(assets.description.clone(), &config).map_err(leg_error)?;
-        let balance = Balance::for_leg(&leg).map_err(leg_error)?;
+        let mut leg = Leg::new(assets.description.clone(), &config)?;
+        let balance = Balance::for_leg(&leg)?;
         let hip_q = balance.hip_target(&leg).q_rad;
-        leg.set_posture(&[(balance.hip, hip_q)])
-            .map_err(leg_error)?;
+        leg.set_posture(&[(balance.hip, hip_q)])?;
         for ch in channels.iter_mut() {
-            ch.spec.joint_id = Some(leg.joint(&ch.spec.joint).map_err(leg_error)?);
+            ch.spec.joint_id = Some(leg.joint(&ch.spec.joint)?);
         }
         let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
         let w = &f.wearer;
         let wearer: Box<dyn Wearer> = match w.kind {
-            WearerKind::Cooperative => Box::new(
-                Cooperative::new(
-                    &mut leg,
-                    &actuated,
-                    CooperativeConfig {
-                        servo: servo(w.servo_kp_nm_per_rad, w.servo_kd_nm_s_per_rad),
-                        hip_servo: servo(w.hip_kp_nm_per_rad, w.hip_kd_nm_s_per_rad),
-                        reaction_lag_s: w.reaction_lag_s,
-                        assist: servo(w.assist_kp_nm_per_rad, w.assist_kd_nm_s_per_rad),
-                        follows_intent: w.coupling_follows == CouplingSource::Command,
-                    },
-                )
-                .map_err(leg_error)?,
-            ),
+            WearerKind::Cooperative => Box::new(Cooperative::new(
+                &mut leg,
+                &actuated,
+                CooperativeConfig {
+                    servo: servo(w.servo_kp_nm_per_rad, w.servo_kd_nm_s_per_rad),
+                    hip_servo: servo(w.hip_kp_nm_per_rad, w.hip_kd_nm_s_per_rad),
+                    reaction_lag_s: w.reaction_lag_s.get(),
+                    assist: servo(w.assist_kp_nm_per_rad, w.assist_kd_nm_s_per_rad),
+                    follows_intent: w.coupling_follows == CouplingSource::Command,
+                },
+            )?),
         };
         let wearer_only: Vec<JointId> = wearer
             .joints()
@@ -246,7 +247,7 @@ impl Statics for Multibody {
         load_nm: &mut [f64],
     ) -> Result<(), ActuatorError> {
         let m = self;
-        let config_error = |e: LegError| ActuatorError::Config(format!("statics model: {e}"));
+        let config_error = |e: LegError| ActuatorError::Statics(Box::new(e));
         let mut probe = m.probe.borrow_mut();
         if probe.is_none() {
             *probe =

@@ -48,22 +48,26 @@ impl Simulation<'_> {
         for (i, s) in signals.iter_mut().enumerate() {
             *s = self.sense(i, t, &leads)?;
         }
-        let period = self.scenario.file.control.period_s;
+        let period = self.scenario.file.control.period_s.get();
         let ctx = ControlContext::new(t, period, &signals, self.mechanics.statics());
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let s = &signals[i];
-            let answer = ch.controller.update(&ctx, i);
-            let fail = |message: String| ScenarioError::Run {
-                time_s: t,
-                message: format!(
-                    "controller '{}' of '{}': {message}",
-                    ch.controller.kind(),
-                    ch.spec.joint
-                ),
-            };
-            let u = answer.map_err(|e| fail(e.to_string()))?;
+            let u = ch
+                .controller
+                .update(&ctx, i)
+                .map_err(|source| ScenarioError::Controller {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    controller: ch.controller.kind().to_string(),
+                    source,
+                })?;
             if !u.is_finite() {
-                return Err(fail(format!("asked for a flow of {u} m3/s")));
+                return Err(ScenarioError::NonFiniteFlow {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    controller: ch.controller.kind().to_string(),
+                    flow_m3_s: u,
+                });
             }
             let u = u.clamp(s.flow_min_m3_s, s.flow_max_m3_s);
             ch.state.setpoint_rad = s.setpoint_rad;
@@ -85,20 +89,29 @@ impl Simulation<'_> {
     /// estimator's sample, the set-point, the fed-back angle and the flow it can take; the
     /// events of the nets' top and of evaluations outside the confidence box.
     fn sense(&mut self, i: usize, t: f64, leads: &Leads) -> Result<ActuatorSignals, ScenarioError> {
-        let at = |message: String| ScenarioError::Run { time_s: t, message };
         let theta = self.mechanics.bending_rad(i, &self.channels[i]);
         let feedback = self.scenario.file.feedback;
         let ch = &mut self.channels[i];
         let (p_true, _) = ch
             .actuator
             .sense(theta)
-            .map_err(|e| at(format!("actuator on '{}': {e}", ch.spec.joint)))?;
+            .map_err(|source| ScenarioError::Actuator {
+                time_s: t,
+                joint: ch.spec.joint.clone(),
+                part: "plant",
+                source,
+            })?;
         let flow_mean = ch.actuator.take_mean_flow_m3_s();
         ch.state.mean_flow_m3_s = flow_mean;
         let est = ch
             .estimator
             .sample(t, flow_mean, p_true)
-            .map_err(|e| at(format!("estimator of '{}': {e}", ch.spec.joint)))?;
+            .map_err(|source| ScenarioError::Actuator {
+                time_s: t,
+                joint: ch.spec.joint.clone(),
+                part: "estimator",
+                source,
+            })?;
         let setpoint = match &ch.setpoint {
             Setpoint::Own(_) => leads.own[i].unwrap_or(ch.spec.start_rad),
             Setpoint::Coupled { leader, source } => {

@@ -1,5 +1,6 @@
 //! A run's events as they happen, and its summary at the end.
 
+use softleg_units::convert::deg_to_rad;
 use std::collections::BTreeMap;
 
 use softleg_actuator::ActuatorEvent;
@@ -63,7 +64,10 @@ impl Simulation<'_> {
     }
 
     /// Hands the events that happened since the last call to the observer, in time order.
-    pub(super) fn emit_events(&mut self, observer: &mut dyn Observer) -> Result<(), ScenarioError> {
+    pub(super) fn emit_events<O: Observer + ?Sized>(
+        &mut self,
+        observer: &mut O,
+    ) -> Result<(), ScenarioError> {
         let mut fresh: Vec<Event> = self.events[self.emitted..].to_vec();
         self.emitted = self.events.len();
         for (ch, seen) in self
@@ -81,7 +85,7 @@ impl Simulation<'_> {
         }
         fresh.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         for e in &fresh {
-            observer.event(e)?;
+            observer.event(e).map_err(super::observed(e.time_s))?;
         }
         Ok(())
     }
@@ -90,7 +94,7 @@ impl Simulation<'_> {
     /// that window), if ever.
     fn completed_at_s(&self) -> Option<f64> {
         let c = &self.scenario.file.completion;
-        let tol = c.tolerance_deg.to_radians();
+        let tol = deg_to_rad(c.tolerance_deg.get());
         let ok = |k: usize| {
             self.channels.iter().all(|ch| {
                 let tick = &ch.ticks[k];
@@ -108,7 +112,7 @@ impl Simulation<'_> {
             let t = self.channels[0].ticks[k].time_s;
             if ok(k) {
                 let start = *window_start.get_or_insert(t);
-                if t - start >= c.hold_s - 1e-9 {
+                if t - start >= c.hold_s.get() - 1e-9 {
                     return Some(start);
                 }
             } else {
@@ -121,7 +125,7 @@ impl Simulation<'_> {
     /// The run's summary after `steps` physics steps in `wall_s` of wall time.
     pub(super) fn summarize(&self, steps: u64, wall_s: f64) -> Summary {
         let f = &self.scenario.file;
-        let tol = f.completion.tolerance_deg.to_radians();
+        let tol = deg_to_rad(f.completion.tolerance_deg.get());
         let completed_at = self.completed_at_s();
         let mut events = self.events.clone();
         let mut actuators = BTreeMap::new();
@@ -135,7 +139,7 @@ impl Simulation<'_> {
             );
         }
         if let Some(t) = completed_at {
-            events.push(completion_event(t, f.completion.hold_s));
+            events.push(completion_event(t, f.completion.hold_s.get()));
         }
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         let counts = self.channels.iter().map(|ch| {
@@ -147,8 +151,8 @@ impl Simulation<'_> {
             name: self.scenario.name.clone(),
             completed: completed_at.is_some(),
             completed_at_s: completed_at,
-            duration_s: f.duration_s,
-            payload_kg: f.payload_kg,
+            duration_s: f.duration_s.get(),
+            payload_kg: f.payload_kg.get(),
             load: f.load,
             feedback: f.feedback,
             plant: f.plant,
@@ -157,7 +161,7 @@ impl Simulation<'_> {
             guarded_evals: evaluations,
             steps,
             physics_dt_s: self.dt_s,
-            control_period_s: f.control.period_s,
+            control_period_s: f.control.period_s.get(),
             wall_s,
             actuators,
             events,

@@ -54,15 +54,24 @@ impl std::fmt::Debug for Simulation<'_> {
     }
 }
 
+/// An observer's failure at `time_s` as the run's error, its own error kept as the cause.
+fn observed<E: std::error::Error + Send + Sync + 'static>(
+    time_s: f64,
+) -> impl FnOnce(E) -> ScenarioError {
+    move |e| ScenarioError::Observer {
+        time_s,
+        source: Box::new(e),
+    }
+}
+
 impl<'a> Simulation<'a> {
     /// Builds the run: channels, controllers as the file selects them, mechanics, wearer.
     pub fn new(
         scenario: &'a Scenario,
         assets: &'a Assets,
     ) -> Result<Simulation<'a>, ScenarioError> {
+        // A `Scenario` holds a checked file: nothing to check again here.
         let f = &scenario.file;
-        // The file's fields are public: check them again, whoever set them.
-        f.validate()?;
         let mut channels = setup::channels(f, assets)?;
         let mechanics = match f.load {
             LoadMode::ClosedForm => Mechanics::ClosedForm(ClosedForm::new(f, &channels)?),
@@ -76,8 +85,8 @@ impl<'a> Simulation<'a> {
             assets,
             channels,
             mechanics,
-            dt_s: f.physics.dt_s,
-            substeps: (f.control.period_s / f.physics.dt_s).round() as usize,
+            dt_s: f.physics.dt_s.get(),
+            substeps: (f.control.period_s.get() / f.physics.dt_s.get()).round() as usize,
             wearer_work_j: 0.0,
             events: Vec::new(),
             shortfall_active: false,
@@ -115,25 +124,30 @@ impl<'a> Simulation<'a> {
     }
 
     /// Runs to the end with an observer watching.
-    pub fn run(mut self, observer: &mut dyn Observer) -> Result<RunOutput, ScenarioError> {
+    pub fn run<O: Observer + ?Sized>(
+        mut self,
+        observer: &mut O,
+    ) -> Result<RunOutput, ScenarioError> {
         let clock = Instant::now();
         let f = &self.scenario.file;
-        let period = f.control.period_s;
-        let ticks = (f.duration_s / period).round() as usize;
+        let period = f.control.period_s.get();
+        let ticks = (f.duration_s.get() / period).round() as usize;
         let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.joint.clone()).collect();
         let wearer_joints = self.mechanics.wearer_only_names();
         let mut series = Series::new(series::columns(&actuated, &wearer_joints));
         let mut row = Vec::with_capacity(series.columns().len());
         let mut steps: u64 = 0;
         let provenance = self.provenance();
-        observer.start(&Start {
-            name: &self.scenario.name,
-            scenario: f,
-            provenance: &provenance,
-            description: &self.assets.description,
-            actuated,
-            wearer_joints,
-        })?;
+        observer
+            .start(&Start {
+                name: &self.scenario.name,
+                scenario: f,
+                provenance: &provenance,
+                description: &self.assets.description,
+                actuated,
+                wearer_joints,
+            })
+            .map_err(observed(0.0))?;
         let frame_period = observer.period_s();
         let mut next_frame_s = 0.0;
         let mut frames = vec![ActuatorFrame::default(); self.channels.len()];
@@ -143,7 +157,7 @@ impl<'a> Simulation<'a> {
             self.control(t)?;
             self.frames(&mut frames, &mut wearer);
             series::row(t, &frames, &wearer, &mut row);
-            series.push(&row).map_err(|len| ScenarioError::Run {
+            series.push(&row).map_err(|len| ScenarioError::Diverged {
                 time_s: t,
                 message: format!(
                     "a row of {len} values for {} columns",
@@ -157,13 +171,15 @@ impl<'a> Simulation<'a> {
                     if s > 0 {
                         self.frames(&mut frames, &mut wearer);
                     }
-                    observer.frame(&Frame {
-                        time_s: ts,
-                        step: steps,
-                        actuators: &frames,
-                        wearer_torques_nm: &wearer,
-                        leg: self.mechanics.leg(),
-                    })?;
+                    observer
+                        .frame(&Frame {
+                            time_s: ts,
+                            step: steps,
+                            actuators: &frames,
+                            wearer_torques_nm: &wearer,
+                            leg: self.mechanics.leg(),
+                        })
+                        .map_err(observed(ts))?;
                     next_frame_s += frame_period;
                 }
                 if k == ticks || s == self.substeps {
@@ -177,10 +193,13 @@ impl<'a> Simulation<'a> {
         let summary = self.summarize(steps, wall_s);
         self.emit_events(observer)?;
         // The completion is known only now.
+        let end_s = ticks as f64 * period;
         if let Some(t) = summary.completed_at_s {
-            observer.event(&finish::completion_event(t, f.completion.hold_s))?;
+            observer
+                .event(&finish::completion_event(t, f.completion.hold_s.get()))
+                .map_err(observed(t))?;
         }
-        observer.finish(&summary)?;
+        observer.finish(&summary).map_err(observed(end_s))?;
         Ok(RunOutput { series, summary })
     }
 
@@ -213,12 +232,16 @@ impl<'a> Simulation<'a> {
     /// One physics step from `t`: the mechanics step with the actuators as plugins; then each
     /// actuator's statistics, its faults, the wearer's shortfalls and divergence are checked.
     fn physics_step(&mut self, t: f64) -> Result<(), ScenarioError> {
-        let run_error = |message: String| ScenarioError::Run { time_s: t, message };
         self.mechanics
             .step(t, self.dt_s, &mut self.channels, &mut self.wearer_work_j);
         for ch in &mut self.channels {
-            if let Some(e) = ch.actuator.fault() {
-                return Err(run_error(format!("actuator on '{}': {e}", ch.spec.joint)));
+            if let Some(source) = ch.actuator.take_fault() {
+                return Err(ScenarioError::Actuator {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    part: "plant",
+                    source,
+                });
             }
             ch.note_step();
         }
@@ -236,9 +259,10 @@ impl<'a> Simulation<'a> {
                 });
             }
             if m.diverged() {
-                return Err(run_error(
-                    "the multibody diverged (non-finite joint angle)".into(),
-                ));
+                return Err(ScenarioError::Diverged {
+                    time_s: t,
+                    message: "the multibody diverged (non-finite joint angle)".into(),
+                });
             }
         }
         Ok(())

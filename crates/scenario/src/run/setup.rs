@@ -10,18 +10,28 @@ use softleg_actuator::{
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
-use softleg_pneumatics::units::{celsius_to_kelvin, dm3_min_to_m3_s};
+use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, g_to_kg, kpa_to_pa, per_kpa_to_per_pa};
+use softleg_units::{Finite, NonNegative, Positive, Quantity};
 
 use crate::channel::{Channel, ChannelSpec, JointStats, LoopState, Setpoint};
-use crate::file::{
-    ActuatorSpec, CommandSpec, ControlSpec, LoadMode, OutsidePolicySpec, PlantKind, PredictionSpec,
-    ScenarioFile,
-};
+use crate::file::{ActuatorSpec, CommandSpec, ControlSpec, LoadMode, PlantKind, ScenarioFile};
 use crate::scenario::Assets;
 use crate::{ScenarioError, paper_coupling, theta_map};
 
 fn invalid(field: String, message: String) -> ScenarioError {
     ScenarioError::Invalid { field, message }
+}
+
+/// A quantity from the file's unit to SI, refused (naming the field) if the change breaks its
+/// rule (a huge value overflowing to infinity).
+fn to_si<Q: Quantity>(field: &str, q: Q, f: impl FnOnce(f64) -> f64) -> Result<Q, ScenarioError> {
+    q.map(f)
+        .map_err(|e| invalid(field.to_string(), format!("in SI units: {e}")))
+}
+
+/// A flow from dm^3/min to m^3/s.
+fn flow_si<Q: Quantity>(field: &str, q: Q) -> Result<Q, ScenarioError> {
+    to_si(field, q, dm3_min_to_m3_s)
 }
 
 /// What every channel of a run shares.
@@ -33,22 +43,21 @@ struct Shared {
     errors: SensorErrors,
 }
 
-fn shared(f: &ScenarioFile, assets: &Assets) -> Shared {
+fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
     let s = &f.sensors;
-    Shared {
+    fn flow<Q: Quantity>(name: &str, q: Q) -> Result<Q, ScenarioError> {
+        flow_si(&format!("sensors.{name}"), q)
+    }
+    fn pressure<Q: Quantity>(name: &str, q: Q) -> Result<Q, ScenarioError> {
+        to_si(&format!("sensors.{name}"), q, kpa_to_pa)
+    }
+    Ok(Shared {
         gas: GasConditions {
-            temp_k: celsius_to_kelvin(f.gas.temp_c),
-            p_atm_pa: f.gas.p_atm_kpa * 1e3,
+            temp_k: f.gas.temp_c.kelvin(),
+            p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
         },
-        policy: match f.nets.outside_policy {
-            OutsidePolicySpec::Clamp => OutsidePolicy::Clamp,
-            OutsidePolicySpec::Flag => OutsidePolicy::Flag,
-            OutsidePolicySpec::Error => OutsidePolicy::Error,
-        },
-        prediction: match f.nets.prediction {
-            PredictionSpec::Direct => Prediction::Direct,
-            PredictionSpec::BackwardDifference => Prediction::BackwardDifference,
-        },
+        policy: f.nets.outside_policy,
+        prediction: f.nets.prediction,
         model: match f.plant {
             PlantKind::Nn => PlantModel::Nets {
                 net_a: Arc::clone(&assets.net_a.net),
@@ -57,20 +66,20 @@ fn shared(f: &ScenarioFile, assets: &Assets) -> Shared {
             PlantKind::Bench => PlantModel::Surrogate(Actuator::default_calibrated()),
         },
         errors: SensorErrors {
-            pressure_noise_pa: s.pressure_noise_kpa * 1e3,
-            pressure_bias_pa: s.pressure_bias_kpa * 1e3,
-            pressure_drift_pa_s: s.pressure_drift_kpa_s * 1e3,
-            flow_noise_m3_s: dm3_min_to_m3_s(s.flow_noise_dm3_min),
-            flow_bias_m3_s: dm3_min_to_m3_s(s.flow_bias_dm3_min),
-            flow_drift_m3_s2: dm3_min_to_m3_s(s.flow_drift_dm3_min_s),
+            pressure_noise_pa: pressure("pressure_noise_kpa", s.pressure_noise_kpa)?,
+            pressure_bias_pa: pressure("pressure_bias_kpa", s.pressure_bias_kpa)?,
+            pressure_drift_pa_s: pressure("pressure_drift_kpa_s", s.pressure_drift_kpa_s)?,
+            flow_noise_m3_s: flow("flow_noise_dm3_min", s.flow_noise_dm3_min)?,
+            flow_bias_m3_s: flow("flow_bias_dm3_min", s.flow_bias_dm3_min)?,
+            flow_drift_m3_s2: flow("flow_drift_dm3_min_s", s.flow_drift_dm3_min_s)?,
         },
-    }
+    })
 }
 
 /// Every actuator of the file as a channel. In closed-form mode the actuators see the bending
 /// angle as their joint coordinate.
 pub(crate) fn channels(f: &ScenarioFile, assets: &Assets) -> Result<Vec<Channel>, ScenarioError> {
-    let shared = shared(f, assets);
+    let shared = shared(f, assets)?;
     let mut channels = Vec::with_capacity(f.actuators.len());
     for (i, a) in f.actuators.iter().enumerate() {
         channels.push(channel(f, assets, &shared, i, a)?);
@@ -133,9 +142,9 @@ fn channel(
             ))
         }
     };
-    within("start_deg", a.start_deg)?;
-    let start_rad = a.start_deg.to_radians();
-    let (setpoint, target_deg, settled) = setpoint(f, a, start_rad, &within)?;
+    within("start_deg", a.start_deg.get())?;
+    let start_rad = deg_to_rad(a.start_deg.get());
+    let (setpoint, target_deg, settled) = setpoint(f, a, start_rad, &field, &within)?;
     within("command.target_deg", target_deg)?;
     let plant = Plant::new(
         shared.model.clone(),
@@ -145,17 +154,24 @@ fn channel(
     )
     .map_err(|e| invalid(field("joint"), e.to_string()))?;
     let initial_mass_kg = match a.initial_mass_g {
-        Some(m) => m * 1e-3,
+        Some(m) => to_si(&field("initial_mass_g"), m, g_to_kg)?,
         None => plant
             .free_mass_kg(start_rad)
-            .map_err(|e| invalid(field("initial_mass_g"), e.to_string()))?,
+            .map_err(|e| invalid(field("initial_mass_g"), e.to_string()))
+            .and_then(|m| {
+                Positive::new(m).map_err(|e| {
+                    invalid(
+                        field("initial_mass_g"),
+                        format!("the plant's free mass at the start angle {e}"),
+                    )
+                })
+            })?,
     };
-    let actuator = actuator(f, assets, a, map, plant, initial_mass_kg)
-        .map_err(|e| invalid(field("valve"), e.to_string()))?;
+    let actuator = actuator(f, assets, a, map, plant, initial_mass_kg, &field)?;
     let estimator = Estimator::new(
         Arc::clone(&assets.net_c.net),
         Arc::clone(&assets.net_b.net),
-        initial_mass_kg,
+        initial_mass_kg.get(),
         shared.gas.temp_k,
         shared.gas.p_atm_pa,
         shared.errors,
@@ -163,14 +179,17 @@ fn channel(
         f.seed.wrapping_add(i as u64),
     )
     .map_err(|e| invalid("sensors".into(), e.to_string()))?;
-    let controller = controller(f.load, a).map_err(|(name, e)| invalid(field(name), e))?;
+    let controller = controller(f.load, a, &field)?;
     let intent = match &setpoint {
-        Setpoint::Own(Command::Step { target_rad }) => Some(Command::ramp(
-            start_rad,
-            *target_rad,
-            0.0,
-            f.wearer.movement_s,
-        )),
+        Setpoint::Own(Command::Step { target_rad }) => Some(
+            Command::ramp(
+                Finite::new(start_rad).map_err(|e| invalid(field("start_deg"), e.to_string()))?,
+                *target_rad,
+                NonNegative::ZERO,
+                f.wearer.movement_s,
+            )
+            .map_err(|e| invalid("wearer.movement_s".into(), e.to_string()))?,
+        ),
         Setpoint::Own(cmd) => Some(cmd.clone()),
         Setpoint::Coupled { .. } => None,
     };
@@ -180,10 +199,10 @@ fn channel(
             map,
             joint_id: None,
             start_rad,
-            target_rad: target_deg.to_radians(),
+            target_rad: deg_to_rad(target_deg),
             settled_from_s: settled,
             extension_stop_rad: range[1].to_radians(),
-            mass_limit_kg: assets.net_c.net.inputs()[0].max * 1e-3,
+            mass_limit_kg: g_to_kg(assets.net_c.net.inputs()[0].max),
         },
         setpoint,
         intent,
@@ -201,14 +220,17 @@ fn setpoint(
     f: &ScenarioFile,
     a: &ActuatorSpec,
     start_rad: f64,
+    field: &dyn Fn(&str) -> String,
     within: &dyn Fn(&str, f64) -> Result<(), ScenarioError>,
 ) -> Result<(Setpoint, f64, f64), ScenarioError> {
+    let radians =
+        |name: &str, deg: Finite| to_si(&field(&format!("command.{name}")), deg, deg_to_rad);
     Ok(match &a.command {
         CommandSpec::Step { target_deg } => (
             Setpoint::Own(Command::Step {
-                target_rad: target_deg.to_radians(),
+                target_rad: radians("target_deg", *target_deg)?,
             }),
-            *target_deg,
+            target_deg.get(),
             0.0,
         ),
         CommandSpec::Ramp {
@@ -216,35 +238,46 @@ fn setpoint(
             start_s,
             duration_s,
         } => (
-            Setpoint::Own(Command::ramp(
-                start_rad,
-                target_deg.to_radians(),
-                *start_s,
-                *duration_s,
-            )),
-            *target_deg,
-            start_s + duration_s,
+            Setpoint::Own(
+                Command::ramp(
+                    Finite::new(start_rad)
+                        .map_err(|e| invalid(field("start_deg"), e.to_string()))?,
+                    radians("target_deg", *target_deg)?,
+                    *start_s,
+                    *duration_s,
+                )
+                .map_err(|e| invalid(field("command.duration_s"), e.to_string()))?,
+            ),
+            target_deg.get(),
+            start_s.get() + duration_s.get(),
         ),
         CommandSpec::Waypoints { points } => {
-            for (k, p) in points.iter().enumerate() {
-                within(&format!("command.points[{k}]"), p[1])?;
+            for (k, &(_, angle_deg)) in points.points().iter().enumerate() {
+                within(&format!("command.points[{k}]"), angle_deg)?;
             }
-            let last = points.last().map_or([0.0, a.start_deg], |p| *p);
+            let (last_s, last_deg) = points.last();
             (
                 Setpoint::Own(Command::Waypoints {
-                    points: points.iter().map(|p| (p[0], p[1].to_radians())).collect(),
+                    points: points
+                        .map_values(deg_to_rad)
+                        .map_err(|e| invalid(field("command.points"), e.to_string()))?,
                 }),
-                last[1],
-                last[0],
+                last_deg,
+                last_s,
             )
         }
         CommandSpec::Coupled { to, follows } => {
-            // Validation made sure the leader has a command of its own.
-            let leader = f.actuators.iter().position(|b| &b.joint == to).unwrap_or(0);
+            // The file's rule (checked when it was read) names the leader.
+            let leader = f.leader(a).ok_or_else(|| {
+                invalid(
+                    field("command.to"),
+                    format!("'{to}' is not an actuator with a command of its own"),
+                )
+            })?;
             let (lead_target, lead_settled) = f.actuators[leader]
                 .command
                 .own_target()
-                .unwrap_or((f.actuators[leader].start_deg, 0.0));
+                .unwrap_or((f.actuators[leader].start_deg.get(), 0.0));
             (
                 Setpoint::Coupled {
                     leader,
@@ -263,8 +296,19 @@ fn actuator(
     a: &ActuatorSpec,
     map: ThetaMap,
     plant: Plant,
-    initial_mass_kg: f64,
-) -> Result<SoftActuator, softleg_actuator::ActuatorError> {
+    initial_mass_kg: Positive,
+    field: &dyn Fn(&str) -> String,
+) -> Result<SoftActuator, ScenarioError> {
+    let max_mass_kg = match f.plant {
+        // A neural plant knows nothing past its largest training mass: its bag is full there.
+        // The surrogate has no such edge; for both, the run also stops inflating when the
+        // estimate reaches that mass.
+        PlantKind::Nn => Some(
+            Positive::new(g_to_kg(assets.net_a.net.inputs()[0].max))
+                .map_err(|e| invalid("nets".into(), format!("Net_A's largest mass {e}")))?,
+        ),
+        PlantKind::Bench => None,
+    };
     let config = SoftActuatorConfig {
         // In closed-form mode the joint coordinate is the bending angle itself.
         theta_map: match f.load {
@@ -273,43 +317,41 @@ fn actuator(
         },
         valve: ValveConfig {
             delay_s: a.valve.delay_s,
-            max_flow_m3_s: dm3_min_to_m3_s(a.valve.max_flow_dm3_min),
-            min_flow_m3_s: dm3_min_to_m3_s(a.valve.min_flow_dm3_min),
+            max_flow_m3_s: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
+            min_flow_m3_s: flow_si(&field("valve.min_flow_dm3_min"), a.valve.min_flow_dm3_min)?,
         },
-        relief_gauge_pa: a.relief_kpa * 1e3,
-        leak_m3_s_per_pa: dm3_min_to_m3_s(a.leak_dm3_min_per_kpa) * 1e-3,
+        relief_gauge_pa: to_si(&field("relief_kpa"), a.relief_kpa, kpa_to_pa)?,
+        leak_m3_s_per_pa: to_si(
+            &field("leak_dm3_min_per_kpa"),
+            a.leak_dm3_min_per_kpa,
+            |x| per_kpa_to_per_pa(dm3_min_to_m3_s(x)),
+        )?,
         initial_mass_kg,
-        // A neural plant knows nothing past its largest training mass: its bag is full
-        // there. The surrogate has no such edge; for both, the run also stops inflating
-        // when the estimate reaches that mass.
-        max_mass_kg: match f.plant {
-            PlantKind::Nn => Some(assets.net_a.net.inputs()[0].max * 1e-3),
-            PlantKind::Bench => None,
-        },
+        max_mass_kg,
     };
-    SoftActuator::new(config, plant)
+    SoftActuator::new(config, plant).map_err(|e| invalid(field("joint"), e.to_string()))
 }
 
-/// The controller the file selects, or the field and what is wrong with it.
+/// The controller the file selects.
 fn controller(
     load: LoadMode,
     a: &ActuatorSpec,
-) -> Result<Box<dyn Controller>, (&'static str, String)> {
+    field: &dyn Fn(&str) -> String,
+) -> Result<Box<dyn Controller>, ScenarioError> {
     match a.control() {
         ControlSpec::Pid(spec) => {
             let gains = spec.gains(load);
             // Gains per degree and dm^3/min become SI: (m^3/s) per rad.
-            let per_deg = dm3_min_to_m3_s(1.0) / 1f64.to_radians();
-            let pid = PidController::new(PidGains {
-                kp: gains.kp_dm3_min_per_deg * per_deg,
-                ki: gains.ki_dm3_min_per_deg_s * per_deg,
-                kd: gains.kd_dm3_min_s_per_deg * per_deg,
+            let per_deg = dm3_min_to_m3_s(1.0) / deg_to_rad(1.0);
+            let si = |name: &str, q| to_si(&field(&format!("control.{name}")), q, |x| x * per_deg);
+            Ok(Box::new(PidController::new(PidGains {
+                kp: si("kp_dm3_min_per_deg", gains.kp_dm3_min_per_deg)?,
+                ki: si("ki_dm3_min_per_deg_s", gains.ki_dm3_min_per_deg_s)?,
+                kd: si("kd_dm3_min_s_per_deg", gains.kd_dm3_min_s_per_deg)?,
                 derivative_filter_s: gains.derivative_filter_s,
-                out_min: dm3_min_to_m3_s(a.valve.min_flow_dm3_min),
-                out_max: dm3_min_to_m3_s(a.valve.max_flow_dm3_min),
-            })
-            .map_err(|e| ("pid", e.to_string()))?;
-            Ok(Box::new(pid))
+                out_min: flow_si(&field("valve.min_flow_dm3_min"), a.valve.min_flow_dm3_min)?,
+                out_max: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
+            })))
         }
     }
 }
