@@ -20,10 +20,13 @@
 //! work around a closed `(theta, P)` loop, and the monotonic trends the paper describes.
 //! The six parameters are fitted to the paper's static operating points in [`crate::calibration`].
 
+use std::convert::Infallible;
+
 use serde::{Deserialize, Serialize};
 use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL as MU, GAS_CONSTANT_J_PER_MOL_K as R};
 
 use crate::BenchError;
+use crate::solve::{self, Ends, Method, SolveError};
 
 /// The surrogate's parameters, in SI units. [`Default`] is the calibration to the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -187,16 +190,15 @@ impl Actuator {
         let target = mass_kg * R * gas.temp_k / (MU * self.base_volume_m3(angle_rad));
         let h = |p: f64| (p + gas.p_atm_pa) * self.bulge(p) - target;
         let dh = |p: f64| self.bulge(p) + (p + gas.p_atm_pa) * self.bulge_slope_per_pa(p);
-        let hi = MAX_PRESSURE_PA;
-        if h(hi) < 0.0 {
-            return Err(BenchError::OutOfDomain(format!(
+        let p = solve_pressure(h, dh, -gas.p_atm_pa, |e| match e {
+            SolveError::RootAbove { hi, .. } => BenchError::OutOfDomain(format!(
                 "{:.3} g of air at {:.1} deg needs more than {:.0} kPa gauge, beyond the model",
                 mass_kg * 1e3,
                 angle_rad.to_degrees(),
                 hi * 1e-3
-            )));
-        }
-        let p = solve_increasing(h, dh, -gas.p_atm_pa, hi)?;
+            )),
+            e => BenchError::OutOfDomain(format!("pressure solve: {e}")),
+        })?;
         Ok(ActuatorState {
             angle_rad,
             torque_nm: self.torque_nm(angle_rad, p),
@@ -227,16 +229,14 @@ impl Actuator {
         let g = |p: f64| self.bulge_integral_pa(p) - target;
         let dg = |p: f64| self.bulge(p);
         let lo = -gas.p_atm_pa;
-        let hi = MAX_PRESSURE_PA;
-        if g(lo) > 0.0 || g(hi) < 0.0 {
-            return Err(BenchError::OutOfDomain(format!(
+        let p = solve_pressure(g, dg, lo, |_| {
+            BenchError::OutOfDomain(format!(
                 "{torque_nm:.2} N m at {:.1} deg needs a pressure outside {:.0}..{:.0} kPa gauge",
                 angle_rad.to_degrees(),
                 lo * 1e-3,
-                hi * 1e-3
-            )));
-        }
-        let p = solve_increasing(g, dg, lo, hi)?;
+                MAX_PRESSURE_PA * 1e-3
+            ))
+        })?;
         Ok(ActuatorState {
             angle_rad,
             torque_nm,
@@ -288,38 +288,23 @@ fn check_gas(gas: GasConditions) -> Result<(), BenchError> {
     Ok(())
 }
 
-/// Root of a strictly increasing function on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`: Newton's
-/// method, falling back to bisection whenever a step would leave the bracket.
-fn solve_increasing(
+/// The gauge pressure in `[lo, MAX_PRESSURE_PA]` where the strictly increasing `f` (with
+/// derivative `df`) is zero: Newton's method safeguarded by bisection, to 1e-12, in at most 200
+/// steps. A root outside the bracket is an error made by `outside`.
+fn solve_pressure(
     f: impl Fn(f64) -> f64,
     df: impl Fn(f64) -> f64,
-    mut lo: f64,
-    mut hi: f64,
+    lo: f64,
+    outside: impl FnOnce(SolveError<Infallible>) -> BenchError,
 ) -> Result<f64, BenchError> {
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..200 {
-        let fx = f(x);
-        if fx == 0.0 {
-            return Ok(x);
-        }
-        if fx < 0.0 {
-            lo = x
-        } else {
-            hi = x
-        }
-        let slope = df(x);
-        let newton = x - fx / slope;
-        let next = if slope > 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - x).abs() <= 1e-12 * (1.0 + x.abs()) || hi - lo <= 1e-12 * (1.0 + x.abs()) {
-            return Ok(next);
-        }
-        x = next;
+    let f = |p: f64| Ok::<f64, Infallible>(f(p));
+    let bracket = [lo, MAX_PRESSURE_PA];
+    match solve::increasing_root(f, bracket, Ends::Refuse, Method::newton(df, 1e-12, 200)) {
+        Ok(p) => Ok(p),
+        Err(SolveError::NoConvergence { lo, hi, .. }) => Err(BenchError::OutOfDomain(format!(
+            "pressure solve did not converge in [{lo}, {hi}] Pa"
+        ))),
+        Err(SolveError::Function(never)) => match never {},
+        Err(e) => Err(outside(e)),
     }
-    Err(BenchError::OutOfDomain(format!(
-        "pressure solve did not converge in [{lo}, {hi}] Pa"
-    )))
 }

@@ -8,7 +8,8 @@
 //! * [`calibration`]: its six parameters fitted to the paper's static operating points;
 //! * [`bench`]: the bench protocol (lever held by a winch, stepwise inflation, sensors sampled
 //!   every 0.05 s) that produces a data set shaped like the paper's;
-//! * [`log`]: the CSV schema of a bench log, which a lab with a real bench can fill in too.
+//! * [`log`]: the CSV schema of a bench log, which a lab with a real bench can fill in too;
+//! * [`solve`]: the one monotone root finder, for the surrogate's inversions and the plant's.
 
 pub mod actuator;
 pub mod bench;
@@ -16,6 +17,7 @@ pub mod calibration;
 pub mod log;
 pub mod rng;
 pub mod sensors;
+pub mod solve;
 
 pub use actuator::{Actuator, ActuatorParams, ActuatorState, GasConditions};
 pub use bench::{BenchConfig, BenchRun, run_bench};
