@@ -65,6 +65,16 @@ impl From<softleg_bench::BenchError> for ActuatorError {
     }
 }
 
+/// A root the plant's solve could not find: the function's own error, or the bracket's words.
+impl From<softleg_bench::solve::SolveError<ActuatorError>> for ActuatorError {
+    fn from(e: softleg_bench::solve::SolveError<ActuatorError>) -> Self {
+        match e {
+            softleg_bench::solve::SolveError::Function(e) => e,
+            e => ActuatorError::Config(e.to_string()),
+        }
+    }
+}
+
 impl From<softleg_pneumatics::PneumaticsError> for ActuatorError {
     fn from(e: softleg_pneumatics::PneumaticsError) -> Self {
         ActuatorError::Pneumatics(e.to_string())

@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use softleg_bench::solve::{self, Ends, Method, SolveError};
 use softleg_bench::{Actuator, GasConditions};
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::BackwardDifference;
@@ -44,6 +45,10 @@ pub struct Plant {
     predict_p: BackwardDifference,
     predict_tau: BackwardDifference,
 }
+
+/// How the net plant inverts its monotonic nets for an air mass (g): 60 halvings, which close the
+/// nets' mass box to far below a microgram.
+const MASS_SOLVE: Method = Method::bisection(60);
 
 fn check_nets(net_a: &Net, net_b: &Net) -> Result<(), ActuatorError> {
     let names = |n: &Net| -> (Vec<String>, Vec<String>) {
@@ -167,24 +172,11 @@ impl Plant {
             PlantModel::Nets { net_a, .. } => {
                 let [m_box, a_box] = [&net_a.inputs()[0], &net_a.inputs()[1]];
                 let angle = theta_rad.to_degrees().clamp(a_box.min, a_box.max);
-                let p_kpa = |m_g: f64| net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle]);
                 let target = p_gauge_pa * 1e-3;
-                let (mut lo, mut hi) = (m_box.min, (mass_hi_kg * 1e3).min(m_box.max));
-                if p_kpa(lo)? >= target {
-                    return Ok(lo * 1e-3);
-                }
-                if p_kpa(hi)? <= target {
-                    return Ok(hi * 1e-3);
-                }
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if p_kpa(mid)? > target {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                Ok(0.5 * (lo + hi) * 1e-3)
+                let excess_kpa =
+                    |m_g: f64| Ok(net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle])? - target);
+                let bracket = [m_box.min, (mass_hi_kg * 1e3).min(m_box.max)];
+                Ok(solve::increasing_root(excess_kpa, bracket, Ends::Clamp, MASS_SOLVE)? * 1e-3)
             }
         }
     }
@@ -204,25 +196,19 @@ impl Plant {
                     let p_kpa = net_a.eval1(&[m_g, angle_deg])?;
                     Ok(net_b.eval1(&[m_g, p_kpa])?)
                 };
-                let (mut lo, mut hi) = (m_box.min, m_box.max);
-                if torque(lo)? > 0.0 || torque(hi)? < 0.0 {
-                    return Err(ActuatorError::Config(format!(
-                        "the plant has no free (zero-torque) state at {:.1} deg inside the nets' \
-                         mass range {:.3}..{:.3} g; give the initial mass",
-                        theta_rad.to_degrees(),
-                        m_box.min,
-                        m_box.max
-                    )));
-                }
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if torque(mid)? > 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                Ok(0.5 * (lo + hi) * 1e-3)
+                let bracket = [m_box.min, m_box.max];
+                let free_g = solve::increasing_root(torque, bracket, Ends::Refuse, MASS_SOLVE)
+                    .map_err(|e| match e {
+                        SolveError::Function(e) => e,
+                        _ => ActuatorError::Config(format!(
+                            "the plant has no free (zero-torque) state at {:.1} deg inside the \
+                             nets' mass range {:.3}..{:.3} g; give the initial mass",
+                            theta_rad.to_degrees(),
+                            m_box.min,
+                            m_box.max
+                        )),
+                    })?;
+                Ok(free_g * 1e-3)
             }
         }
     }
