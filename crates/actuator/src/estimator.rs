@@ -95,20 +95,8 @@ impl Estimator {
         seed: u64,
     ) -> Result<Estimator, ActuatorError> {
         errors.validate()?;
-        let names =
-            |n: &Net| -> Vec<String> { n.inputs().iter().map(|s| s.name.clone()).collect() };
-        for (net, what, out) in [
-            (&net_c, "Net_C", "angle_deg"),
-            (&net_b, "Net_B", "torque_nm"),
-        ] {
-            let outs: Vec<String> = net.outputs().iter().map(|s| s.name.clone()).collect();
-            if names(net) != ["mass_g", "pressure_kpa"] || outs != [out] {
-                return Err(ActuatorError::Config(format!(
-                    "{what} must map [mass_g, pressure_kpa] to [{out}], this one maps {:?} to {outs:?}",
-                    names(net)
-                )));
-            }
-        }
+        net_c.expect_shape(&["mass_g", "pressure_kpa"], &["angle_deg"], "Net_C")?;
+        net_b.expect_shape(&["mass_g", "pressure_kpa"], &["torque_nm"], "Net_B")?;
         Ok(Estimator {
             integrator: MassIntegrator::new(initial_mass_kg, Thermal::Isothermal { temp_k }),
             net_c,

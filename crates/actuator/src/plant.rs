@@ -50,26 +50,6 @@ pub struct Plant {
 /// nets' mass box to far below a microgram.
 const MASS_SOLVE: Method = Method::bisection(60);
 
-fn check_nets(net_a: &Net, net_b: &Net) -> Result<(), ActuatorError> {
-    let names = |n: &Net| -> (Vec<String>, Vec<String>) {
-        (
-            n.inputs().iter().map(|s| s.name.clone()).collect(),
-            n.outputs().iter().map(|s| s.name.clone()).collect(),
-        )
-    };
-    let expect = |n: &Net, what: &str, ins: &[&str], outs: &[&str]| {
-        let (i, o) = names(n);
-        if i != ins || o != outs {
-            return Err(ActuatorError::Config(format!(
-                "{what} must map {ins:?} to {outs:?}, this one maps {i:?} to {o:?}"
-            )));
-        }
-        Ok(())
-    };
-    expect(net_a, "Net_A", &["mass_g", "angle_deg"], &["pressure_kpa"])?;
-    expect(net_b, "Net_B", &["mass_g", "pressure_kpa"], &["torque_nm"])
-}
-
 impl Plant {
     /// A plant from a model. Net plants are checked for the inputs and outputs they need.
     pub fn new(
@@ -79,7 +59,8 @@ impl Plant {
         prediction: Prediction,
     ) -> Result<Plant, ActuatorError> {
         if let PlantModel::Nets { net_a, net_b } = &model {
-            check_nets(net_a, net_b)?;
+            net_a.expect_shape(&["mass_g", "angle_deg"], &["pressure_kpa"], "Net_A")?;
+            net_b.expect_shape(&["mass_g", "pressure_kpa"], &["torque_nm"], "Net_B")?;
         }
         if !(gas.temp_k > 0.0 && gas.p_atm_pa > 0.0) {
             return Err(ActuatorError::Config(format!(

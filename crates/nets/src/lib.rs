@@ -44,6 +44,22 @@ pub enum NetError {
         /// Length given.
         got: usize,
     },
+    /// A net's inputs or outputs are not the signals, in order, that its role needs.
+    #[error(
+        "{net} must map {expected_inputs:?} to {expected_outputs:?}, this one maps {inputs:?} to {outputs:?}"
+    )]
+    WrongSignals {
+        /// The role the net was given (for example `Net_A`).
+        net: String,
+        /// Input names the role needs.
+        expected_inputs: Vec<String>,
+        /// Output names the role needs.
+        expected_outputs: Vec<String>,
+        /// Input names the net has.
+        inputs: Vec<String>,
+        /// Output names the net has.
+        outputs: Vec<String>,
+    },
     /// An input outside the net's confidence box, under [`OutsidePolicy::Error`].
     #[error("input {name} = {value} is outside the net's confidence box [{min}, {max}]")]
     OutsideBox {

@@ -212,6 +212,34 @@ impl Net {
     pub fn output_scaling(&self) -> &[Scaling] {
         &self.output_scaling
     }
+
+    /// Checks that the net maps exactly these inputs to these outputs (by name, in order), as
+    /// the role `what` (for example `Net_A`) needs; otherwise [`NetError::WrongSignals`].
+    pub fn expect_shape(
+        &self,
+        inputs: &[&str],
+        outputs: &[&str],
+        what: &str,
+    ) -> Result<(), NetError> {
+        let same = |have: &[Signal], want: &[&str]| {
+            have.iter()
+                .map(|s| s.name.as_str())
+                .eq(want.iter().copied())
+        };
+        if same(&self.inputs, inputs) && same(&self.outputs, outputs) {
+            return Ok(());
+        }
+        let names = |signals: &[Signal]| signals.iter().map(|s| s.name.clone()).collect();
+        let owned = |want: &[&str]| want.iter().map(|s| s.to_string()).collect();
+        Err(NetError::WrongSignals {
+            net: what.to_string(),
+            expected_inputs: owned(inputs),
+            expected_outputs: owned(outputs),
+            inputs: names(&self.inputs),
+            outputs: names(&self.outputs),
+        })
+    }
+
     /// Number of weights and biases.
     pub fn parameter_count(&self) -> usize {
         self.layers

@@ -165,3 +165,46 @@ fn model_files_round_trip_and_bad_ones_are_named() {
         .to_string();
     assert!(err.contains("/no/such/net.json"), "{err}");
 }
+
+#[test]
+fn a_net_in_the_wrong_role_is_refused_with_both_shapes() {
+    let net = small();
+    assert!(net.expect_shape(&["a", "b"], &["y"], "Net_S").is_ok());
+    for (inputs, outputs) in [
+        (&["b", "a"][..], &["y"][..]),
+        (&["a"][..], &["y"][..]),
+        (&["a", "b"][..], &["z"][..]),
+        (&["a", "b"][..], &["y", "z"][..]),
+    ] {
+        let e = net.expect_shape(inputs, outputs, "Net_S").unwrap_err();
+        let NetError::WrongSignals {
+            net: role,
+            expected_inputs,
+            expected_outputs,
+            inputs: have_in,
+            outputs: have_out,
+        } = &e
+        else {
+            panic!("not WrongSignals: {e:?}");
+        };
+        assert_eq!(role, "Net_S");
+        assert_eq!(
+            (expected_inputs, expected_outputs),
+            (&to_strings(inputs), &to_strings(outputs))
+        );
+        assert_eq!(
+            (have_in, have_out),
+            (&to_strings(&["a", "b"]), &to_strings(&["y"]))
+        );
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "Net_S must map {inputs:?} to {outputs:?}, this one maps [\"a\", \"b\"] to [\"y\"]"
+            )
+        );
+    }
+}
+
+fn to_strings(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}

@@ -1,8 +1,9 @@
-//! The net plant's inversions (relief mass, free mass) on linear nets with known roots.
+//! The net plant's inversions (relief mass, free mass) on linear nets with known roots, and the
+//! check that each net given to the plant or the estimator is the one its role needs.
 
 use std::sync::Arc;
 
-use softleg_actuator::{Plant, PlantModel, Prediction};
+use softleg_actuator::{Estimator, Plant, PlantModel, Prediction, SensorErrors};
 use softleg_bench::GasConditions;
 use softleg_nets::{Activation, Layer, Net, OutsidePolicy, Signal};
 
@@ -68,6 +69,47 @@ fn the_free_mass_is_where_net_b_gives_no_torque_or_an_error_naming_the_range() {
     let e = plant(2.0).free_mass_kg(1.0).unwrap_err().to_string();
     assert!(
         e.contains("no free (zero-torque) state") && e.contains("0.000..4.000 g"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_net_in_the_wrong_role_is_named_with_both_shapes() {
+    let net_a = linear_net(["mass_g", "angle_deg"], "pressure_kpa", [0.0, 100.0], 0.0);
+    let net_b = linear_net(["mass_g", "pressure_kpa"], "torque_nm", [-10.0, 10.0], 0.0);
+    let swapped = PlantModel::Nets {
+        net_a: Arc::clone(&net_b),
+        net_b: Arc::clone(&net_a),
+    };
+    let gas = GasConditions::default();
+    let e = Plant::new(swapped, gas, OutsidePolicy::Flag, Prediction::Direct).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        r#"Net_A must map ["mass_g", "angle_deg"] to ["pressure_kpa"], this one maps ["mass_g", "pressure_kpa"] to ["torque_nm"]"#
+    );
+    let estimator = |net_c: &Arc<Net>, net_b: &Arc<Net>| {
+        let (c, b) = (Arc::clone(net_c), Arc::clone(net_b));
+        Estimator::new(
+            c,
+            b,
+            1e-3,
+            298.15,
+            101_325.0,
+            SensorErrors::default(),
+            OutsidePolicy::Flag,
+            0,
+        )
+    };
+    let e = estimator(&net_b, &net_b).unwrap_err().to_string();
+    assert!(
+        e.starts_with(r#"Net_C must map ["mass_g", "pressure_kpa"] to ["angle_deg"]"#),
+        "{e}"
+    );
+    let net_c = linear_net(["mass_g", "pressure_kpa"], "angle_deg", [0.0, 180.0], 0.0);
+    assert!(estimator(&net_c, &net_b).is_ok());
+    let e = estimator(&net_c, &net_a).unwrap_err().to_string();
+    assert!(
+        e.starts_with(r#"Net_B must map ["mass_g", "pressure_kpa"] to ["torque_nm"]"#),
         "{e}"
     );
 }
