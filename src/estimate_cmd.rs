@@ -2,12 +2,14 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use softleg_actuator::{Estimator, SensorErrors};
 use softleg_bench::BenchLog;
-use softleg_nets::{Net, NetFile, OutOfBoxCount, OutsidePolicy};
-use softleg_pneumatics::{MassIntegrator, Thermal};
+use softleg_nets::{Net, NetFile, OutsidePolicy};
+use softleg_pneumatics::Thermal;
 
 #[derive(Debug, Args)]
 pub struct EstimateArgs {
@@ -25,9 +27,9 @@ pub struct EstimateArgs {
     isothermal_c: Option<f64>,
 }
 
-fn load(dir: &std::path::Path, file: &str) -> Result<Net> {
+fn load(dir: &std::path::Path, file: &str) -> Result<Arc<Net>> {
     let path = dir.join(file);
-    Ok(NetFile::load(&path)?.1)
+    Ok(Arc::new(NetFile::load(&path)?.1))
 }
 
 pub fn run(args: EstimateArgs) -> Result<()> {
@@ -47,23 +49,27 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         None => Thermal::Measured,
     };
     // The estimator knows the start mass, as the paper's controller does; from then on only
-    // the flow and pressure readings.
-    let mut integrator = MassIntegrator::new(first.mass_g * 1e-3, thermal);
-    let mut count = OutOfBoxCount::default();
+    // the logged readings (the sensors' own: no errors are added to them). The atmosphere it is
+    // given is not used: each row carries its barometer's.
+    let mut estimator = Estimator::new(
+        net_c,
+        net_b,
+        first.mass_g * 1e-3,
+        thermal,
+        first.flow_sample().p_atm_pa,
+        SensorErrors::default(),
+        OutsidePolicy::Flag,
+        0,
+    )?;
     let mut out = String::from(
         "time_s,mass_estimate_g,angle_estimate_deg,torque_estimate_nm,angle_deg,torque_nm,angle_error_deg,torque_error_nm\n",
     );
     let (mut sq_angle, mut sq_torque) = (0.0, 0.0);
     for (k, row) in log.rows.iter().enumerate() {
-        let mass_kg = integrator
-            .push(&row.flow_sample())
+        let e = estimator
+            .sample_logged(row)
             .with_context(|| format!("{}: row {}", args.data.display(), k + 1))?;
-        let input = [mass_kg * 1e3, row.p_gauge_kpa];
-        let mut y = [0.0];
-        net_c.eval_guarded(&input, &mut y, OutsidePolicy::Flag, &mut count)?;
-        let angle = y[0];
-        net_b.eval_guarded(&input, &mut y, OutsidePolicy::Flag, &mut count)?;
-        let torque = y[0];
+        let (mass_kg, angle, torque) = (e.mass_kg, e.angle_deg, e.torque_nm);
         let (ea, et) = (angle - row.angle_deg, torque - row.torque_nm);
         sq_angle += ea * ea;
         sq_torque += et * et;
@@ -83,6 +89,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
     std::fs::write(&args.out, out)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let n = log.rows.len() as f64;
+    let count = estimator.out_of_box();
     println!(
         "{} samples: angle error RMS {:.3} deg, torque error RMS {:.3} N m; {} of {} net evaluations outside the confidence box; wrote {}",
         log.rows.len(),

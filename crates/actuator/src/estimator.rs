@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use softleg_bench::BenchRow;
 use softleg_bench::rng::SeededRng;
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
@@ -60,6 +61,8 @@ pub struct Estimate {
     pub mass_kg: f64,
     /// `theta_hat = Net_C(M_hat, P)`, rad.
     pub theta_rad: f64,
+    /// The same angle in Net_C's own unit, deg, exactly as the net gave it.
+    pub angle_deg: f64,
     /// `tau_hat = Net_B(M_hat, P)`, N m.
     pub torque_nm: f64,
 }
@@ -74,21 +77,27 @@ pub struct Estimator {
     errors: SensorErrors,
     rng: SeededRng,
     p_atm_pa: f64,
-    temp_k: f64,
+    thermal: Thermal,
     policy: OutsidePolicy,
     count: OutOfBoxCount,
     last: Option<Estimate>,
 }
 
 impl Estimator {
-    /// An estimator that starts from a known air mass, assumes an isothermal gas at `temp_k`
-    /// (Eq. 32), and draws its sensor noise from `seed`.
+    /// An estimator that starts from a known air mass, takes the gas temperature as `thermal`
+    /// says, and draws its sensor noise from `seed`.
+    ///
+    /// [`Thermal::Isothermal`] assumes a fixed temperature (Eq. 32); it is what
+    /// [`Estimator::sample`] needs, since the simulated sensors read no temperature.
+    /// [`Thermal::Measured`] uses each logged row's temperature (Eq. 5), through
+    /// [`Estimator::sample_logged`]. `p_atm_pa` is the atmosphere [`Estimator::sample`] assumes;
+    /// a logged row carries its own barometer reading.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         net_c: Arc<Net>,
         net_b: Arc<Net>,
         initial_mass_kg: f64,
-        temp_k: f64,
+        thermal: Thermal,
         p_atm_pa: f64,
         errors: SensorErrors,
         policy: OutsidePolicy,
@@ -98,13 +107,13 @@ impl Estimator {
         net_c.expect_shape(&["mass_g", "pressure_kpa"], &["angle_deg"], "Net_C")?;
         net_b.expect_shape(&["mass_g", "pressure_kpa"], &["torque_nm"], "Net_B")?;
         Ok(Estimator {
-            integrator: MassIntegrator::new(initial_mass_kg, Thermal::Isothermal { temp_k }),
+            integrator: MassIntegrator::new(initial_mass_kg, thermal),
             net_c,
             net_b,
             errors,
             rng: SeededRng::new(seed),
             p_atm_pa,
-            temp_k,
+            thermal,
             policy,
             count: OutOfBoxCount::default(),
             last: None,
@@ -123,13 +132,21 @@ impl Estimator {
 
     /// Takes the sensor readings at `time_s`: the true mean flow over the period that ends now
     /// and the true gauge pressure now. Adds the sensors' errors, integrates the mass and
-    /// evaluates the nets.
+    /// evaluates the nets. Needs [`Thermal::Isothermal`] (the simulated sensors read no
+    /// temperature).
     pub fn sample(
         &mut self,
         time_s: f64,
         true_mean_flow_m3_s: f64,
         true_p_gauge_pa: f64,
     ) -> Result<Estimate, ActuatorError> {
+        let Thermal::Isothermal { temp_k } = self.thermal else {
+            return Err(ActuatorError::Config(
+                "the simulated sensors read no temperature: an estimator with a measured \
+                 temperature takes logged rows (Estimator::sample_logged)"
+                    .into(),
+            ));
+        };
         let e = self.errors;
         let p = true_p_gauge_pa
             + e.pressure_bias_pa
@@ -139,26 +156,40 @@ impl Estimator {
             + e.flow_bias_m3_s
             + e.flow_drift_m3_s2 * time_s
             + e.flow_noise_m3_s * self.rng.normal();
-        let mass_kg = self.integrator.push(&FlowSample {
+        let reading = FlowSample {
             time_s,
             flow_m3_s: flow,
             p_gauge_pa: p,
             p_atm_pa: self.p_atm_pa,
-            temp_k: self.temp_k,
-        })?;
-        let input = [mass_kg * 1e3, p * 1e-3];
+            temp_k,
+        };
+        self.estimate(&reading, p * 1e-3)
+    }
+
+    /// Takes one row of a bench log: its readings are the sensors' own, so no sensor errors are
+    /// added. The row's flow, pressure, atmosphere and (under [`Thermal::Measured`]) temperature
+    /// integrate the mass; the nets take its pressure in kPa as logged.
+    pub fn sample_logged(&mut self, row: &BenchRow) -> Result<Estimate, ActuatorError> {
+        self.estimate(&row.flow_sample(), row.p_gauge_kpa)
+    }
+
+    /// Integrates the mass over `reading` and evaluates Net_C and Net_B at it and `p_kpa`.
+    fn estimate(&mut self, reading: &FlowSample, p_kpa: f64) -> Result<Estimate, ActuatorError> {
+        let mass_kg = self.integrator.push(reading)?;
+        let input = [mass_kg * 1e3, p_kpa];
         let mut out = [0.0];
         self.net_c
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
-        let theta_rad = out[0].to_radians();
+        let angle_deg = out[0];
         self.net_b
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
         let estimate = Estimate {
-            time_s,
-            flow_m3_s: flow,
-            p_gauge_pa: p,
+            time_s: reading.time_s,
+            flow_m3_s: reading.flow_m3_s,
+            p_gauge_pa: reading.p_gauge_pa,
             mass_kg,
-            theta_rad,
+            theta_rad: angle_deg.to_radians(),
+            angle_deg,
             torque_nm: out[0],
         };
         self.last = Some(estimate);

@@ -1,15 +1,30 @@
-//! The net plant's inversions (relief mass, free mass) on linear nets with known roots, and the
-//! check that each net given to the plant or the estimator is the one its role needs.
+//! On linear nets with known answers: the net plant's inversions (relief mass, free mass), the
+//! check that each net given to the plant or the estimator is the one its role needs, and the
+//! estimator's thermal option and logged rows.
 
 use std::sync::Arc;
 
 use softleg_actuator::{Estimator, Plant, PlantModel, Prediction, SensorErrors};
+use softleg_bench::BenchRow;
 use softleg_bench::GasConditions;
 use softleg_nets::{Activation, Layer, Net, OutsidePolicy, Signal};
+use softleg_pneumatics::Thermal;
 
 /// A net with no hidden layer whose output, in its own scaling, is the first input's
 /// scaled value plus `bias`: on a mass range of 0..4 g, `out = min + (m / 4 + bias / 2) span`.
 fn linear_net(inputs: [&str; 2], output: &str, out_range: [f64; 2], bias: f64) -> Arc<Net> {
+    weighted_net(inputs, output, out_range, [1.0, 0.0], bias)
+}
+
+/// A net with no hidden layer: the scaled output is `weights . scaled inputs + bias`, the first
+/// input on 0..4, the second on 0..180.
+fn weighted_net(
+    inputs: [&str; 2],
+    output: &str,
+    out_range: [f64; 2],
+    weights: [f64; 2],
+    bias: f64,
+) -> Arc<Net> {
     let ins = vec![
         Signal::new(inputs[0], "", 0.0, 4.0),
         Signal::new(inputs[1], "", 0.0, 180.0),
@@ -18,7 +33,7 @@ fn linear_net(inputs: [&str; 2], output: &str, out_range: [f64; 2], bias: f64) -
     let layer = Layer {
         inputs: 2,
         outputs: 1,
-        weights: vec![1.0, 0.0],
+        weights: weights.to_vec(),
         biases: vec![bias],
         activation: Activation::Linear,
     };
@@ -93,7 +108,7 @@ fn a_net_in_the_wrong_role_is_named_with_both_shapes() {
             c,
             b,
             1e-3,
-            298.15,
+            Thermal::Isothermal { temp_k: 298.15 },
             101_325.0,
             SensorErrors::default(),
             OutsidePolicy::Flag,
@@ -112,4 +127,113 @@ fn a_net_in_the_wrong_role_is_named_with_both_shapes() {
         e.starts_with(r#"Net_B must map ["mass_g", "pressure_kpa"] to ["torque_nm"]"#),
         "{e}"
     );
+}
+
+/// An estimator on nets whose outputs depend on the pressure (Net_C) and the mass (Net_B).
+fn estimator(thermal: Thermal, errors: SensorErrors) -> Estimator {
+    let inputs = ["mass_g", "pressure_kpa"];
+    let net_c = weighted_net(inputs, "angle_deg", [0.0, 180.0], [0.0, 1.0], 0.0);
+    let net_b = weighted_net(inputs, "torque_nm", [-10.0, 10.0], [1.0, 0.0], 0.0);
+    let policy = OutsidePolicy::Flag;
+    Estimator::new(net_c, net_b, 1e-3, thermal, 101_325.0, errors, policy, 0)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Logged pressures (kPa) that do not come back to the bit from Pa: `(x * 1e3) * 1e-3 != x`.
+const P_KPA: [f64; 4] = [19.961, 61.16, 13.748, 28.836];
+
+/// Rows 0.05 s apart with a steady inflow, at these temperatures (deg C, at most four).
+fn rows(temps_c: &[f64]) -> Vec<BenchRow> {
+    let row = |k: usize, temp_c: f64| BenchRow {
+        time_s: 0.05 * k as f64,
+        flow_dm3_s: 0.5,
+        p_gauge_kpa: P_KPA[k],
+        p_atm_kpa: 101.339 - 0.001 * k as f64,
+        temp_c,
+        angle_deg: 0.0,
+        torque_nm: 0.0,
+        mass_g: 0.0,
+    };
+    temps_c
+        .iter()
+        .enumerate()
+        .map(|(k, t)| row(k, *t))
+        .collect()
+}
+
+#[test]
+fn a_measured_temperature_is_the_logged_one_and_an_isothermal_one_ignores_it() {
+    let masses = |thermal: Thermal, temps_c: &[f64]| -> Vec<f64> {
+        let mut e = estimator(thermal, SensorErrors::default());
+        let rows = rows(temps_c);
+        rows.iter()
+            .map(|r| e.sample_logged(r).unwrap().mass_kg)
+            .collect()
+    };
+    let steady = [25.0; 4];
+    let warming = [25.0, 35.0, 45.0, 55.0];
+    let iso = Thermal::Isothermal { temp_k: 298.15 };
+    // At a steady 25 C, Eq. 5 is Eq. 32 (to the bit: 2 R T either way).
+    assert_eq!(masses(Thermal::Measured, &steady), masses(iso, &steady));
+    assert_eq!(masses(iso, &warming), masses(iso, &steady));
+    // Warming air is thinner: each period adds mass at the mean of its two temperatures.
+    let (hot, cold) = (masses(Thermal::Measured, &warming), masses(iso, &steady));
+    for k in 1..4 {
+        let (added_hot, added_cold) = (hot[k] - hot[k - 1], cold[k] - cold[k - 1]);
+        let mean_k = 298.15 + 5.0 + 10.0 * (k - 1) as f64;
+        let ratio = added_hot / added_cold;
+        assert!(
+            (ratio - 298.15 / mean_k).abs() < 1e-12,
+            "period {k}: {ratio}"
+        );
+    }
+}
+
+#[test]
+fn logged_rows_reach_the_nets_as_logged_with_no_sensor_errors_added() {
+    let errors = SensorErrors {
+        pressure_bias_pa: 500.0,
+        flow_bias_m3_s: 1e-5,
+        ..SensorErrors::default()
+    };
+    let mut e = estimator(Thermal::Measured, errors);
+    let net_c = weighted_net(
+        ["mass_g", "pressure_kpa"],
+        "angle_deg",
+        [0.0, 180.0],
+        [0.0, 1.0],
+        0.0,
+    );
+    let mut through_pa_differs = false;
+    for row in rows(&[25.0, 26.0, 27.0, 28.0]) {
+        let est = e.sample_logged(&row).unwrap();
+        let reading = row.flow_sample();
+        assert_eq!(
+            (est.time_s, est.flow_m3_s, est.p_gauge_pa),
+            (reading.time_s, reading.flow_m3_s, reading.p_gauge_pa)
+        );
+        let angle = net_c.eval1(&[est.mass_kg * 1e3, row.p_gauge_kpa]).unwrap();
+        assert_eq!(est.angle_deg.to_bits(), angle.to_bits());
+        assert_eq!(est.theta_rad, angle.to_radians());
+        let through_pa = net_c.eval1(&[est.mass_kg * 1e3, reading.p_gauge_pa * 1e-3]);
+        through_pa_differs |= through_pa.unwrap() != angle;
+    }
+    assert!(
+        through_pa_differs,
+        "the rows should tell a logged kPa from one through Pa"
+    );
+    assert_eq!(e.out_of_box().evaluations, 8);
+}
+
+#[test]
+fn the_simulated_sensors_need_an_isothermal_estimator() {
+    let mut iso = estimator(
+        Thermal::Isothermal { temp_k: 298.15 },
+        SensorErrors::default(),
+    );
+    assert!(iso.sample(0.0, 1e-5, 20e3).is_ok());
+    let mut measured = estimator(Thermal::Measured, SensorErrors::default());
+    let e = measured.sample(0.0, 1e-5, 20e3).unwrap_err().to_string();
+    assert!(e.contains("read no temperature"), "{e}");
+    assert!(measured.last().is_none());
 }

@@ -10,6 +10,7 @@ use softleg_actuator::{
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
+use softleg_pneumatics::Thermal;
 use softleg_pneumatics::units::{celsius_to_kelvin, dm3_min_to_m3_s};
 
 use crate::channel::{Channel, ChannelSpec, JointStats, LoopState, Setpoint};
@@ -156,7 +157,9 @@ fn channel(
         Arc::clone(&assets.net_c.net),
         Arc::clone(&assets.net_b.net),
         initial_mass_kg,
-        shared.gas.temp_k,
+        Thermal::Isothermal {
+            temp_k: shared.gas.temp_k,
+        },
         shared.gas.p_atm_pa,
         shared.errors,
         shared.policy,
