@@ -40,9 +40,6 @@ pub use valve::{Valve, ValveConfig};
 /// failure, with its data and, where there is one, its cause as `source()`.
 #[derive(Debug, thiserror::Error)]
 pub enum ActuatorError {
-    /// A configuration value is impossible; the message names it.
-    #[error("{0}")]
-    Config(String),
     /// A net refused its input (policy `error`) or is malformed (the net's error says which).
     #[error(transparent)]
     Net(#[from] softleg_nets::NetError),
@@ -73,6 +70,49 @@ pub enum ActuatorError {
     /// The statics model could not evaluate a posture (its own error is the cause).
     #[error("the statics model")]
     Statics(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// The plant has no free (zero-torque) state at this angle inside its nets' mass range.
+    #[error(
+        "the plant has no free (zero-torque) state at {angle_deg:.1} deg inside the nets' mass range {mass_min_g:.3}..{mass_max_g:.3} g; give the initial mass"
+    )]
+    NoFreeState {
+        /// The bending angle, deg.
+        angle_deg: f64,
+        /// The nets' smallest mass, g.
+        mass_min_g: f64,
+        /// The nets' largest mass, g.
+        mass_max_g: f64,
+    },
+    /// A root the plant's solve could not find.
+    #[error("the plant's solve")]
+    Solve(#[source] softleg_bench::solve::SolveError<std::convert::Infallible>),
+    /// The gas conditions are not positive.
+    #[error("gas conditions must be positive, got {temp_k} K and {p_atm_pa} Pa")]
+    GasConditions {
+        /// Temperature, K.
+        temp_k: f64,
+        /// Atmospheric pressure, Pa.
+        p_atm_pa: f64,
+    },
+    /// A simulated estimator was asked to use a measured temperature that its sensors do not
+    /// read.
+    #[error(
+        "the simulated sensors read no temperature: an estimator with a measured temperature takes logged rows (Estimator::sample_logged)"
+    )]
+    NoTemperatureReading,
+}
+
+/// A root the plant's solve could not find: the function's own error, or the bracket's data.
+impl From<softleg_bench::solve::SolveError<ActuatorError>> for ActuatorError {
+    fn from(e: softleg_bench::solve::SolveError<ActuatorError>) -> Self {
+        use softleg_bench::solve::SolveError as S;
+        ActuatorError::Solve(match e {
+            S::Function(e) => return e,
+            S::RootBelow { lo, f_lo } => S::RootBelow { lo, f_lo },
+            S::RootAbove { hi, f_hi } => S::RootAbove { hi, f_hi },
+            S::Decreasing { lo, f_lo, hi, f_hi } => S::Decreasing { lo, f_lo, hi, f_hi },
+            S::NoConvergence { lo, hi, iterations } => S::NoConvergence { lo, hi, iterations },
+        })
+    }
 }
 
 /// Converts dm^3/min (the paper's flow unit) to m^3/s.

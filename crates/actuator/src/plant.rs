@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use softleg_bench::solve::{self, Ends, Method, SolveError};
 use softleg_bench::{Actuator, GasConditions};
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::BackwardDifference;
@@ -46,25 +47,9 @@ pub struct Plant {
     predict_tau: BackwardDifference,
 }
 
-fn check_nets(net_a: &Net, net_b: &Net) -> Result<(), ActuatorError> {
-    let names = |n: &Net| -> (Vec<String>, Vec<String>) {
-        (
-            n.inputs().iter().map(|s| s.name.clone()).collect(),
-            n.outputs().iter().map(|s| s.name.clone()).collect(),
-        )
-    };
-    let expect = |n: &Net, what: &str, ins: &[&str], outs: &[&str]| {
-        let (i, o) = names(n);
-        if i != ins || o != outs {
-            return Err(ActuatorError::Config(format!(
-                "{what} must map {ins:?} to {outs:?}, this one maps {i:?} to {o:?}"
-            )));
-        }
-        Ok(())
-    };
-    expect(net_a, "Net_A", &["mass_g", "angle_deg"], &["pressure_kpa"])?;
-    expect(net_b, "Net_B", &["mass_g", "pressure_kpa"], &["torque_nm"])
-}
+/// How the net plant inverts its monotonic nets for an air mass (g): 60 halvings, which close the
+/// nets' mass box to far below a microgram.
+const MASS_SOLVE: Method = Method::bisection(60);
 
 impl Plant {
     /// A plant from a model. Net plants are checked for the inputs and outputs they need.
@@ -75,13 +60,14 @@ impl Plant {
         prediction: Prediction,
     ) -> Result<Plant, ActuatorError> {
         if let PlantModel::Nets { net_a, net_b } = &model {
-            check_nets(net_a, net_b)?;
+            net_a.expect_shape(&["mass_g", "angle_deg"], &["pressure_kpa"], "Net_A")?;
+            net_b.expect_shape(&["mass_g", "pressure_kpa"], &["torque_nm"], "Net_B")?;
         }
         if !(gas.temp_k > 0.0 && gas.p_atm_pa > 0.0) {
-            return Err(ActuatorError::Config(format!(
-                "gas conditions must be positive, got {} K and {} Pa",
-                gas.temp_k, gas.p_atm_pa
-            )));
+            return Err(ActuatorError::GasConditions {
+                temp_k: gas.temp_k,
+                p_atm_pa: gas.p_atm_pa,
+            });
         }
         Ok(Plant {
             model,
@@ -168,24 +154,11 @@ impl Plant {
             PlantModel::Nets { net_a, .. } => {
                 let [m_box, a_box] = [&net_a.inputs()[0], &net_a.inputs()[1]];
                 let angle = theta_rad.to_degrees().clamp(a_box.min, a_box.max);
-                let p_kpa = |m_g: f64| net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle]);
                 let target = p_gauge_pa * 1e-3;
-                let (mut lo, mut hi) = (m_box.min, (mass_hi_kg * 1e3).min(m_box.max));
-                if p_kpa(lo)? >= target {
-                    return Ok(lo * 1e-3);
-                }
-                if p_kpa(hi)? <= target {
-                    return Ok(hi * 1e-3);
-                }
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if p_kpa(mid)? > target {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                Ok(0.5 * (lo + hi) * 1e-3)
+                let excess_kpa =
+                    |m_g: f64| Ok(net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle])? - target);
+                let bracket = [m_box.min, (mass_hi_kg * 1e3).min(m_box.max)];
+                Ok(solve::increasing_root(excess_kpa, bracket, Ends::Clamp, MASS_SOLVE)? * 1e-3)
             }
         }
     }
@@ -205,25 +178,17 @@ impl Plant {
                     let p_kpa = net_a.eval1(&[m_g, angle_deg])?;
                     Ok(net_b.eval1(&[m_g, p_kpa])?)
                 };
-                let (mut lo, mut hi) = (m_box.min, m_box.max);
-                if torque(lo)? > 0.0 || torque(hi)? < 0.0 {
-                    return Err(ActuatorError::Config(format!(
-                        "the plant has no free (zero-torque) state at {:.1} deg inside the nets' \
-                         mass range {:.3}..{:.3} g; give the initial mass",
-                        theta_rad.to_degrees(),
-                        m_box.min,
-                        m_box.max
-                    )));
-                }
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if torque(mid)? > 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                Ok(0.5 * (lo + hi) * 1e-3)
+                let bracket = [m_box.min, m_box.max];
+                let free_g = solve::increasing_root(torque, bracket, Ends::Refuse, MASS_SOLVE)
+                    .map_err(|e| match e {
+                        SolveError::Function(e) => e,
+                        _ => ActuatorError::NoFreeState {
+                            angle_deg: theta_rad.to_degrees(),
+                            mass_min_g: m_box.min,
+                            mass_max_g: m_box.max,
+                        },
+                    })?;
+                Ok(free_g * 1e-3)
             }
         }
     }

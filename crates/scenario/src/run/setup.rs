@@ -10,6 +10,7 @@ use softleg_actuator::{
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
+use softleg_pneumatics::Thermal;
 use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, g_to_kg, kpa_to_pa, per_kpa_to_per_pa};
 use softleg_units::{Finite, NonNegative, Positive, Quantity};
 
@@ -172,7 +173,9 @@ fn channel(
         Arc::clone(&assets.net_c.net),
         Arc::clone(&assets.net_b.net),
         initial_mass_kg.get(),
-        shared.gas.temp_k,
+        Thermal::Isothermal {
+            temp_k: shared.gas.temp_k,
+        },
         shared.gas.p_atm_pa,
         shared.errors,
         shared.policy,
