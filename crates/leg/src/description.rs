@@ -2,6 +2,8 @@
 
 use std::path::Path;
 
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
+
 use crate::LegError;
 
 /// A primitive shape of a link, in the link's frame.
@@ -42,6 +44,13 @@ pub struct Visual {
     pub rpy: [f64; 3],
     /// The shape.
     pub shape: Shape,
+}
+
+impl Visual {
+    /// The shape's frame in its link's frame.
+    pub fn link_from_visual(&self) -> IsometryMatrix3<f64> {
+        pose_from_origin(self.xyz, self.rpy)
+    }
 }
 
 /// A link's mass properties and shapes.
@@ -95,6 +104,13 @@ pub struct JointSpec {
     pub friction: f64,
     /// Effort limit, N m (URDF `<limit effort>`); servos are clamped to it.
     pub effort_nm: f64,
+}
+
+impl JointSpec {
+    /// The child link's frame in the parent link's frame at zero angle (the joint's origin).
+    pub fn parent_from_child_at_zero(&self) -> IsometryMatrix3<f64> {
+        pose_from_origin(self.xyz, self.rpy)
+    }
 }
 
 /// A checked description: links and joints in tree order, the root first.
@@ -291,17 +307,8 @@ fn link_spec(l: &urdf_rs::Link) -> Result<LinkSpec, String> {
         [i.ixy, i.iyy, i.iyz],
         [i.ixz, i.iyz, i.izz],
     ];
-    let r = rotation_matrix(l.inertial.origin.rpy.0);
-    // Inertia in the link frame: R I R^T.
-    let mut inertia = [[0.0; 3]; 3];
-    for (a, row) in inertia.iter_mut().enumerate() {
-        for (b, v) in row.iter_mut().enumerate() {
-            *v = (0..3)
-                .map(|p| (0..3).map(|q| r[a][p] * local[p][q] * r[b][q]).sum::<f64>())
-                .sum();
-        }
-    }
-    let eigen = nalgebra::Matrix3::from_fn(|a, b| inertia[a][b]).symmetric_eigen();
+    let inertia = turn_inertia(&rotation_from_rpy(l.inertial.origin.rpy.0), &local);
+    let eigen = Matrix3::from_fn(|a, b| inertia[a][b]).symmetric_eigen();
     let mut e: Vec<f64> = eigen.eigenvalues.iter().copied().collect();
     e.sort_by(f64::total_cmp);
     if !e.iter().all(|v| v.is_finite()) || e[0] <= 0.0 {
@@ -349,14 +356,34 @@ fn link_spec(l: &urdf_rs::Link) -> Result<LinkSpec, String> {
     })
 }
 
-/// URDF roll-pitch-yaw to a rotation matrix: `Rz(yaw) Ry(pitch) Rx(roll)`.
-pub fn rotation_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
-    let (sr, cr) = rpy[0].sin_cos();
-    let (sp, cp) = rpy[1].sin_cos();
-    let (sy, cy) = rpy[2].sin_cos();
-    [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
+/// URDF roll-pitch-yaw (rad) as the rotation of the frame it turns, in its parent's frame:
+/// `Rz(yaw) Ry(pitch) Rx(roll)` (nalgebra's Euler angles are URDF's). The one place the
+/// convention is written.
+pub fn rotation_from_rpy(rpy: [f64; 3]) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2])
+}
+
+/// A URDF `<origin xyz rpy>` as the pose of the frame it places, in its parent's frame.
+pub fn pose_from_origin(xyz: [f64; 3], rpy: [f64; 3]) -> IsometryMatrix3<f64> {
+    IsometryMatrix3::from_parts(Translation3::from(xyz), rotation_from_rpy(rpy))
+}
+
+/// An inertia tensor given in a body's frame, in the frame `frame_from_body` turns it into:
+/// `R I R^T`, summed term by term in this order (the order the shipped results were computed in).
+pub(crate) fn turn_inertia(
+    frame_from_body: &Rotation3<f64>,
+    inertia: &[[f64; 3]; 3],
+) -> [[f64; 3]; 3] {
+    let r = frame_from_body.matrix();
+    [0, 1, 2].map(|a| {
+        [0, 1, 2].map(|b| {
+            (0..3)
+                .map(|p| {
+                    (0..3)
+                        .map(|q| r[(a, p)] * inertia[p][q] * r[(b, q)])
+                        .sum::<f64>()
+                })
+                .sum()
+        })
+    })
 }

@@ -1,8 +1,9 @@
 //! The leg in 3D: an entity tree that mirrors the URDF, shapes, actuators, torques, the centre of
 //! mass and the line of gravity.
 
+use nalgebra::IsometryMatrix3;
 use rerun::{RecordingStream, RecordingStreamResult};
-use softleg_leg::description::{Shape, rotation_matrix};
+use softleg_leg::description::Shape;
 use softleg_leg::{Leg, LegDescription, LinkId};
 use softleg_scenario::Frame;
 
@@ -17,8 +18,8 @@ pub struct Leg3d {
     link_paths: Vec<String>,
     /// Parent link of each link (None for the root).
     parents: Vec<Option<usize>>,
-    /// Visuals of each link: (entity path, xyz, rpy, shape).
-    visuals: Vec<(String, [f64; 3], [f64; 3], Shape)>,
+    /// Visuals of each link: (entity path, the shape's frame in its link's, shape).
+    visuals: Vec<(String, IsometryMatrix3<f64>, Shape)>,
     /// Actuated joints: (name, parent link, child link).
     actuated: Vec<(String, usize, usize)>,
 }
@@ -27,9 +28,13 @@ fn v32(v: [f64; 3]) -> [f32; 3] {
     v.map(|x| x as f32)
 }
 
-/// A rotation matrix (rows) as Rerun's column-major 3x3.
-fn mat_cols(r: [[f64; 3]; 3]) -> [[f32; 3]; 3] {
-    [0, 1, 2].map(|c| [r[0][c] as f32, r[1][c] as f32, r[2][c] as f32])
+/// A pose as Rerun's transform (translation and column-major 3x3).
+fn transform(pose: &IsometryMatrix3<f64>) -> rerun::Transform3D {
+    let m = pose.rotation.matrix();
+    rerun::Transform3D::from_translation_mat3x3(
+        v32(pose.translation.vector.into()),
+        [0, 1, 2].map(|c| [0, 1, 2].map(|r| m[(r, c)] as f32)),
+    )
 }
 
 fn pressure_color(p_kpa: f64) -> [u8; 3] {
@@ -66,8 +71,7 @@ impl Leg3d {
             for (v, visual) in link.visuals.iter().enumerate() {
                 visuals.push((
                     format!("{}/visual_{v}", link_paths[k]),
-                    visual.xyz,
-                    visual.rpy,
+                    visual.link_from_visual(),
                     visual.shape.clone(),
                 ));
             }
@@ -95,14 +99,8 @@ impl Leg3d {
             &rerun::Boxes3D::from_centers_and_half_sizes([[0.1, 0.0, -0.005]], [[0.6, 0.3, 0.005]])
                 .with_colors([[200, 200, 200]]),
         )?;
-        for (path, xyz, rpy, shape) in &self.visuals {
-            rec.log_static(
-                path.as_str(),
-                &rerun::Transform3D::from_translation_mat3x3(
-                    v32(*xyz),
-                    mat_cols(rotation_matrix(*rpy)),
-                ),
-            )?;
+        for (path, link_from_visual, shape) in &self.visuals {
+            rec.log_static(path.as_str(), &transform(link_from_visual))?;
             let color = [170, 170, 190];
             match shape {
                 Shape::Box { size } => rec.log_static(
@@ -140,53 +138,44 @@ impl Leg3d {
     ) -> RecordingStreamResult<()> {
         // Each link relative to its parent: parent_from_link = parent_from_world * world_from_link.
         for (k, path) in self.link_paths.iter().enumerate() {
-            let (p, r) = leg.link_pose(LinkId(k));
-            let (t, m) = match self.parents[k] {
-                Some(parent) => {
-                    let (pp, rp) = leg.link_pose(LinkId(parent));
-                    let d = [p[0] - pp[0], p[1] - pp[1], p[2] - pp[2]];
-                    // rp^T d and rp^T r.
-                    let t = [0, 1, 2].map(|a| (0..3).map(|b| rp[b][a] * d[b]).sum::<f64>());
-                    let mut m = [[0.0; 3]; 3];
-                    for (a, row) in m.iter_mut().enumerate() {
-                        for (c, cell) in row.iter_mut().enumerate() {
-                            *cell = (0..3).map(|b| rp[b][a] * r[b][c]).sum();
-                        }
-                    }
-                    (t, m)
-                }
-                None => (p, r),
+            let world_from_link = leg.world_from_link(LinkId(k));
+            let parent_from_link = match self.parents[k] {
+                Some(parent) => leg
+                    .world_from_link(LinkId(parent))
+                    .inv_mul(&world_from_link),
+                None => world_from_link,
             };
-            rec.log(
-                path.as_str(),
-                &rerun::Transform3D::from_translation_mat3x3(v32(t), mat_cols(m)),
-            )?;
+            rec.log(path.as_str(), &transform(&parent_from_link))?;
         }
         for (i, (joint, parent, child)) in self.actuated.iter().enumerate() {
             let Some(state) = frame.actuators.get(i) else {
                 continue;
             };
-            let (origin, rc) = leg.link_pose(LinkId(*child));
-            let (parent_origin, _) = leg.link_pose(LinkId(*parent));
+            let world_from_child = leg.world_from_link(LinkId(*child));
+            let origin: [f64; 3] = world_from_child.translation.vector.into();
+            let parent_origin = leg.world_from_link(LinkId(*parent)).translation.vector;
             // The airbag: from a point on the parent towards its own origin, through the joint,
-            // to a point up the child.
+            // to a point up the child (along its z axis, the segment's length in the URDF).
             let back: Vec<f64> = (0..3).map(|a| parent_origin[a] - origin[a]).collect();
             let len = back.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-9);
             let reach = len.min(0.12);
             let a = [0, 1, 2].map(|k| origin[k] + back[k] / len * reach);
-            let b = [0, 1, 2].map(|k| origin[k] + rc[k][2] * 0.12);
+            let up = world_from_child.rotation.matrix().column(2);
+            let b = [0, 1, 2].map(|k| origin[k] + up[k] * 0.12);
             rec.log(
                 format!("world/actuators/{joint}"),
                 &rerun::LineStrips3D::new([[v32(a), v32(origin), v32(b)]])
                     .with_radii([0.025])
                     .with_colors([pressure_color(state.pressure_kpa)]),
             )?;
-            // The torque about the joint axis (y in the leg's frames), scaled.
-            let axis = [rc[0][1], rc[1][1], rc[2][1]];
-            let tau = state.torque_nm * ARROW_M_PER_NM;
+            // The torque about the joint's axis as the URDF gives it, scaled.
+            let Ok(id) = leg.joint(joint) else {
+                continue;
+            };
+            let arrow = leg.joint_axis_world(id) * (state.torque_nm * ARROW_M_PER_NM);
             rec.log(
                 format!("world/torques/{joint}"),
-                &rerun::Arrows3D::from_vectors([v32(axis.map(|x| x * tau))])
+                &rerun::Arrows3D::from_vectors([v32(arrow.into())])
                     .with_origins([v32(origin)])
                     .with_colors([[214, 39, 40]]),
             )?;

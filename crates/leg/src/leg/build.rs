@@ -5,7 +5,7 @@
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-use super::{JointInfo, Leg, LinkInfo, rotation_from_rpy, v3};
+use super::{JointInfo, Leg, LinkInfo, rapier_pose, v3};
 use crate::description::{JointKind, LegDescription};
 use crate::{LegConfig, LegError};
 
@@ -173,7 +173,7 @@ fn insert_bodies(
                 .iter()
                 .position(|l| l.name == j.parent)
                 .unwrap_or(0);
-            poses[parent] * Pose::from_parts(v3(j.xyz), rotation_from_rpy(j.rpy))
+            poses[parent] * rapier_pose(&j.parent_from_child_at_zero())
         };
         poses.push(pose);
         let i = link.inertia;
@@ -221,7 +221,11 @@ fn insert_joints(
         };
         let (parent, child) = (index_of(&j.parent), index_of(&j.child));
         let to_axis = Rotation::from_rotation_arc(Vector::X, v3(j.axis).normalize());
-        let frame1 = Pose::from_parts(v3(j.xyz), rotation_from_rpy(j.rpy) * to_axis);
+        let parent_from_child = rapier_pose(&j.parent_from_child_at_zero());
+        let frame1 = Pose::from_parts(
+            parent_from_child.translation,
+            parent_from_child.rotation * to_axis,
+        );
         let frame2 = Pose::from_rotation(to_axis);
         let locked = match j.kind {
             JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,

@@ -1,33 +1,37 @@
 //! Poses and mass properties at the current posture: link frames, centres of mass, the gravity
 //! torque about a joint, and the mechanical energy.
 
+use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Translation3, Vector3};
+
 use super::{JointId, Leg, LinkId, a3};
+use crate::description::turn_inertia;
 
 impl Leg {
-    /// World pose of a link frame: position (m) and rotation matrix (columns are the link's axes).
-    pub fn link_pose(&self, link: LinkId) -> ([f64; 3], [[f64; 3]; 3]) {
+    /// A link's frame in the world frame, as Rapier has it: its translation, and its rotation
+    /// as the matrix of Rapier's single-precision quaternion (columns: the link's axes). Rapier
+    /// is `f32`; the matrix is formed in `f32` and widened exactly.
+    pub fn world_from_link(&self, link: LinkId) -> IsometryMatrix3<f64> {
         let Some(rb) = self.world.bodies.get(self.links[link.0].body) else {
-            return (
-                [0.0; 3],
-                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            );
+            return IsometryMatrix3::identity();
         };
         let m = rapier3d::math::Matrix::from_quat(*rb.rotation());
-        let c = [a3(m.x_axis), a3(m.y_axis), a3(m.z_axis)];
-        (
-            a3(rb.translation()),
-            [
-                [c[0][0], c[1][0], c[2][0]],
-                [c[0][1], c[1][1], c[2][1]],
-                [c[0][2], c[1][2], c[2][2]],
-            ],
+        let columns = [m.x_axis, m.y_axis, m.z_axis].map(|c| Vector3::from(a3(c)));
+        IsometryMatrix3::from_parts(
+            Translation3::from(a3(rb.translation())),
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&columns)),
         )
+    }
+
+    /// A joint's axis in the world frame: the URDF's `<axis>` (given in the child link's frame)
+    /// turned by the child's pose. A positive joint torque turns the child about it.
+    pub fn joint_axis_world(&self, joint: JointId) -> Vector3<f64> {
+        let j = &self.joints[joint.0];
+        self.world_from_link(LinkId(j.child)).rotation * Vector3::from(j.axis_child)
     }
 
     /// World position of a point given in a link's frame.
     pub fn point_world(&self, link: LinkId, local: [f64; 3]) -> [f64; 3] {
-        let (p, r) = self.link_pose(link);
-        [0, 1, 2].map(|a| p[a] + (0..3).map(|b| r[a][b] * local[b]).sum::<f64>())
+        (self.world_from_link(link) * Point3::from(local)).into()
     }
 
     /// World position of a link's centre of mass.
@@ -45,8 +49,8 @@ impl Leg {
     /// the posture against gravity when nothing moves (quasi-static gravity compensation).
     pub fn gravity_torque_nm(&self, joint: JointId) -> f64 {
         let j = &self.joints[joint.0];
-        let (origin, r) = self.link_pose(LinkId(j.child));
-        let axis = [0, 1, 2].map(|a| (0..3).map(|b| r[a][b] * j.axis_child[b]).sum::<f64>());
+        let origin = self.world_from_link(LinkId(j.child)).translation.vector;
+        let axis = self.joint_axis_world(joint);
         let g = self.gravity_m_s2;
         let mut tau = 0.0;
         for k in 1..self.links.len() {
@@ -64,15 +68,9 @@ impl Leg {
             if !beyond {
                 continue;
             }
-            let c = self.link_com(LinkId(k));
-            let d = [c[0] - origin[0], c[1] - origin[1], c[2] - origin[2]];
-            let f = [0.0, 0.0, -self.links[k].mass_kg * g];
-            let moment = [
-                d[1] * f[2] - d[2] * f[1],
-                d[2] * f[0] - d[0] * f[2],
-                d[0] * f[1] - d[1] * f[0],
-            ];
-            tau += (0..3).map(|a| moment[a] * axis[a]).sum::<f64>();
+            let d = Vector3::from(self.link_com(LinkId(k))) - origin;
+            let f = Vector3::new(0.0, 0.0, -self.links[k].mass_kg * g);
+            tau += d.cross(&f).dot(&axis);
         }
         tau
     }
@@ -101,21 +99,9 @@ impl Leg {
             };
             let v = a3(rb.linvel());
             let w = a3(rb.angvel());
-            let (_, r) = self.link_pose(LinkId(k));
-            // I_world = R I R^T
-            let mut iw = [0.0; 3];
-            for a in 0..3 {
-                for b in 0..3 {
-                    let iab: f64 = (0..3)
-                        .map(|p| {
-                            (0..3)
-                                .map(|q| r[a][p] * link.inertia[p][q] * r[b][q])
-                                .sum::<f64>()
-                        })
-                        .sum();
-                    iw[a] += iab * w[b];
-                }
-            }
+            let world_from_link = self.world_from_link(LinkId(k));
+            let i = turn_inertia(&world_from_link.rotation, &link.inertia);
+            let iw = [0, 1, 2].map(|a| (0..3).map(|b| i[a][b] * w[b]).sum::<f64>());
             let kinetic = 0.5 * link.mass_kg * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
                 + 0.5 * (0..3).map(|a| w[a] * iw[a]).sum::<f64>();
             energy += kinetic + link.mass_kg * self.gravity_m_s2 * self.link_com(LinkId(k))[2];

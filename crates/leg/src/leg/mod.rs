@@ -5,10 +5,11 @@ mod mass;
 
 use std::path::Path;
 
-use rapier3d::math::{Rotation, Vector};
+use nalgebra::{IsometryMatrix3, Rotation3};
+use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-use crate::description::{LegDescription, rotation_matrix};
+use crate::description::LegDescription;
 use crate::{JointTorque, LegError};
 
 /// Index of a joint of the leg (see [`Leg::joint`]).
@@ -130,9 +131,16 @@ fn v3(a: [f64; 3]) -> Vector {
 fn a3(v: Vector) -> [f64; 3] {
     [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
 }
-fn rotation_from_rpy(rpy: [f64; 3]) -> Rotation {
-    let m = rotation_matrix(rpy);
-    let cols = [0, 1, 2].map(|c| Vector::new(m[0][c] as f32, m[1][c] as f32, m[2][c] as f32));
+/// A pose in Rapier's single precision: the rotation goes through its matrix, rounded to `f32`.
+fn rapier_pose(pose: &IsometryMatrix3<f64>) -> Pose {
+    Pose::from_parts(
+        v3(pose.translation.vector.into()),
+        rapier_rotation(&pose.rotation),
+    )
+}
+fn rapier_rotation(rotation: &Rotation3<f64>) -> Rotation {
+    let m = rotation.matrix();
+    let cols = [0, 1, 2].map(|c| Vector::new(m[(0, c)] as f32, m[(1, c)] as f32, m[(2, c)] as f32));
     Rotation::from_mat3(&rapier3d::math::Matrix::from_cols(
         cols[0], cols[1], cols[2],
     ))

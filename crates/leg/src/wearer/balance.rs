@@ -62,7 +62,7 @@ impl Balance {
         let total = m_rest + m_trunk;
         let ankle_x = leg.point_world(self.shank, [0.0; 3])[0];
         let target_x = ankle_x + self.line_forward_of_ankle_m;
-        let (hip_origin, _) = leg.link_pose(self.trunk);
+        let hip_origin = leg.world_from_link(self.trunk).translation.vector;
         // Trunk centre of mass in its frame: x = hip_x + cx cos(phi) + cz sin(phi), with phi the
         // trunk's absolute lean (every joint turns about +y).
         let [cx, _, cz] = g.links[self.trunk.0].com_m;
@@ -102,9 +102,9 @@ impl Balance {
 
     /// The trunk's absolute lean from vertical, rad (positive forward).
     pub fn absolute_lean(&self, leg: &Leg) -> f64 {
-        let (_, r) = leg.link_pose(self.trunk);
+        let r = leg.world_from_link(self.trunk).rotation;
         // The trunk's z axis is the third column; its lean is atan2(x, z).
-        r[0][2].atan2(r[2][2])
+        r[(0, 2)].atan2(r[(2, 2)])
     }
 
     /// Centre of pressure forward of the ankle: the ankle's holding torque over the total weight
