@@ -3,6 +3,7 @@
 //! and what the run records of it.
 
 use softleg_actuator::{ActuatorEvent, AirLedger, Command, Controller, Estimator, SoftActuator};
+use softleg_leg::paper::Coupling;
 use softleg_leg::{JointId, ThetaMap};
 
 use crate::file::CouplingSource;
@@ -17,6 +18,8 @@ pub(crate) enum Setpoint {
         leader: usize,
         /// What of it is followed.
         source: CouplingSource,
+        /// Which of knee and ankle follows, decided once at set-up.
+        coupling: Coupling,
     },
 }
 

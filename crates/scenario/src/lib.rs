@@ -38,7 +38,7 @@ pub use series::Series;
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};
 
-use softleg_leg::{ThetaMap, paper};
+use softleg_leg::ThetaMap;
 
 /// The README's Rust examples, run as doctests.
 #[doc = include_str!("../../../README.md")]
@@ -52,17 +52,6 @@ pub fn theta_map(joint: &str) -> Option<ThetaMap> {
         "ankle" => Some(ThetaMap::ANKLE),
         _ => None,
     }
-}
-
-/// The paper's coupling (Eq. 25) from one joint's bending angle to the other's, rad.
-pub(crate) fn paper_coupling(leader_joint: &str, leader_rad: f64) -> f64 {
-    let deg = leader_rad.to_degrees();
-    let follower = if leader_joint == "knee" {
-        paper::coupled_ankle_deg(deg)
-    } else {
-        paper::coupled_knee_deg(deg)
-    };
-    follower.to_radians()
 }
 
 /// What can go wrong loading or running a scenario.

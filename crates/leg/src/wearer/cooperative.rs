@@ -7,7 +7,8 @@
 //! clamped).
 
 use super::{Balance, Servo, Wearer};
-use crate::{JointId, Leg, LegError, ThetaMap, paper};
+use crate::paper::Coupling;
+use crate::{JointId, Leg, LegError};
 
 /// A wearer servo on a joint that no actuator drives: it follows the paper's ankle-knee
 /// coupling from the other joint's angle (or the wearer's intent for it), with the weight beyond
@@ -18,8 +19,8 @@ pub struct CouplingServo {
     pub joint: JointId,
     /// The joint whose angle it follows.
     pub leader: JointId,
-    /// `true` for the ankle following the knee, `false` for the knee following the ankle.
-    pub ankle_follows_knee: bool,
+    /// Which of knee and ankle it is, and so the rule it follows the leader by.
+    pub coupling: Coupling,
     /// The servo.
     pub servo: Servo,
     /// The wearer's reaction time: the leader's angle reaches the servo through a first-order
@@ -56,21 +57,10 @@ impl CouplingServo {
                 .lagged
                 .unwrap_or((leg.q(self.leader), leg.qdot(self.leader))),
         };
-        if self.ankle_follows_knee {
-            let alpha = ThetaMap::KNEE.theta(lead_q).to_degrees();
-            let beta = paper::coupled_ankle_deg(alpha).to_radians();
-            (
-                ThetaMap::ANKLE.q(beta),
-                ThetaMap::ANKLE.sign * paper::COUPLING_S * ThetaMap::KNEE.theta_dot(lead_qdot),
-            )
-        } else {
-            let beta = ThetaMap::ANKLE.theta(lead_q).to_degrees();
-            let alpha = paper::coupled_knee_deg(beta);
-            (
-                ThetaMap::KNEE.q(alpha.to_radians()),
-                ThetaMap::KNEE.sign * ThetaMap::ANKLE.theta_dot(lead_qdot) / paper::COUPLING_S,
-            )
-        }
+        let (leader, follower) = (self.coupling.leader_map(), self.coupling.follower_map());
+        let theta = self.coupling.follower_rad(leader.theta(lead_q));
+        let rate = self.coupling.follower_rate(leader.theta_dot(lead_qdot));
+        (follower.q(theta), follower.sign * rate)
     }
 }
 
@@ -121,10 +111,10 @@ impl Cooperative {
         let balance = Balance::for_leg(leg)?;
         let knee = leg.joint("knee")?;
         let ankle = leg.joint("ankle")?;
-        let coupled = |joint, leader, ankle_follows_knee| CouplingServo {
+        let coupled = |joint, leader, coupling| CouplingServo {
             joint,
             leader,
-            ankle_follows_knee,
+            coupling,
             servo: config.servo,
             lag_s: config.reaction_lag_s,
             lagged: None,
@@ -132,12 +122,12 @@ impl Cooperative {
         };
         let (mut holds, mut servos) = (Vec::new(), Vec::new());
         match (actuated.contains(&knee), actuated.contains(&ankle)) {
-            (true, false) => servos.push(coupled(ankle, knee, true)),
-            (false, true) => servos.push(coupled(knee, ankle, false)),
+            (true, false) => servos.push(coupled(ankle, knee, Coupling::AnkleFollowsKnee)),
+            (false, true) => servos.push(coupled(knee, ankle, Coupling::KneeFollowsAnkle)),
             (true, true) => {}
             (false, false) => {
                 holds.push((knee, leg.q(knee)));
-                servos.push(coupled(ankle, knee, true));
+                servos.push(coupled(ankle, knee, Coupling::AnkleFollowsKnee));
             }
         }
         for &(j, _) in &holds {

@@ -3,10 +3,10 @@
 use softleg_actuator::{ActuatorSignals, ControlContext};
 
 use super::Simulation;
+use crate::ScenarioError;
 use crate::channel::{Channel, Setpoint, Tick};
 use crate::file::{CouplingSource, Feedback};
 use crate::summary::Event;
-use crate::{ScenarioError, paper_coupling};
 
 /// What every channel's set-point may draw on this period: each channel's own set-point now,
 /// the angle it fed back last period, and the wearer's intent now.
@@ -69,10 +69,12 @@ impl Simulation<'_> {
             ch.state.setpoint_rad = s.setpoint_rad;
             ch.state.intent_rad = match (&ch.setpoint, leads.intent[i]) {
                 (_, Some(own_intent)) => own_intent,
-                (Setpoint::Coupled { leader, .. }, None) => {
-                    let lead_joint = self.scenario.file.actuators[*leader].joint.as_str();
-                    leads.intent[*leader].map_or(s.setpoint_rad, |a| paper_coupling(lead_joint, a))
-                }
+                (
+                    Setpoint::Coupled {
+                        leader, coupling, ..
+                    },
+                    None,
+                ) => leads.intent[*leader].map_or(s.setpoint_rad, |a| coupling.follower_rad(a)),
                 (Setpoint::Own(_), None) => s.setpoint_rad,
             };
             ch.actuator.command_flow(t, u);
@@ -101,13 +103,16 @@ impl Simulation<'_> {
             .map_err(|e| at(format!("estimator of '{}': {e}", ch.spec.joint)))?;
         let setpoint = match &ch.setpoint {
             Setpoint::Own(_) => leads.own[i].unwrap_or(ch.spec.start_rad),
-            Setpoint::Coupled { leader, source } => {
+            Setpoint::Coupled {
+                leader,
+                source,
+                coupling,
+            } => {
                 let lead = match source {
                     CouplingSource::Command => leads.own[*leader],
                     CouplingSource::Feedback => Some(leads.fed_back[*leader]),
                 };
-                let lead_joint = self.scenario.file.actuators[*leader].joint.as_str();
-                lead.map_or(ch.spec.start_rad, |a| paper_coupling(lead_joint, a))
+                lead.map_or(ch.spec.start_rad, |a| coupling.follower_rad(a))
             }
         };
         let measured = match feedback {

@@ -18,7 +18,7 @@ use crate::file::{
     ScenarioFile,
 };
 use crate::scenario::Assets;
-use crate::{ScenarioError, paper_coupling, theta_map};
+use crate::{ScenarioError, theta_map};
 
 fn invalid(field: String, message: String) -> ScenarioError {
     ScenarioError::Invalid { field, message }
@@ -239,18 +239,31 @@ fn setpoint(
             )
         }
         CommandSpec::Coupled { to, follows } => {
-            // Validation made sure the leader has a command of its own.
+            // Validation made sure the leader has a command of its own, on the other of knee
+            // and ankle.
             let leader = f.actuators.iter().position(|b| &b.joint == to).unwrap_or(0);
             let (lead_target, lead_settled) = f.actuators[leader]
                 .command
                 .own_target()
                 .unwrap_or((f.actuators[leader].start_deg, 0.0));
+            let coupling =
+                softleg_leg::paper::Coupling::between(&a.joint, to).ok_or_else(|| {
+                    let i = f.actuators.iter().position(|b| b.joint == a.joint);
+                    invalid(
+                        format!("actuators[{}].command.to", i.unwrap_or(0)),
+                        format!(
+                            "the paper couples knee and ankle, not '{}' to '{to}'",
+                            a.joint
+                        ),
+                    )
+                })?;
             (
                 Setpoint::Coupled {
                     leader,
                     source: *follows,
+                    coupling,
                 },
-                paper_coupling(to, lead_target.to_radians()).to_degrees(),
+                coupling.follower_rad(lead_target.to_radians()).to_degrees(),
                 lead_settled,
             )
         }
