@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
 use softleg_leg::wearer::Balance;
-use softleg_leg::{Leg, LegConfig, paper, statics};
+use softleg_leg::{Leg, LegConfig, ThetaMap, paper, statics};
 
 #[derive(Debug, Args)]
 pub struct StaticsArgs {
@@ -48,8 +48,8 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     let description = softleg_leg::read_urdf(&args.urdf)?;
     // The posture must be inside the URDF's joint limits, though the stops are off for statics.
     let (q_ankle, q_knee) = (
-        (90.0 - args.ankle_deg).to_radians(),
-        (args.knee_deg - 180.0).to_radians(),
+        ThetaMap::ANKLE.q_from_deg(args.ankle_deg),
+        ThetaMap::KNEE.q_from_deg(args.knee_deg),
     );
     for (name, q, flag, value) in [
         ("ankle", q_ankle, "--ankle-deg", args.ankle_deg),

@@ -37,8 +37,8 @@ fn statics_at(
         leg.joint("hip").unwrap(),
     );
     let (qa, qk) = (
-        (90.0 - ankle_deg).to_radians(),
-        (knee_deg - 180.0).to_radians(),
+        ThetaMap::ANKLE.q_from_deg(ankle_deg),
+        ThetaMap::KNEE.q_from_deg(knee_deg),
     );
     leg.set_posture(&[(a, qa), (k, qk)]).unwrap();
     let qh = Balance::for_leg(&leg).unwrap().hip_q(&leg).unwrap();

@@ -70,7 +70,27 @@ impl ThetaMap {
     }
     /// Joint coordinate at this bending angle.
     pub fn q(&self, theta_rad: f64) -> f64 {
-        (theta_rad - self.offset_rad) * self.sign
+        self.q_in(theta_rad, self.offset_rad)
+    }
+    /// Joint coordinate (rad) at a bending angle given in degrees. The offset comes off in
+    /// degrees, where the shipped maps' are whole (180 and 90), so a posture given in degrees
+    /// is rounded once, on its way to radians:
+    ///
+    /// ```
+    /// use softleg_plugin::ThetaMap;
+    /// // beta = 75 deg is q = 90 - 75 = 15 deg, to the last bit...
+    /// assert_eq!(ThetaMap::ANKLE.q_from_deg(75.0), 15_f64.to_radians());
+    /// // ...which the map in radians misses by one.
+    /// assert_ne!(ThetaMap::ANKLE.q(75_f64.to_radians()), 15_f64.to_radians());
+    /// assert_eq!(ThetaMap::KNEE.q_from_deg(120.0), (-60_f64).to_radians());
+    /// ```
+    pub fn q_from_deg(&self, theta_deg: f64) -> f64 {
+        self.q_in(theta_deg, self.offset_rad.to_degrees())
+            .to_radians()
+    }
+    /// The inverse map in the unit of `theta` and `offset`.
+    fn q_in(&self, theta: f64, offset: f64) -> f64 {
+        (theta - offset) * self.sign
     }
     /// Bending rate at this joint rate.
     pub fn theta_dot(&self, qdot_rad_s: f64) -> f64 {
