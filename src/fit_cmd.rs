@@ -7,12 +7,12 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
-use sha2::{Digest, Sha256};
 use softleg_bench::BenchLog;
 use softleg_fit::evaluate::{Metrics, metrics};
 use softleg_fit::paper::{PAPER_NETS, Quantity, ReportRow, dataset};
 use softleg_fit::{FitAllConfig, fit_all};
 use softleg_nets::NetFile;
+use softleg_scenario::sha256_hex;
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
@@ -73,14 +73,6 @@ pub struct EvalArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-}
-
-/// SHA-256 of some bytes, hex.
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 pub fn fit(args: FitArgs) -> Result<()> {
