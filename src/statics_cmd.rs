@@ -1,22 +1,22 @@
 //! `softleg statics`: the torques that hold a posture, multibody beside the paper's formulas.
 
-use softleg_units::Positive;
+use softleg_units::{Finite, Positive};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
 use softleg_leg::wearer::Balance;
-use softleg_leg::{Leg, LegConfig, paper, statics};
+use softleg_leg::{Leg, LegConfig, ThetaMap, paper, statics};
 
 #[derive(Debug, Args)]
 pub struct StaticsArgs {
     /// Interior knee angle alpha, deg (40 = deepest squat, 180 = straight).
     #[arg(long, allow_negative_numbers = true)]
-    knee_deg: f64,
+    knee_deg: Finite,
     /// Ankle angle beta, the tibia to the horizontal, deg (60 = deepest squat).
     #[arg(long, allow_negative_numbers = true)]
-    ankle_deg: f64,
+    ankle_deg: Finite,
     /// Payload mass, kg (default: the URDF's payload link, 45 kg).
     #[arg(long, allow_negative_numbers = true)]
     payload_kg: Option<Positive>,
@@ -32,14 +32,7 @@ pub struct StaticsArgs {
 }
 
 pub fn run(args: StaticsArgs) -> Result<()> {
-    for (flag, v) in [
-        ("--knee-deg", args.knee_deg),
-        ("--ankle-deg", args.ankle_deg),
-    ] {
-        if !v.is_finite() {
-            bail!("{flag} must be a number, got {v}");
-        }
-    }
+    let (knee_deg, ankle_deg) = (args.knee_deg.get(), args.ankle_deg.get());
     let config = LegConfig {
         payload_kg: args.payload_kg,
         segment_mass_fraction_of_payload: args
@@ -51,12 +44,12 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     let description = softleg_leg::read_urdf(&args.urdf)?;
     // The posture must be inside the URDF's joint limits, though the stops are off for statics.
     let (q_ankle, q_knee) = (
-        (90.0 - args.ankle_deg).to_radians(),
-        (args.knee_deg - 180.0).to_radians(),
+        ThetaMap::ANKLE.q_from_deg(ankle_deg),
+        ThetaMap::KNEE.q_from_deg(knee_deg),
     );
     for (name, q, flag, value) in [
-        ("ankle", q_ankle, "--ankle-deg", args.ankle_deg),
-        ("knee", q_knee, "--knee-deg", args.knee_deg),
+        ("ankle", q_ankle, "--ankle-deg", ankle_deg),
+        ("knee", q_knee, "--knee-deg", knee_deg),
     ] {
         let joint = description
             .joint(name)
@@ -83,12 +76,12 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     let on_foot = (heel..=toe).contains(&cop_m);
     // The paper's loads (Eq. 26, 30) in the joints' URDF signs: holding the knee extends it
     // (+q), holding the ankle pulls the tibia back (-q).
-    let knee_closed = paper::knee_load_nm(payload, args.ankle_deg);
+    let knee_closed = paper::knee_load_nm(payload, ankle_deg);
     let ankle_closed = -paper::ankle_load_nm(payload);
     if args.json {
         let value = json!({
-            "knee_deg": args.knee_deg,
-            "ankle_deg": args.ankle_deg,
+            "knee_deg": knee_deg,
+            "ankle_deg": ankle_deg,
             "payload_kg": payload,
             "segments": if args.massless_segments { "massless (1e-3 of the payload)" } else { "urdf" },
             "gravity_m_s2": leg.gravity_m_s2(),
@@ -106,8 +99,8 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     } else {
         println!(
             "knee {} deg, ankle {} deg, payload {payload} kg, {} segments; hip balanced at {:.2} deg",
-            args.knee_deg,
-            args.ankle_deg,
+            knee_deg,
+            ankle_deg,
             if args.massless_segments {
                 "massless"
             } else {

@@ -40,7 +40,7 @@ pub use series::Series;
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};
 
-use softleg_leg::{ThetaMap, paper};
+use softleg_leg::ThetaMap;
 
 /// The README's Rust examples, run as doctests.
 #[doc = include_str!("../../../README.md")]
@@ -54,17 +54,6 @@ pub fn theta_map(joint: &str) -> Option<ThetaMap> {
         "ankle" => Some(ThetaMap::ANKLE),
         _ => None,
     }
-}
-
-/// The paper's coupling (Eq. 25) from one joint's bending angle to the other's, rad.
-pub(crate) fn paper_coupling(leader_joint: &str, leader_rad: f64) -> f64 {
-    let deg = leader_rad.to_degrees();
-    let follower = if leader_joint == "knee" {
-        paper::coupled_ankle_deg(deg)
-    } else {
-        paper::coupled_knee_deg(deg)
-    };
-    follower.to_radians()
 }
 
 /// What can go wrong loading or running a scenario. Each variant's message says what and where;
@@ -83,7 +72,7 @@ pub enum ScenarioError {
     /// The scenario is not valid TOML, does not match the schema, or has a value its field's
     /// type refuses (the message names the field and the line).
     #[error(transparent)]
-    Parse(#[from] file::TomlError),
+    Parse(Box<file::TomlError>),
     /// Fields that contradict each other, or a value the run's set-up refuses (an angle outside
     /// the joint's range, a joint the leg does not have).
     #[error("{field}: {message}")]
@@ -98,10 +87,10 @@ pub enum ScenarioError {
     Serialize(#[source] toml::ser::Error),
     /// The leg's description is unusable, or the leg refused its set-up.
     #[error("leg")]
-    Leg(#[from] softleg_leg::LegError),
+    Leg(#[source] Box<softleg_leg::LegError>),
     /// A net's file is unusable (the net's error names the file).
     #[error(transparent)]
-    Net(#[from] softleg_nets::NetError),
+    Net(Box<softleg_nets::NetError>),
     /// An actuator (its plant or its estimator) failed partway through the run.
     #[error("at t = {time_s:.3} s: the {part} of the actuator on '{joint}'")]
     Actuator {
@@ -112,7 +101,7 @@ pub enum ScenarioError {
         /// `plant` or `estimator`.
         part: &'static str,
         /// Cause.
-        source: softleg_actuator::ActuatorError,
+        source: Box<softleg_actuator::ActuatorError>,
     },
     /// A controller failed.
     #[error("at t = {time_s:.3} s: controller '{controller}' of '{joint}'")]
@@ -124,7 +113,7 @@ pub enum ScenarioError {
         /// The controller's kind.
         controller: String,
         /// Cause.
-        source: softleg_actuator::ActuatorError,
+        source: Box<softleg_actuator::ActuatorError>,
     },
     /// A controller asked for a flow that is not a number.
     #[error(
@@ -139,15 +128,6 @@ pub enum ScenarioError {
         controller: String,
         /// What it asked for.
         flow_m3_s: f64,
-    },
-    /// The leg failed partway through the run (the wearer could not balance, a joint went
-    /// wrong).
-    #[error("at t = {time_s:.3} s: the leg")]
-    LegRun {
-        /// Simulated time, s.
-        time_s: f64,
-        /// Cause.
-        source: softleg_leg::LegError,
     },
     /// The simulation produced a value that is not a number, or a row that does not fit the
     /// series' declaration.
@@ -166,4 +146,22 @@ pub enum ScenarioError {
         /// Cause: the observer's own error type.
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+}
+
+impl From<file::TomlError> for ScenarioError {
+    fn from(e: file::TomlError) -> Self {
+        ScenarioError::Parse(Box::new(e))
+    }
+}
+
+impl From<softleg_leg::LegError> for ScenarioError {
+    fn from(e: softleg_leg::LegError) -> Self {
+        ScenarioError::Leg(Box::new(e))
+    }
+}
+
+impl From<softleg_nets::NetError> for ScenarioError {
+    fn from(e: softleg_nets::NetError) -> Self {
+        ScenarioError::Net(Box::new(e))
+    }
 }

@@ -30,16 +30,16 @@ impl ScenarioFile {
                     format!("joint '{}' has two actuators", a.joint),
                 );
             }
-            if let CommandSpec::Coupled { to, .. } = &a.command {
-                if self.leader(a).is_none() {
-                    return bad(
-                        field("command.to"),
-                        format!(
-                            "a coupled '{}' must follow the other of knee and ankle, which needs an actuator with a command of its own; got '{to}'",
-                            a.joint
-                        ),
-                    );
-                }
+            if let CommandSpec::Coupled { to, .. } = &a.command
+                && self.leader(a).is_none()
+            {
+                return bad(
+                    field("command.to"),
+                    format!(
+                        "a coupled '{}' must follow the other of knee and ankle, which needs an actuator with a command of its own; got '{to}'",
+                        a.joint
+                    ),
+                );
             }
             check_control_given_once(a, &field)?;
         }
@@ -52,10 +52,7 @@ impl ScenarioFile {
         let CommandSpec::Coupled { to, .. } = &a.command else {
             return None;
         };
-        let pair = matches!(
-            (a.joint.as_str(), to.as_str()),
-            ("ankle", "knee") | ("knee", "ankle")
-        );
+        let pair = softleg_leg::paper::Coupling::between(&a.joint, to).is_some();
         let index = self.actuators.iter().position(|b| &b.joint == to)?;
         let own = self.actuators[index].command.own_target().is_some();
         (pair && own).then_some(index)

@@ -240,7 +240,7 @@ impl<'a> Simulation<'a> {
                     time_s: t,
                     joint: ch.spec.joint.clone(),
                     part: "plant",
-                    source,
+                    source: Box::new(source),
                 });
             }
             ch.note_step();

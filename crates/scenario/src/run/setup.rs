@@ -17,7 +17,7 @@ use softleg_units::{Finite, NonNegative, Positive, Quantity};
 use crate::channel::{Channel, ChannelSpec, JointStats, LoopState, Setpoint};
 use crate::file::{ActuatorSpec, CommandSpec, ControlSpec, LoadMode, PlantKind, ScenarioFile};
 use crate::scenario::Assets;
-use crate::{ScenarioError, paper_coupling, theta_map};
+use crate::{ScenarioError, theta_map};
 
 fn invalid(field: String, message: String) -> ScenarioError {
     ScenarioError::Invalid { field, message }
@@ -281,12 +281,23 @@ fn setpoint(
                 .command
                 .own_target()
                 .unwrap_or((f.actuators[leader].start_deg.get(), 0.0));
+            let coupling =
+                softleg_leg::paper::Coupling::between(&a.joint, to).ok_or_else(|| {
+                    invalid(
+                        field("command.to"),
+                        format!(
+                            "the paper couples knee and ankle, not '{}' to '{to}'",
+                            a.joint
+                        ),
+                    )
+                })?;
             (
                 Setpoint::Coupled {
                     leader,
                     source: *follows,
+                    coupling,
                 },
-                paper_coupling(to, lead_target.to_radians()).to_degrees(),
+                coupling.follower_rad(lead_target.to_radians()).to_degrees(),
                 lead_settled,
             )
         }
