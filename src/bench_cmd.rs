@@ -7,8 +7,11 @@ use clap::{Args, Subcommand};
 use serde_json::json;
 use softleg_bench::calibration::calibration_table;
 use softleg_bench::{Actuator, BenchConfig, BenchLog, GasConditions, run_bench};
-use softleg_pneumatics::units::celsius_to_kelvin;
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal, integrate_mass};
+use softleg_units::convert::{
+    celsius_to_kelvin, g_to_kg, kg_to_g, kpa_to_pa, m3_to_dm3, pa_to_kpa,
+};
+use softleg_units::{NonNegative, Quantity};
 
 #[derive(Debug, Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -19,33 +22,33 @@ pub struct BenchArgs {
     /// Where to write the bench log (CSV; columns in the README).
     #[arg(long, value_name = "FILE.csv", required = true)]
     out: Option<PathBuf>,
-    /// Seed of the session's sensor biases and noise; the same seed gives the same bytes.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Number of samples (rows, one per 0.05 s). The paper's data set has 128.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = 128,
-        allow_negative_numbers = true
-    )]
-    samples: usize,
+    /// The session's protocol (TOML: any field of `softleg_bench::BenchConfig`, the rest at
+    /// their defaults); the flags below override it.
+    #[arg(long, value_name = "FILE.toml")]
+    protocol: Option<PathBuf>,
+    /// Seed of the session's sensor biases and noise; the same seed gives the same bytes
+    /// (default: the protocol's, 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of samples (rows, one per 0.05 s; default: the protocol's, 128, the paper's).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    samples: Option<usize>,
     /// Multiplies every sensor's white noise (0 for none).
     #[arg(
         long,
         value_name = "F",
-        default_value_t = 1.0,
+        default_value = "1",
         allow_negative_numbers = true
     )]
-    noise_scale: f64,
+    noise_scale: NonNegative,
     /// Multiplies every sensor's bias bound (0 for unbiased sensors).
     #[arg(
         long,
         value_name = "F",
-        default_value_t = 1.0,
+        default_value = "1",
         allow_negative_numbers = true
     )]
-    bias_scale: f64,
+    bias_scale: NonNegative,
 }
 
 #[derive(Debug, Subcommand)]
@@ -98,46 +101,33 @@ pub fn run(args: BenchArgs) -> Result<()> {
             let Some(out) = args.out else {
                 bail!("--out FILE.csv is required")
             };
-            generate(
-                &out,
-                args.seed,
-                args.samples,
-                args.noise_scale,
-                args.bias_scale,
-            )
+            let mut config = match &args.protocol {
+                Some(path) => {
+                    let text = std::fs::read_to_string(path)
+                        .with_context(|| format!("cannot read {}", path.display()))?;
+                    BenchConfig::from_toml(&text, &path.display().to_string())?
+                }
+                None => BenchConfig::default(),
+            };
+            config.seed = args.seed.unwrap_or(config.seed);
+            config.samples = args.samples.unwrap_or(config.samples);
+            generate(&out, config, args.noise_scale, args.bias_scale)
         }
     }
 }
 
 fn generate(
     out: &Path,
-    seed: u64,
-    samples: usize,
-    noise_scale: f64,
-    bias_scale: f64,
+    mut config: BenchConfig,
+    noise_scale: NonNegative,
+    bias_scale: NonNegative,
 ) -> Result<()> {
-    for (flag, v) in [("--noise-scale", noise_scale), ("--bias-scale", bias_scale)] {
-        if !(v.is_finite() && v >= 0.0) {
-            bail!("{flag} must be a non-negative number, got {v}");
-        }
-    }
-    let mut config = BenchConfig {
-        seed,
-        samples,
-        ..BenchConfig::default()
-    };
-    let s = &mut config.sensors;
-    for spec in [
-        &mut s.flow_dm3_s,
-        &mut s.p_gauge_kpa,
-        &mut s.p_atm_kpa,
-        &mut s.temp_c,
-        &mut s.torque_nm,
-        &mut s.angle_deg,
-    ] {
-        spec.noise_sd *= noise_scale;
-        spec.gain_bound *= bias_scale;
-        spec.offset_bound *= bias_scale;
+    let seed = config.seed;
+    let scaled = |q: NonNegative, by: NonNegative| q.map(|v| v * by.get());
+    for spec in config.sensors.specs_mut() {
+        spec.noise_sd = scaled(spec.noise_sd, noise_scale).context("--noise-scale")?;
+        spec.gain_bound = scaled(spec.gain_bound, bias_scale).context("--bias-scale")?;
+        spec.offset_bound = scaled(spec.offset_bound, bias_scale).context("--bias-scale")?;
     }
     let run = run_bench(&config).context("running the bench")?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -157,15 +147,15 @@ fn generate(
 fn point(angle_deg: f64, torque_nm: f64, temp_c: f64, p_atm_kpa: f64, json: bool) -> Result<()> {
     let gas = GasConditions {
         temp_k: celsius_to_kelvin(temp_c),
-        p_atm_pa: p_atm_kpa * 1e3,
+        p_atm_pa: kpa_to_pa(p_atm_kpa),
     };
     let state = Actuator::default_calibrated()
         .equilibrium(angle_deg.to_radians(), torque_nm, gas)
         .with_context(|| format!("no equilibrium at {angle_deg} deg and {torque_nm} N m"))?;
     let (mass_g, pressure_kpa, volume_dm3) = (
-        state.mass_kg * 1e3,
-        state.p_gauge_pa * 1e-3,
-        state.volume_m3 * 1e3,
+        kg_to_g(state.mass_kg),
+        pa_to_kpa(state.p_gauge_pa),
+        m3_to_dm3(state.volume_m3),
     );
     if json {
         let value = json!({
@@ -242,7 +232,7 @@ fn check(path: &Path) -> Result<()> {
     println!("  mass_g       {}", range(|r| r.mass_g));
     // Does the mass column follow from the others by Eq. 5?
     let samples: Vec<FlowSample> = rows.iter().map(|r| r.flow_sample()).collect();
-    let initial_kg = rows.first().map_or(0.0, |r| r.mass_g * 1e-3);
+    let initial_kg = rows.first().map_or(0.0, |r| g_to_kg(r.mass_g));
     let masses = integrate_mass(
         &samples,
         initial_kg,
@@ -253,7 +243,7 @@ fn check(path: &Path) -> Result<()> {
     let worst_g = rows
         .iter()
         .zip(&masses)
-        .map(|(r, m)| (r.mass_g - m * 1e3).abs())
+        .map(|(r, m)| (r.mass_g - kg_to_g(*m)).abs())
         .fold(0.0, f64::max);
     println!("  mass_g against Eq. 5 of the other columns: largest difference {worst_g:.6} g");
     Ok(())

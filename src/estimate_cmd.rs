@@ -1,5 +1,6 @@
 //! `softleg estimate`: a bench log through the sensorless estimator, as a lab would check it.
 
+use softleg_units::convert::{celsius_to_kelvin, g_to_kg, kg_to_g};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -43,7 +44,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
     );
     let thermal = match args.isothermal_c {
         Some(c) if c.is_finite() && c > -273.15 => Thermal::Isothermal {
-            temp_k: softleg_pneumatics::units::celsius_to_kelvin(c),
+            temp_k: celsius_to_kelvin(c),
         },
         Some(c) => bail!("--isothermal-c must be above -273.15, got {c}"),
         None => Thermal::Measured,
@@ -54,7 +55,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
     let mut estimator = Estimator::new(
         net_c,
         net_b,
-        first.mass_g * 1e-3,
+        g_to_kg(first.mass_g),
         thermal,
         first.flow_sample().p_atm_pa,
         SensorErrors::default(),
@@ -77,7 +78,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
             out,
             "{:.4},{:.5},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
             row.time_s,
-            mass_kg * 1e3,
+            kg_to_g(mass_kg),
             angle,
             torque,
             row.angle_deg,

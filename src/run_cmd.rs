@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use softleg_record::{RecordConfig, RrdRecorder};
 use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario, shipped};
-use softleg_units::convert::ms_to_s;
+use softleg_units::convert::{ms_to_s, s_to_ms};
 use softleg_units::{Positive, Quantity};
 
 #[derive(Debug, Args)]
@@ -164,7 +164,7 @@ fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
         s.name,
         s.steps,
         s.physics_dt_s,
-        s.wall_s * 1e3,
+        s_to_ms(s.wall_s),
         s.completed,
         s.completed_at_s
             .map_or(String::new(), |t| format!(" (at {t:.2} s)"))

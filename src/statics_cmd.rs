@@ -1,5 +1,6 @@
 //! `softleg statics`: the torques that hold a posture, multibody beside the paper's formulas.
 
+use softleg_units::convert::m_to_mm;
 use softleg_units::{Finite, Positive};
 use std::path::PathBuf;
 
@@ -118,14 +119,14 @@ pub fn run(args: StaticsArgs) -> Result<()> {
         println!("| hip | {q_hip:.4} | {:.3} | - |", tau[2]);
         println!(
             "centre of pressure {:.1} mm in front of the ankle ({}; foot {:.0} to {:.0} mm)",
-            cop_m * 1e3,
+            m_to_mm(cop_m),
             if on_foot {
                 "on the foot"
             } else {
                 "OFF THE FOOT"
             },
-            heel * 1e3,
-            toe * 1e3
+            m_to_mm(heel),
+            m_to_mm(toe)
         );
     }
     Ok(())

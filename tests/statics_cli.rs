@@ -76,7 +76,7 @@ fn statics_refuses_bad_input_on_one_line() {
                 "--payload-kg",
                 "-3",
             ],
-            "payload mass",
+            "--payload-kg",
         ),
         (
             vec![

@@ -1,5 +1,6 @@
 //! The controller's sensorless estimate of angle and torque.
 
+use softleg_units::convert::{kg_to_g, pa_to_kpa};
 use std::sync::Arc;
 
 use softleg_bench::BenchRow;
@@ -139,7 +140,7 @@ impl Estimator {
             p_atm_pa: self.p_atm_pa,
             temp_k,
         };
-        self.estimate(&reading, p * 1e-3)
+        self.estimate(&reading, pa_to_kpa(p))
     }
 
     /// Takes one row of a bench log: its readings are the sensors' own, so no sensor errors are
@@ -152,7 +153,7 @@ impl Estimator {
     /// Integrates the mass over `reading` and evaluates Net_C and Net_B at it and `p_kpa`.
     fn estimate(&mut self, reading: &FlowSample, p_kpa: f64) -> Result<Estimate, ActuatorError> {
         let mass_kg = self.integrator.push(reading)?;
-        let input = [mass_kg * 1e3, p_kpa];
+        let input = [kg_to_g(mass_kg), p_kpa];
         let mut out = [0.0];
         self.net_c
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;

@@ -114,8 +114,3 @@ impl From<softleg_bench::solve::SolveError<ActuatorError>> for ActuatorError {
         })
     }
 }
-
-/// Converts dm^3/min (the paper's flow unit) to m^3/s.
-pub fn dm3_min_to_m3_s(flow_dm3_min: f64) -> f64 {
-    softleg_pneumatics::units::dm3_min_to_m3_s(flow_dm3_min)
-}

@@ -1,5 +1,6 @@
 //! What turns air mass and bending angle into pressure and torque.
 
+use softleg_units::convert::{g_to_kg, kg_to_g, kpa_to_pa, pa_to_kpa};
 use std::sync::Arc;
 
 use softleg_bench::solve::{self, Ends, Method, SolveError};
@@ -99,7 +100,7 @@ impl Plant {
     ) -> Result<(f64, f64), ActuatorError> {
         match &self.model {
             PlantModel::Nets { net_a, net_b } => {
-                let mass_g = mass_kg * 1e3;
+                let mass_g = kg_to_g(mass_kg);
                 let mut out = [0.0];
                 net_a.eval_guarded(
                     &[mass_g, theta_rad.to_degrees()],
@@ -109,7 +110,7 @@ impl Plant {
                 )?;
                 let p_kpa = out[0];
                 net_b.eval_guarded(&[mass_g, p_kpa], &mut out, self.policy, count)?;
-                Ok((p_kpa * 1e3, out[0]))
+                Ok((kpa_to_pa(p_kpa), out[0]))
             }
             PlantModel::Surrogate(actuator) => {
                 let s = actuator.state(mass_kg, theta_rad, self.gas)?;
@@ -154,11 +155,16 @@ impl Plant {
             PlantModel::Nets { net_a, .. } => {
                 let [m_box, a_box] = [&net_a.inputs()[0], &net_a.inputs()[1]];
                 let angle = theta_rad.to_degrees().clamp(a_box.min, a_box.max);
-                let target = p_gauge_pa * 1e-3;
+                let target = pa_to_kpa(p_gauge_pa);
                 let excess_kpa =
                     |m_g: f64| Ok(net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle])? - target);
-                let bracket = [m_box.min, (mass_hi_kg * 1e3).min(m_box.max)];
-                Ok(solve::increasing_root(excess_kpa, bracket, Ends::Clamp, MASS_SOLVE)? * 1e-3)
+                let bracket = [m_box.min, kg_to_g(mass_hi_kg).min(m_box.max)];
+                Ok(g_to_kg(solve::increasing_root(
+                    excess_kpa,
+                    bracket,
+                    Ends::Clamp,
+                    MASS_SOLVE,
+                )?))
             }
         }
     }
@@ -188,7 +194,7 @@ impl Plant {
                             mass_max_g: m_box.max,
                         },
                     })?;
-                Ok(free_g * 1e-3)
+                Ok(g_to_kg(free_g))
             }
         }
     }

@@ -25,8 +25,10 @@ use std::convert::Infallible;
 use serde::{Deserialize, Serialize};
 use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL as MU, GAS_CONSTANT_J_PER_MOL_K as R};
 
-use crate::BenchError;
+use softleg_units::convert::{kg_to_g, pa_to_kpa};
+
 use crate::solve::{self, Ends, Method, SolveError};
+use crate::{BenchError, DomainError};
 
 /// The surrogate's parameters, in SI units. [`Default`] is the calibration to the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -181,9 +183,7 @@ impl Actuator {
         check_angle(angle_rad)?;
         check_gas(gas)?;
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(BenchError::OutOfDomain(format!(
-                "air mass must be positive, got {mass_kg} kg"
-            )));
+            return Err(DomainError::Mass { mass_kg }.into());
         }
         // Solve (P + Patm) g(P) = M R T / (mu A(theta)) for P; the left side rises strictly
         // from 0 at P = -Patm, so a bracket and Newton's method always find the one root.
@@ -191,13 +191,12 @@ impl Actuator {
         let h = |p: f64| (p + gas.p_atm_pa) * self.bulge(p) - target;
         let dh = |p: f64| self.bulge(p) + (p + gas.p_atm_pa) * self.bulge_slope_per_pa(p);
         let p = solve_pressure(h, dh, -gas.p_atm_pa, |e| match e {
-            SolveError::RootAbove { hi, .. } => BenchError::OutOfDomain(format!(
-                "{:.3} g of air at {:.1} deg needs more than {:.0} kPa gauge, beyond the model",
-                mass_kg * 1e3,
-                angle_rad.to_degrees(),
-                hi * 1e-3
-            )),
-            e => BenchError::OutOfDomain(format!("pressure solve: {e}")),
+            SolveError::RootAbove { hi, .. } => DomainError::PressureAbove {
+                mass_g: kg_to_g(mass_kg),
+                angle_deg: angle_rad.to_degrees(),
+                max_kpa: pa_to_kpa(hi),
+            },
+            e => DomainError::Solve(e),
         })?;
         Ok(ActuatorState {
             angle_rad,
@@ -219,9 +218,7 @@ impl Actuator {
         check_angle(angle_rad)?;
         check_gas(gas)?;
         if !torque_nm.is_finite() {
-            return Err(BenchError::OutOfDomain(format!(
-                "torque must be finite, got {torque_nm}"
-            )));
+            return Err(DomainError::Torque { torque_nm }.into());
         }
         // Solve A'(theta) G(P) = tau + tau_e(theta); G rises strictly from -1/kappa.
         let target = (torque_nm + self.elastic_torque_nm(angle_rad))
@@ -229,13 +226,11 @@ impl Actuator {
         let g = |p: f64| self.bulge_integral_pa(p) - target;
         let dg = |p: f64| self.bulge(p);
         let lo = -gas.p_atm_pa;
-        let p = solve_pressure(g, dg, lo, |_| {
-            BenchError::OutOfDomain(format!(
-                "{torque_nm:.2} N m at {:.1} deg needs a pressure outside {:.0}..{:.0} kPa gauge",
-                angle_rad.to_degrees(),
-                lo * 1e-3,
-                MAX_PRESSURE_PA * 1e-3
-            ))
+        let p = solve_pressure(g, dg, lo, |_| DomainError::NoEquilibrium {
+            torque_nm,
+            angle_deg: angle_rad.to_degrees(),
+            lo_kpa: pa_to_kpa(lo),
+            hi_kpa: pa_to_kpa(MAX_PRESSURE_PA),
         })?;
         Ok(ActuatorState {
             angle_rad,
@@ -265,25 +260,22 @@ fn check_angle(angle_rad: f64) -> Result<(), BenchError> {
     if angle_rad.is_finite() && angle_rad > 0.0 && angle_rad <= std::f64::consts::PI + 1e-9 {
         Ok(())
     } else {
-        Err(BenchError::OutOfDomain(format!(
-            "bending angle must be in (0, 180] deg, got {:.3} deg",
-            angle_rad.to_degrees()
-        )))
+        Err(DomainError::Angle {
+            angle_deg: angle_rad.to_degrees(),
+        }
+        .into())
     }
 }
 
 fn check_gas(gas: GasConditions) -> Result<(), BenchError> {
     if !(gas.temp_k.is_finite() && gas.temp_k > 0.0) {
-        return Err(BenchError::OutOfDomain(format!(
-            "temperature must be positive, got {} K",
-            gas.temp_k
-        )));
+        return Err(DomainError::Temperature { temp_k: gas.temp_k }.into());
     }
     if !(gas.p_atm_pa.is_finite() && gas.p_atm_pa > 0.0) {
-        return Err(BenchError::OutOfDomain(format!(
-            "atmospheric pressure must be positive, got {} Pa",
-            gas.p_atm_pa
-        )));
+        return Err(DomainError::Atmosphere {
+            p_atm_pa: gas.p_atm_pa,
+        }
+        .into());
     }
     Ok(())
 }
@@ -295,16 +287,14 @@ fn solve_pressure(
     f: impl Fn(f64) -> f64,
     df: impl Fn(f64) -> f64,
     lo: f64,
-    outside: impl FnOnce(SolveError<Infallible>) -> BenchError,
+    outside: impl FnOnce(SolveError<Infallible>) -> DomainError,
 ) -> Result<f64, BenchError> {
     let f = |p: f64| Ok::<f64, Infallible>(f(p));
     let bracket = [lo, MAX_PRESSURE_PA];
     match solve::increasing_root(f, bracket, Ends::Refuse, Method::newton(df, 1e-12, 200)) {
         Ok(p) => Ok(p),
-        Err(SolveError::NoConvergence { lo, hi, .. }) => Err(BenchError::OutOfDomain(format!(
-            "pressure solve did not converge in [{lo}, {hi}] Pa"
-        ))),
+        Err(e @ SolveError::NoConvergence { .. }) => Err(DomainError::Solve(e).into()),
         Err(SolveError::Function(never)) => match never {},
-        Err(e) => Err(outside(e)),
+        Err(e) => Err(outside(e).into()),
     }
 }

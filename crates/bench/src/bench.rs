@@ -16,8 +16,14 @@
 
 use serde::{Deserialize, Serialize};
 use softleg_pneumatics::gas::density_kg_m3;
-use softleg_pneumatics::units::{celsius_to_kelvin, kelvin_to_celsius};
+use std::num::NonZeroUsize;
+
 use softleg_pneumatics::{FlowReference, FlowSample, MassIntegrator, Thermal as GasThermal};
+use softleg_units::convert::{
+    celsius_to_kelvin, dm3_to_m3, g_to_kg, kelvin_to_celsius, kg_to_g, kpa_to_pa, m3_to_dm3,
+    pa_to_kpa, per_kpa_to_per_pa,
+};
+use softleg_units::{BendingDeg, Finite, Positive, TemperatureC};
 
 use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
@@ -31,52 +37,56 @@ use crate::sensors::{Sensor, SensorSet, quantize};
 /// Fig. 4). The thin fabric walls exchange heat quickly; we take tau = 1 s and set the heating
 /// coefficient so that this ramp gives 0.6 °C: `0.6 / (50 kPa/s * 1 s * (1 - e^-2))`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Thermal {
     /// Warming per kPa of pressure rise, before relaxation.
-    pub heating_c_per_kpa: f64,
+    pub heating_c_per_kpa: Finite,
     /// Time constant of the relaxation to ambient.
-    pub time_constant_s: f64,
+    pub time_constant_s: Positive,
 }
 
 impl Thermal {
     /// Advances the air temperature over `h_s` in which the gauge pressure rose by `dp_pa`
     /// (explicit Euler on the relaxation).
     pub fn step(&self, temp_k: f64, ambient_k: f64, dp_pa: f64, h_s: f64) -> f64 {
-        temp_k + self.heating_c_per_kpa * 1e-3 * dp_pa
-            - (temp_k - ambient_k) * h_s / self.time_constant_s
+        temp_k + per_kpa_to_per_pa(self.heating_c_per_kpa.get()) * dp_pa
+            - (temp_k - ambient_k) * h_s / self.time_constant_s.get()
     }
 }
 
 impl Default for Thermal {
     fn default() -> Self {
         Thermal {
-            heating_c_per_kpa: 0.6 / (50.0 * 1.0 * (1.0 - (-2.0f64).exp())),
-            time_constant_s: 1.0,
+            // A finite number: the fallback is never taken.
+            heating_c_per_kpa: Finite::new(0.6 / (50.0 * 1.0 * (1.0 - (-2.0f64).exp())))
+                .unwrap_or(Finite::ZERO),
+            time_constant_s: Positive::constant(1.0),
         }
     }
 }
 
-/// Everything that defines a bench session.
+/// Everything that defines a bench session: the protocol. A protocol file (TOML, see
+/// [`BenchConfig::from_toml`]) gives any of these fields; the others keep their defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct BenchConfig {
-    /// Number of samples (rows) in the log. The paper's data set has 128 per quantity.
+    /// Number of samples (rows) in the log, at least 4 per hold angle. The paper's data set has
+    /// 128 per quantity.
     pub samples: usize,
     /// Sampling period.
-    pub sample_period_s: f64,
-    /// Lever angles to hold, in order.
-    pub hold_angles_deg: Vec<f64>,
+    pub sample_period_s: Positive,
+    /// Lever angles to hold, in order (at least one, each above 0 deg).
+    pub hold_angles_deg: Vec<BendingDeg>,
     /// Room temperature.
-    pub ambient_temp_c: f64,
+    pub ambient_temp_c: TemperatureC,
     /// True atmospheric pressure (the barometer reads it with its own error).
-    pub p_atm_kpa: f64,
+    pub p_atm_kpa: Positive,
     /// Top of each inflation: gauge pressure limit.
-    pub max_pressure_kpa: f64,
+    pub max_pressure_kpa: Positive,
     /// Top of each inflation: torque limit.
-    pub max_torque_nm: f64,
+    pub max_torque_nm: Positive,
     /// Top of each inflation: air-mass limit.
-    pub max_mass_g: f64,
+    pub max_mass_g: Positive,
     /// Temperature response to compression.
     pub thermal: Thermal,
     /// Sensor error models.
@@ -84,7 +94,7 @@ pub struct BenchConfig {
     /// The actuator under test.
     pub actuator: ActuatorParams,
     /// Substeps per sample period for the true plant.
-    pub substeps: usize,
+    pub substeps: NonZeroUsize,
     /// Seed of the session's random stream (sensor biases and noise).
     pub seed: u64,
 }
@@ -95,17 +105,23 @@ impl Default for BenchConfig {
     fn default() -> Self {
         BenchConfig {
             samples: 128,
-            sample_period_s: 0.05,
-            hold_angles_deg: (0..8).map(|k| 30.0 + 150.0 * k as f64 / 7.0).collect(),
-            ambient_temp_c: 25.0,
-            p_atm_kpa: 101.325,
-            max_pressure_kpa: 72.0,
-            max_torque_nm: 80.0,
-            max_mass_g: 4.0,
+            sample_period_s: Positive::constant(0.05),
+            // 30 to 180 deg: inside 0..=180 (the fallback is never taken).
+            hold_angles_deg: (0..8)
+                .map(|k| {
+                    BendingDeg::new(30.0 + 150.0 * k as f64 / 7.0)
+                        .unwrap_or(BendingDeg::constant(180.0))
+                })
+                .collect(),
+            ambient_temp_c: TemperatureC::constant(25.0),
+            p_atm_kpa: Positive::constant(101.325),
+            max_pressure_kpa: Positive::constant(72.0),
+            max_torque_nm: Positive::constant(80.0),
+            max_mass_g: Positive::constant(4.0),
             thermal: Thermal::default(),
             sensors: SensorSet::default(),
             actuator: ActuatorParams::default(),
-            substeps: 10,
+            substeps: NonZeroUsize::new(10).unwrap_or(NonZeroUsize::MIN),
             seed: 0,
         }
     }
@@ -148,60 +164,42 @@ impl BenchConfig {
             .collect()
     }
 
-    /// Checks the configuration, naming the first bad field.
+    /// Reads a protocol file and checks it: a value its field's type refuses is named with its
+    /// dotted path and line, and the rules between fields are checked as [`Self::validate`] does.
+    ///
+    /// ```
+    /// let config = softleg_bench::BenchConfig::from_toml("samples = 64\nseed = 3\n", "p.toml")?;
+    /// assert_eq!((config.samples, config.seed), (64, 3));
+    /// let err = softleg_bench::BenchConfig::from_toml("\nsample_period_s = -1\n", "p.toml");
+    /// assert_eq!(
+    ///     err.unwrap_err().to_string(),
+    ///     "p.toml line 2: sample_period_s: must be > 0, got -1"
+    /// );
+    /// # Ok::<(), softleg_bench::BenchError>(())
+    /// ```
+    pub fn from_toml(text: &str, source_name: &str) -> Result<BenchConfig, BenchError> {
+        let config: BenchConfig = softleg_units::toml_file::from_toml(text, source_name)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks the rules between fields (each value's own rule is its type's): at least one hold
+    /// angle, each above 0 deg, and at least 4 samples per hold angle.
     pub fn validate(&self) -> Result<(), BenchError> {
-        let bad = |m: String| Err(BenchError::Config(m));
         let n = self.hold_angles_deg.len();
         if n == 0 {
-            return bad("hold_angles_deg is empty".into());
+            return Err(BenchError::NoHoldAngles);
         }
         if self.samples < 4 * n {
-            return bad(format!(
-                "samples = {} is too few for {n} hold angles: each needs at least 4 (use {} or more)",
-                self.samples,
-                4 * n
-            ));
+            return Err(BenchError::TooFewSamples {
+                samples: self.samples,
+                hold_angles: n,
+            });
         }
-        if !(self.sample_period_s.is_finite() && self.sample_period_s > 0.0) {
-            return bad(format!(
-                "sample_period_s must be positive, got {}",
-                self.sample_period_s
-            ));
+        if let Some(a) = self.hold_angles_deg.iter().find(|a| a.get() <= 0.0) {
+            return Err(BenchError::HoldAngle { angle_deg: a.get() });
         }
-        if let Some(a) = self
-            .hold_angles_deg
-            .iter()
-            .find(|a| !(a.is_finite() && **a > 0.0 && **a <= 180.0))
-        {
-            return bad(format!("hold_angles_deg: {a} is outside (0, 180] deg"));
-        }
-        for (name, v) in [
-            ("max_pressure_kpa", self.max_pressure_kpa),
-            ("max_torque_nm", self.max_torque_nm),
-            ("max_mass_g", self.max_mass_g),
-            ("p_atm_kpa", self.p_atm_kpa),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(format!("{name} must be positive, got {v}"));
-            }
-        }
-        if !(self.ambient_temp_c.is_finite() && self.ambient_temp_c > -273.15) {
-            return bad(format!(
-                "ambient_temp_c must be above absolute zero, got {}",
-                self.ambient_temp_c
-            ));
-        }
-        let time_constant_ok =
-            self.thermal.time_constant_s.is_finite() && self.thermal.time_constant_s > 0.0;
-        if !(time_constant_ok && self.thermal.heating_c_per_kpa.is_finite()) {
-            return bad(
-                "thermal: time_constant_s must be positive and heating_c_per_kpa finite".into(),
-            );
-        }
-        if self.substeps == 0 {
-            return bad("substeps must be at least 1".into());
-        }
-        self.sensors.validate().map_err(BenchError::Config)
+        Ok(())
     }
 }
 
@@ -213,7 +211,7 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
     let angles: Vec<f64> = config
         .hold_angles_deg
         .iter()
-        .map(|a| a.to_radians())
+        .map(|a| a.get().to_radians())
         .collect();
     let free_kg = free_masses(&plant, &angles)?;
     let top_kg = top_masses(&plant, &angles)?;
@@ -231,10 +229,10 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
 
     for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
         // The first sample opens the log: no period has passed before it.
-        let substeps = if n == 0 { 0 } else { config.substeps };
+        let substeps = if n == 0 { 0 } else { config.substeps.get() };
         let flow_m3_s = plant.advance(&mut state, angle_rad, target_kg, substeps)?;
         let sample = TrueSample {
-            time_s: n as f64 * config.sample_period_s,
+            time_s: n as f64 * config.sample_period_s.get(),
             mass_kg: state.mass_kg,
             angle_rad,
             p_gauge_pa: state.p_pa,
@@ -243,7 +241,7 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
             flow_m3_s,
         };
         truth.push(sample);
-        let row = instruments.read(&sample, config.p_atm_kpa, &mut rng);
+        let row = instruments.read(&sample, config.p_atm_kpa.get(), &mut rng);
         log.rows.push(with_integrated_mass(row, &mut integrator)?);
     }
     Ok(BenchRun { log, truth })
@@ -272,12 +270,12 @@ fn top_masses(plant: &Plant, angles: &[f64]) -> Result<Vec<f64>, BenchError> {
         .iter()
         .map(|&a| {
             let p_torque = actuator
-                .equilibrium(a, config.max_torque_nm, at_ambient)?
+                .equilibrium(a, config.max_torque_nm.get(), at_ambient)?
                 .p_gauge_pa;
-            let p_top = p_torque.min(config.max_pressure_kpa * 1e3);
+            let p_top = p_torque.min(kpa_to_pa(config.max_pressure_kpa.get()));
             Ok(actuator
                 .mass_kg(a, p_top, at_ambient)
-                .min(config.max_mass_g * 1e-3))
+                .min(g_to_kg(config.max_mass_g.get())))
         })
         .collect()
 }
@@ -335,8 +333,8 @@ impl<'a> Plant<'a> {
         Plant {
             actuator,
             config,
-            p_atm_pa: config.p_atm_kpa * 1e3,
-            ambient_k: celsius_to_kelvin(config.ambient_temp_c),
+            p_atm_pa: kpa_to_pa(config.p_atm_kpa.get()),
+            ambient_k: config.ambient_temp_c.kelvin(),
         }
     }
 
@@ -379,8 +377,8 @@ impl<'a> Plant<'a> {
         target_kg: f64,
         substeps: usize,
     ) -> Result<f64, BenchError> {
-        let (dt, p_atm_pa) = (self.config.sample_period_s, self.p_atm_pa);
-        let h = dt / self.config.substeps as f64;
+        let (dt, p_atm_pa) = (self.config.sample_period_s.get(), self.p_atm_pa);
+        let h = dt / self.config.substeps.get() as f64;
         let thermal = &self.config.thermal;
         let (start_kg, mut temp_k, mut p_pa) = (state.mass_kg, state.temp_k, state.p_pa);
         let mass_flow_kg_s = (target_kg - start_kg) / dt;
@@ -445,8 +443,8 @@ impl Instruments {
     fn read(&self, truth: &TrueSample, p_atm_kpa: f64, rng: &mut SeededRng) -> BenchRow {
         BenchRow {
             time_s: quantize(truth.time_s, 1e-3),
-            flow_dm3_s: self.flow_meter.read(truth.flow_m3_s * 1e3, rng),
-            p_gauge_kpa: self.pressure.read(truth.p_gauge_pa * 1e-3, rng),
+            flow_dm3_s: self.flow_meter.read(m3_to_dm3(truth.flow_m3_s), rng),
+            p_gauge_kpa: self.pressure.read(pa_to_kpa(truth.p_gauge_pa), rng),
             p_atm_kpa: self.barometer.read(p_atm_kpa, rng),
             temp_c: self.thermistor.read(kelvin_to_celsius(truth.temp_k), rng),
             angle_deg: self.angle_meter.read(truth.angle_rad.to_degrees(), rng),
@@ -464,14 +462,14 @@ fn with_integrated_mass(
 ) -> Result<BenchRow, BenchError> {
     let integrated_kg = integrator.push(&FlowSample {
         time_s: row.time_s,
-        flow_m3_s: row.flow_dm3_s * 1e-3,
-        p_gauge_pa: row.p_gauge_kpa * 1e3,
-        p_atm_pa: row.p_atm_kpa * 1e3,
+        flow_m3_s: dm3_to_m3(row.flow_dm3_s),
+        p_gauge_pa: kpa_to_pa(row.p_gauge_kpa),
+        p_atm_pa: kpa_to_pa(row.p_atm_kpa),
         temp_k: celsius_to_kelvin(row.temp_c),
     })?;
     let mass_decimals = COLUMNS[7].1 as i32;
     Ok(BenchRow {
-        mass_g: quantize(integrated_kg * 1e3, 10f64.powi(-mass_decimals)),
+        mass_g: quantize(kg_to_g(integrated_kg), 10f64.powi(-mass_decimals)),
         ..row
     })
 }

@@ -9,6 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
+use softleg_units::convert::{kg_to_g, pa_to_kpa};
 
 use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
@@ -136,8 +137,8 @@ pub fn calibration_table(actuator: &Actuator) -> Result<Vec<CalibrationRow>, Ben
             let s = actuator.equilibrium(point.angle_deg.to_radians(), point.torque_nm, gas)?;
             Ok(CalibrationRow {
                 point,
-                model_mass_g: s.mass_kg * 1e3,
-                model_pressure_kpa: s.p_gauge_pa * 1e-3,
+                model_mass_g: kg_to_g(s.mass_kg),
+                model_pressure_kpa: pa_to_kpa(s.p_gauge_pa),
             })
         })
         .collect()
@@ -208,9 +209,7 @@ fn residuals(x: &DVector<f64>) -> Option<DVector<f64>> {
 /// Fits the six parameters to [`PAPER_STATIC_POINTS`] from `start` (Levenberg-Marquardt,
 /// central-difference Jacobian).
 pub fn calibrate_from(start: &ActuatorParams) -> Result<Calibration, BenchError> {
-    let no_equilibrium = || {
-        BenchError::Calibration("the starting parameters have no equilibrium at some point".into())
-    };
+    let no_equilibrium = || BenchError::NoStartingEquilibrium;
     let mut x = to_vector(start);
     let mut r = residuals(&x).ok_or_else(no_equilibrium)?;
     let mut cost = r.norm_squared();

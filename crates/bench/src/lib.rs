@@ -27,14 +27,30 @@ pub use log::{BenchLog, BenchRow};
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
     /// A state outside what the surrogate model describes.
-    #[error("outside the actuator model: {0}")]
-    OutOfDomain(String),
-    /// The calibration fit could not proceed.
-    #[error("calibration: {0}")]
-    Calibration(String),
-    /// A bench configuration value is impossible.
-    #[error("bench configuration: {0}")]
-    Config(String),
+    #[error("outside the actuator model")]
+    OutOfDomain(#[from] DomainError),
+    /// The calibration's starting parameters have no equilibrium at some static point.
+    #[error("calibration: the starting parameters have no equilibrium at some point")]
+    NoStartingEquilibrium,
+    /// A bench protocol without hold angles.
+    #[error("bench configuration: hold_angles_deg is empty")]
+    NoHoldAngles,
+    /// A hold angle at 0 deg (the model has no chamber there).
+    #[error("bench configuration: hold_angles_deg: {angle_deg} is outside (0, 180] deg")]
+    HoldAngle {
+        /// The angle, deg.
+        angle_deg: f64,
+    },
+    /// Too few samples for the hold angles.
+    #[error(
+        "bench configuration: samples = {samples} is too few for {hold_angles} hold angles: each needs at least 4"
+    )]
+    TooFewSamples {
+        /// Samples asked for.
+        samples: usize,
+        /// Hold angles.
+        hold_angles: usize,
+    },
     /// The bench log could not be read or written.
     #[error("cannot read or write {path}")]
     Io {
@@ -54,4 +70,71 @@ pub enum BenchError {
     /// The air-mass integration rejected a sample.
     #[error(transparent)]
     Pneumatics(#[from] softleg_pneumatics::PneumaticsError),
+    /// A protocol file that does not parse (the message names the field and the line).
+    #[error(transparent)]
+    Protocol(#[from] softleg_units::toml_file::TomlError),
+}
+
+/// Where a state leaves what the surrogate describes.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DomainError {
+    /// A bending angle outside the model's (0, 180] deg.
+    #[error("bending angle must be in (0, 180] deg, got {angle_deg:.3} deg")]
+    Angle {
+        /// The angle, deg.
+        angle_deg: f64,
+    },
+    /// An air mass at or below zero, or not a number.
+    #[error("air mass must be positive, got {mass_kg} kg")]
+    Mass {
+        /// The mass, kg.
+        mass_kg: f64,
+    },
+    /// A torque that is not a number.
+    #[error("torque must be finite, got {torque_nm}")]
+    Torque {
+        /// The torque, N m.
+        torque_nm: f64,
+    },
+    /// A temperature at or below absolute zero.
+    #[error("temperature must be positive, got {temp_k} K")]
+    Temperature {
+        /// The temperature, K.
+        temp_k: f64,
+    },
+    /// An atmospheric pressure at or below zero.
+    #[error("atmospheric pressure must be positive, got {p_atm_pa} Pa")]
+    Atmosphere {
+        /// The pressure, Pa.
+        p_atm_pa: f64,
+    },
+    /// A mass that needs more pressure than the model covers.
+    #[error(
+        "{mass_g:.3} g of air at {angle_deg:.1} deg needs more than {max_kpa:.0} kPa gauge, beyond the model"
+    )]
+    PressureAbove {
+        /// The mass, g.
+        mass_g: f64,
+        /// The angle, deg.
+        angle_deg: f64,
+        /// The model's top, kPa gauge.
+        max_kpa: f64,
+    },
+    /// A torque the model cannot deliver at an angle within its pressures.
+    #[error(
+        "{torque_nm:.2} N m at {angle_deg:.1} deg needs a pressure outside {lo_kpa:.0}..{hi_kpa:.0} kPa gauge"
+    )]
+    NoEquilibrium {
+        /// The torque, N m.
+        torque_nm: f64,
+        /// The angle, deg.
+        angle_deg: f64,
+        /// Lowest pressure, kPa gauge.
+        lo_kpa: f64,
+        /// Highest pressure, kPa gauge.
+        hi_kpa: f64,
+    },
+    /// The pressure solve failed.
+    #[error("pressure solve: {0}")]
+    Solve(solve::SolveError<std::convert::Infallible>),
 }

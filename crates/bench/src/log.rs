@@ -15,6 +15,7 @@
 //! column, a cell that is not a finite number, time that does not increase, and values outside
 //! physical bounds ([`BOUNDS`]), naming the line and the column.
 
+use softleg_units::convert::{celsius_to_kelvin, dm3_to_m3, kpa_to_pa};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -71,10 +72,10 @@ impl BenchRow {
     pub fn flow_sample(&self) -> softleg_pneumatics::FlowSample {
         softleg_pneumatics::FlowSample {
             time_s: self.time_s,
-            flow_m3_s: self.flow_dm3_s * 1e-3,
-            p_gauge_pa: self.p_gauge_kpa * 1e3,
-            p_atm_pa: self.p_atm_kpa * 1e3,
-            temp_k: softleg_pneumatics::units::celsius_to_kelvin(self.temp_c),
+            flow_m3_s: dm3_to_m3(self.flow_dm3_s),
+            p_gauge_pa: kpa_to_pa(self.p_gauge_kpa),
+            p_atm_pa: kpa_to_pa(self.p_atm_kpa),
+            temp_k: celsius_to_kelvin(self.temp_c),
         }
     }
 

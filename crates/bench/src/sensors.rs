@@ -9,6 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use softleg_units::{NonNegative, Positive};
+
 use crate::rng::SeededRng;
 
 /// How one sensor errs. A reading is `truth * (1 + gain) + offset + noise`, with `gain` and
@@ -17,18 +19,18 @@ use crate::rng::SeededRng;
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// Bound of the session's relative (span) error, e.g. 0.025 for 2.5 % of reading.
-    pub gain_bound: f64,
+    pub gain_bound: NonNegative,
     /// Bound of the session's offset, in the reading's unit.
-    pub offset_bound: f64,
+    pub offset_bound: NonNegative,
     /// Standard deviation of the white noise, in the reading's unit.
-    pub noise_sd: f64,
+    pub noise_sd: NonNegative,
     /// Resolution the reading is logged with, in its unit.
-    pub resolution: f64,
+    pub resolution: Positive,
 }
 
 /// All the bench's sensors, in the units they report (the log's units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct SensorSet {
     /// Flow meter (MF5708), dm³/s. Assumed class: 3 % of reading.
     pub flow_dm3_s: SensorSpec,
@@ -47,12 +49,19 @@ pub struct SensorSet {
 
 impl Default for SensorSet {
     fn default() -> Self {
-        let spec = |gain_bound, offset_bound, noise_sd, resolution| SensorSpec {
-            gain_bound,
-            offset_bound,
-            noise_sd,
-            resolution,
-        };
+        const fn spec(
+            gain_bound: f64,
+            offset_bound: f64,
+            noise_sd: f64,
+            resolution: f64,
+        ) -> SensorSpec {
+            SensorSpec {
+                gain_bound: NonNegative::constant(gain_bound),
+                offset_bound: NonNegative::constant(offset_bound),
+                noise_sd: NonNegative::constant(noise_sd),
+                resolution: Positive::constant(resolution),
+            }
+        }
         SensorSet {
             flow_dm3_s: spec(0.03, 0.0, 0.005, 1e-5),
             p_gauge_kpa: spec(0.025, 0.0, 0.27, 1e-3),
@@ -69,14 +78,15 @@ impl SensorSet {
     pub fn ideal() -> Self {
         let mut s = SensorSet::default();
         for spec in s.specs_mut() {
-            spec.gain_bound = 0.0;
-            spec.offset_bound = 0.0;
-            spec.noise_sd = 0.0;
+            spec.gain_bound = NonNegative::ZERO;
+            spec.offset_bound = NonNegative::ZERO;
+            spec.noise_sd = NonNegative::ZERO;
         }
         s
     }
 
-    fn specs_mut(&mut self) -> [&mut SensorSpec; 6] {
+    /// Every sensor's spec, to change them alike (a noise or bias scale).
+    pub fn specs_mut(&mut self) -> [&mut SensorSpec; 6] {
         [
             &mut self.flow_dm3_s,
             &mut self.p_gauge_kpa,
@@ -85,39 +95,6 @@ impl SensorSet {
             &mut self.torque_nm,
             &mut self.angle_deg,
         ]
-    }
-
-    /// Checks every bound and noise level is a finite, non-negative number and every resolution
-    /// positive; names the first that is not.
-    pub fn validate(&self) -> Result<(), String> {
-        let named = [
-            ("flow_dm3_s", &self.flow_dm3_s),
-            ("p_gauge_kpa", &self.p_gauge_kpa),
-            ("p_atm_kpa", &self.p_atm_kpa),
-            ("temp_c", &self.temp_c),
-            ("torque_nm", &self.torque_nm),
-            ("angle_deg", &self.angle_deg),
-        ];
-        for (name, s) in named {
-            for (field, v) in [
-                ("gain_bound", s.gain_bound),
-                ("offset_bound", s.offset_bound),
-                ("noise_sd", s.noise_sd),
-            ] {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(format!(
-                        "sensors.{name}.{field} must be a non-negative number, got {v}"
-                    ));
-                }
-            }
-            if !(s.resolution.is_finite() && s.resolution > 0.0) {
-                return Err(format!(
-                    "sensors.{name}.resolution must be positive, got {}",
-                    s.resolution
-                ));
-            }
-        }
-        Ok(())
     }
 }
 
@@ -131,20 +108,20 @@ pub(crate) struct Sensor {
 
 impl Sensor {
     pub(crate) fn draw(spec: SensorSpec, rng: &mut SeededRng) -> Self {
-        let gain = rng.symmetric(spec.gain_bound);
-        let offset = rng.symmetric(spec.offset_bound);
+        let gain = rng.symmetric(spec.gain_bound.get());
+        let offset = rng.symmetric(spec.offset_bound.get());
         Sensor { spec, gain, offset }
     }
 
     /// One reading of `truth`, noisy and rounded to the logged resolution.
     pub(crate) fn read(&self, truth: f64, rng: &mut SeededRng) -> f64 {
-        let noise = if self.spec.noise_sd > 0.0 {
-            self.spec.noise_sd * rng.normal()
+        let noise = if self.spec.noise_sd.get() > 0.0 {
+            self.spec.noise_sd.get() * rng.normal()
         } else {
             0.0
         };
         let raw = truth * (1.0 + self.gain) + self.offset + noise;
-        quantize(raw, self.spec.resolution)
+        quantize(raw, self.spec.resolution.get())
     }
 }
 

@@ -163,11 +163,13 @@ fn outside_the_domain_is_an_error_not_a_nan() {
     );
     assert!(a.equilibrium(th, 1e6, GAS).is_err());
     assert!(a.equilibrium(th, f64::INFINITY, GAS).is_err());
-    let msg = a
-        .state(1e-3, f64::to_radians(200.0), GAS)
-        .unwrap_err()
-        .to_string();
-    assert!(msg.contains("bending angle"), "{msg}");
+    let err = a.state(1e-3, f64::to_radians(200.0), GAS).unwrap_err();
+    assert!(
+        matches!(err, softleg_bench::BenchError::OutOfDomain(softleg_bench::DomainError::Angle { angle_deg }) if (angle_deg - 200.0).abs() < 1e-9),
+        "{err:?}"
+    );
+    let msg = std::error::Error::source(&err).map(ToString::to_string);
+    assert!(msg.is_some_and(|m| m.contains("bending angle")), "{err}");
 }
 
 proptest! {

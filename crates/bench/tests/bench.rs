@@ -6,6 +6,7 @@ use softleg_bench::log::BenchLog;
 use softleg_bench::sensors::SensorSet;
 use softleg_bench::{BenchConfig, run_bench};
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal as GasThermal, integrate_mass};
+use softleg_units::{BendingDeg, NonNegative};
 
 #[test]
 fn same_seed_same_bytes_other_seed_other_bytes() {
@@ -112,8 +113,8 @@ fn sensor_scatter_matches_the_configured_noise() {
         &mut sensors.torque_nm,
         &mut sensors.angle_deg,
     ] {
-        s.gain_bound = 0.0;
-        s.offset_bound = 0.0;
+        s.gain_bound = NonNegative::ZERO;
+        s.offset_bound = NonNegative::ZERO;
     }
     let config = BenchConfig {
         samples: 4000,
@@ -159,10 +160,11 @@ fn the_papers_fastest_inflation_warms_the_air_by_about_0_6_c() {
     for _ in 0..steps {
         temp = thermal.step(temp, t0, 100e3 / steps as f64, h);
     }
-    let exact = thermal.heating_c_per_kpa
-        * 50.0
-        * thermal.time_constant_s
-        * (1.0 - (-2.0 / thermal.time_constant_s).exp());
+    let (c, tau) = (
+        thermal.heating_c_per_kpa.get(),
+        thermal.time_constant_s.get(),
+    );
+    let exact = c * 50.0 * tau * (1.0 - (-2.0 / tau).exp());
     assert!(
         (temp - t0 - exact).abs() < 1e-3,
         "stepped {} vs exact {exact}",
@@ -181,8 +183,35 @@ fn the_log_survives_a_round_trip_through_csv() {
 }
 
 #[test]
-fn impossible_configurations_are_refused_by_name() {
-    let cases: Vec<(BenchConfig, &str)> = vec![
+fn impossible_protocols_are_refused_naming_the_field_and_the_line() {
+    // Values a field's type refuses: the parser names the field's path and its line.
+    for (text, expected) in [
+        (
+            "sample_period_s = 0.0\n",
+            "p.toml line 1: sample_period_s: must be > 0",
+        ),
+        (
+            "\nmax_pressure_kpa = -1.0\n",
+            "p.toml line 2: max_pressure_kpa: must be > 0",
+        ),
+        (
+            "hold_angles_deg = [60.0, 200.0]\n",
+            "p.toml line 1: hold_angles_deg[1]: must be a bending angle within 0..=180 deg",
+        ),
+        (
+            "[sensors.flow_dm3_s]\ngain_bound = 0.03\noffset_bound = 0.0\nnoise_sd = -1.0\nresolution = 1e-5\n",
+            "p.toml line 4: sensors.flow_dm3_s.noise_sd: must be >= 0, got -1",
+        ),
+        ("substeps = 0\n", "substeps"),
+        ("warp = 1\n", "unknown field `warp`"),
+    ] {
+        let err = BenchConfig::from_toml(text, "p.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+    }
+    // The rules between fields: each hold angle needs 4 samples; no angle at 0 deg; one angle.
+    for (config, expected) in [
         (
             BenchConfig {
                 samples: 10,
@@ -195,41 +224,17 @@ fn impossible_configurations_are_refused_by_name() {
                 hold_angles_deg: vec![],
                 ..BenchConfig::default()
             },
-            "hold_angles_deg",
+            "hold_angles_deg is empty",
         ),
         (
             BenchConfig {
-                hold_angles_deg: vec![60.0, 200.0],
+                hold_angles_deg: vec![BendingDeg::constant(0.0)],
                 ..BenchConfig::default()
             },
-            "hold_angles_deg",
+            "hold_angles_deg: 0 is outside (0, 180] deg",
         ),
-        (
-            BenchConfig {
-                sample_period_s: 0.0,
-                ..BenchConfig::default()
-            },
-            "sample_period_s",
-        ),
-        (
-            BenchConfig {
-                max_pressure_kpa: -1.0,
-                ..BenchConfig::default()
-            },
-            "max_pressure_kpa",
-        ),
-    ];
-    for (config, field) in cases {
+    ] {
         let err = run_bench(&config).unwrap_err().to_string();
-        assert!(err.contains(field), "expected {field} in: {err}");
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
     }
-    let mut sensors = SensorSet::default();
-    sensors.flow_dm3_s.noise_sd = -1.0;
-    let err = run_bench(&BenchConfig {
-        sensors,
-        ..BenchConfig::default()
-    })
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("sensors.flow_dm3_s.noise_sd"), "{err}");
 }

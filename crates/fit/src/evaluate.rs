@@ -3,6 +3,7 @@
 use serde::Serialize;
 use softleg_bench::{Actuator, GasConditions};
 use softleg_nets::Net;
+use softleg_units::convert::{kg_to_g, kpa_to_pa};
 
 use crate::FitError;
 use crate::paper::{Quantity, Trend};
@@ -154,9 +155,9 @@ pub fn check_trends(
         let angle_deg = 30.0 + angle_step as f64;
         for p_step in 0..=144 {
             let pressure_kpa = 0.5 * p_step as f64;
-            let (th, p) = (angle_deg.to_radians(), pressure_kpa * 1e3);
+            let (th, p) = (angle_deg.to_radians(), kpa_to_pa(pressure_kpa));
             let torque = actuator.torque_nm(th, p);
-            let mass_g = actuator.mass_kg(th, p, gas) * 1e3;
+            let mass_g = kg_to_g(actuator.mass_kg(th, p, gas));
             if !(0.0..=80.0).contains(&torque) || mass_g > 4.0 {
                 continue;
             }

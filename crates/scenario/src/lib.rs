@@ -117,7 +117,7 @@ pub enum ScenarioError {
     },
     /// A controller asked for a flow that is not a number.
     #[error(
-        "at t = {time_s:.3} s: controller '{controller}' of '{joint}' asked for a flow of {flow_m3_s} m3/s"
+        "at t = {time_s:.3} s: controller '{controller}' of '{joint}': asked for a flow of {flow_m3_s} m3/s"
     )]
     NonFiniteFlow {
         /// Simulated time, s.

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 use softleg_actuator::ActuatorEvent;
-use softleg_pneumatics::units::m3_s_to_dm3_min;
+use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::channel::ActuatorRecord;
 use crate::file::{Feedback, LoadMode, PlantKind};
@@ -126,21 +126,21 @@ actuator_metrics! {
     /// End of stage 1, when the joint leaves its stop (0.5 deg off the start), s.
     stage1_end_s: Option<f64>, unit = "s", table = false, |r| r.stage1().map(|t| t.time_s);
     /// Air mass at the end of stage 1, g.
-    stage1_mass_g: Option<f64>, unit = "g", table = false, |r| r.stage1().map(|t| t.mass_kg * 1e3);
+    stage1_mass_g: Option<f64>, unit = "g", table = false, |r| r.stage1().map(|t| kg_to_g(t.mass_kg));
     /// Gauge pressure at the end of stage 1, kPa.
-    stage1_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.stage1().map(|t| t.p_pa * 1e-3);
+    stage1_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.stage1().map(|t| pa_to_kpa(t.p_pa));
     /// First control sample at the target (within the completion band) or past it, s.
     at_target_s: Option<f64>, unit = "s", table = false, |r| r.at_target().map(|t| t.time_s);
     /// Air mass then, g.
-    at_target_mass_g: Option<f64>, unit = "g", table = false, |r| r.at_target().map(|t| t.mass_kg * 1e3);
+    at_target_mass_g: Option<f64>, unit = "g", table = false, |r| r.at_target().map(|t| kg_to_g(t.mass_kg));
     /// Gauge pressure then, kPa.
-    at_target_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.at_target().map(|t| t.p_pa * 1e-3);
+    at_target_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.at_target().map(|t| pa_to_kpa(t.p_pa));
     /// Highest gauge pressure over every physics step, kPa.
-    peak_pressure_kpa: f64, unit = "kPa", table = true, |r| r.stats.peak_p_pa * 1e-3;
+    peak_pressure_kpa: f64, unit = "kPa", table = true, |r| pa_to_kpa(r.stats.peak_p_pa);
     /// Gauge pressure at the end, kPa.
-    final_pressure_kpa: f64, unit = "kPa", table = false, |r| r.last().p_pa * 1e-3;
+    final_pressure_kpa: f64, unit = "kPa", table = false, |r| pa_to_kpa(r.last().p_pa);
     /// Air mass at the end, g.
-    final_mass_g: f64, unit = "g", table = true, |r| r.last().mass_kg * 1e3;
+    final_mass_g: f64, unit = "g", table = true, |r| kg_to_g(r.last().mass_kg);
     /// Largest delivered flow into the actuator, dm^3/min.
     max_flow_dm3_min: f64, unit = "dm3/min", table = false, |r| m3_s_to_dm3_min(r.stats.max_flow_m3_s);
     /// Largest delivered flow out of it (negative), dm^3/min.
@@ -157,15 +157,15 @@ actuator_metrics! {
     /// own and the wearer's (1: the actuator alone).
     actuator_share: f64, unit = "", table = true, |r| r.stats.actuator_share();
     /// Air at the start, g.
-    air_initial_g: f64, unit = "g", table = false, |r| r.ledger.initial_kg * 1e3;
+    air_initial_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.initial_kg);
     /// Air the valve brought in, g.
-    air_supplied_g: f64, unit = "g", table = false, |r| r.ledger.supplied_kg * 1e3;
+    air_supplied_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.supplied_kg);
     /// Air the valve drew out, g.
-    air_drawn_g: f64, unit = "g", table = false, |r| r.ledger.drawn_kg * 1e3;
+    air_drawn_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.drawn_kg);
     /// Air the relief valve let out, g.
-    air_vented_g: f64, unit = "g", table = false, |r| r.ledger.vented_kg * 1e3;
+    air_vented_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.vented_kg);
     /// Air lost through the leak, g.
-    air_leaked_g: f64, unit = "g", table = false, |r| r.ledger.leaked_kg * 1e3;
+    air_leaked_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.leaked_kg);
     /// How often the relief valve opened.
     relief_openings: usize, unit = "", table = false, |r| r.events.iter().filter(|e| matches!(e, ActuatorEvent::ReliefOpened { .. })).count();
 }

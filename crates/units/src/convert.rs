@@ -62,3 +62,11 @@ pub const fn per_kpa_to_per_pa(per_kpa: f64) -> f64 {
 pub const fn ms_to_s(time_ms: f64) -> f64 {
     time_ms * 1e-3
 }
+/// Seconds to milliseconds.
+pub const fn s_to_ms(time_s: f64) -> f64 {
+    time_s * 1e3
+}
+/// Metres to millimetres.
+pub const fn m_to_mm(length_m: f64) -> f64 {
+    length_m * 1e3
+}

@@ -8,6 +8,8 @@
 //!   that takes one does not check it again ("parse, don't validate"). Through serde each is
 //!   read as a plain number and refused by the parser itself, so a TOML file's error names the
 //!   field and the line of a bad value.
+//! - [`toml_file`]: reads a TOML document into a schema and reports the field's dotted path and
+//!   the line of what it gets wrong.
 //!
 //! ```
 //! use softleg_units::{Positive, QuantityError};
@@ -22,6 +24,7 @@
 
 pub mod convert;
 mod quantity;
+pub mod toml_file;
 
 pub use quantity::{
     BendingDeg, Finite, NonNegative, NonPositive, Positive, Quantity, QuantityError, TemperatureC,

@@ -1,6 +1,7 @@
 //! One control period: every actuator's sensors and estimate first, then every controller.
 
 use softleg_actuator::{ActuatorSignals, ControlContext};
+use softleg_units::convert::kg_to_g;
 
 use super::Simulation;
 use crate::ScenarioError;
@@ -142,7 +143,7 @@ impl Simulation<'_> {
                 joint: ch.spec.joint.clone(),
                 what: format!(
                     "estimated air mass at the nets' top ({:.2} g): inflow stopped",
-                    ch.spec.mass_limit_kg * 1e3
+                    kg_to_g(ch.spec.mass_limit_kg)
                 ),
             });
         }

@@ -1,6 +1,6 @@
 //! A run's events as they happen, and its summary at the end.
 
-use softleg_units::convert::deg_to_rad;
+use softleg_units::convert::{deg_to_rad, kg_to_g, pa_to_kpa};
 use std::collections::BTreeMap;
 
 use softleg_actuator::ActuatorEvent;
@@ -24,11 +24,14 @@ fn actuator_event(joint: &str, e: &ActuatorEvent) -> Event {
     let (time_s, what) = match e {
         ActuatorEvent::ReliefOpened { time_s, p_gauge_pa } => (
             *time_s,
-            format!("relief valve opened at {:.2} kPa", p_gauge_pa * 1e-3),
+            format!("relief valve opened at {:.2} kPa", pa_to_kpa(*p_gauge_pa)),
         ),
         ActuatorEvent::ReliefClosed { time_s, vented_kg } => (
             *time_s,
-            format!("relief valve closed after venting {:.4} g", vented_kg * 1e3),
+            format!(
+                "relief valve closed after venting {:.4} g",
+                kg_to_g(*vented_kg)
+            ),
         ),
         ActuatorEvent::Empty { time_s } => (
             *time_s,

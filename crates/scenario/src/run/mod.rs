@@ -14,7 +14,7 @@ mod setup;
 use std::time::Instant;
 
 use softleg_actuator::{ActuatorSignals, Controller};
-use softleg_pneumatics::units::m3_s_to_dm3_min;
+use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::ScenarioError;
 use crate::channel::Channel;
@@ -213,10 +213,10 @@ impl<'a> Simulation<'a> {
                 command_deg: ch.state.setpoint_rad.to_degrees(),
                 angle_deg: theta.to_degrees(),
                 estimate_deg: est.theta_rad.to_degrees(),
-                mass_g: ch.actuator.mass_kg() * 1e3,
-                mass_estimate_g: est.mass_kg * 1e3,
-                pressure_kpa: p * 1e-3,
-                pressure_measured_kpa: est.p_gauge_pa * 1e-3,
+                mass_g: kg_to_g(ch.actuator.mass_kg()),
+                mass_estimate_g: kg_to_g(est.mass_kg),
+                pressure_kpa: pa_to_kpa(p),
+                pressure_measured_kpa: pa_to_kpa(est.p_gauge_pa),
                 torque_nm: tau.max(0.0),
                 torque_estimate_nm: est.torque_nm,
                 flow_command_dm3_min: m3_s_to_dm3_min(ch.actuator.valve().commanded_m3_s()),
