@@ -23,7 +23,7 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     plant: Option<PlantKind>,
     /// Physics time step, s; overrides the file.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     dt_s: Option<Positive>,
     /// Output directory for NAME.csv and NAME.summary.json.
     #[arg(long, default_value = "out")]

@@ -72,7 +72,10 @@ fn run_record(scenario: &Scenario) -> (String, Option<String>) {
             )
         }
         Err(e) => (
-            serde_json::to_string_pretty(&serde_json::json!({ "error": chain(&e) })).unwrap()
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "error": softleg_units::toml_file::one_line(&e) }),
+            )
+            .unwrap()
                 + "\n",
             None,
         ),
@@ -168,15 +171,4 @@ fn statics_and_estimate_give_todays_outputs() {
         mismatches.is_empty(),
         "outputs differ from tests/fixtures/outputs (this build's are in target/outputs-actual): {mismatches:?}"
     );
-}
-
-/// An error and its causes on one line, as the binary prints them.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(&format!(": {c}"));
-        cause = c.source();
-    }
-    text
 }

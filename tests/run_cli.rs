@@ -156,19 +156,42 @@ fn bad_scenarios_are_refused_with_the_field_named() {
     let cases = [
         (
             base.replace("payload_kg = 45.0", "payload_kg = 45.0\nwarp = 1"),
-            "unknown field `warp`",
+            "line 11: warp: unknown field `warp`",
         ),
-        (base.replace("duration_s = 16.0\n", ""), "duration_s"),
+        (
+            base.replace("duration_s = 16.0\n", ""),
+            "missing field `duration_s`",
+        ),
+        // A value its field's type refuses: the parser names the field and its line.
         (
             base.replace("payload_kg = 45.0", "payload_kg = -3.0"),
-            "payload_kg",
+            "line 10: payload_kg: must be >= 0, got -3",
         ),
         (
             base.replace(
                 "payload_kg = 45.0",
                 "payload_kg = 45.0\n[physics]\ndt_s = 0.0",
             ),
-            "physics.dt_s",
+            "line 12: physics.dt_s: must be > 0, got 0",
+        ),
+        (
+            base.replace("start_deg = 40.0", "start_deg = 240.0"),
+            "line 14: actuators[0].start_deg: must be a bending angle within 0..=180 deg, got 240",
+        ),
+        (
+            base.replace(
+                "kd_dm3_min_s_per_deg = 0.1 }",
+                "kd_dm3_min_s_per_deg = -0.1 }",
+            ),
+            "line 16: actuators[0].pid.kd_dm3_min_s_per_deg: must be >= 0, got -0.1",
+        ),
+        // Between fields: the control period and the time step.
+        (
+            base.replace(
+                "payload_kg = 45.0",
+                "payload_kg = 45.0\n[physics]\ndt_s = 0.03",
+            ),
+            "control.period_s: 0.05 s is not a whole number of physics steps of 0.03 s",
         ),
         (
             base.replace("target_deg = 157.1", "target_deg = 200.0"),
@@ -199,6 +222,11 @@ fn bad_scenarios_are_refused_with_the_field_named() {
         );
     }
     assert_refused(&["run", "no/such/file.toml"], "no/such/file.toml");
+    // A flag's value is refused by its type, naming the flag.
+    assert_refused(
+        &["run", "scenarios/knee_45kg.toml", "--dt-s", "-1"],
+        "'--dt-s <DT_S>': must be > 0, got -1",
+    );
 }
 
 #[test]

@@ -43,7 +43,7 @@ pub fn metrics(net: &Net, data: &Dataset) -> Result<Metrics, FitError> {
     let (ni, no) = (data.inputs.len(), data.targets.len());
     let rows = data.rows();
     if rows == 0 {
-        return Err(FitError::Data("no samples to evaluate on".into()));
+        return Err(FitError::NoSamples);
     }
     let mut y = vec![0.0; no];
     let mut errors = vec![Vec::with_capacity(rows); no];

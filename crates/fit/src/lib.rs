@@ -21,16 +21,54 @@ pub use trainbr::{Dataset, Fit, Regularization, StopReason, TrainConfig, train};
 /// What can go wrong while fitting.
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
-    /// The data cannot be trained on; the message says why.
-    #[error("training data: {0}")]
-    Data(String),
-    /// Training failed numerically.
-    #[error("training: {0}")]
-    Training(String),
-    /// A configuration value is impossible.
-    #[error("fit configuration: {0}")]
-    Config(String),
-    /// A net could not be evaluated.
+    /// Inputs and targets with different numbers of rows, or no signals.
+    #[error("training data: inputs and targets do not have matching rows")]
+    RowMismatch,
+    /// Too few samples.
+    #[error("training data: {rows} samples are too few to train on")]
+    TooFewSamples {
+        /// Samples given.
+        rows: usize,
+    },
+    /// No samples at all to evaluate on.
+    #[error("training data: no samples to evaluate on")]
+    NoSamples,
+    /// A signal with a value that is not a number.
+    #[error("training data: {signal} has a value that is not finite")]
+    NotFinite {
+        /// The signal.
+        signal: String,
+    },
+    /// A signal that does not vary.
+    #[error("training data: {signal} is constant ({value}) in the training data")]
+    Constant {
+        /// The signal.
+        signal: String,
+        /// Its one value.
+        value: f64,
+    },
+    /// Zero restarts or a hidden layer of size zero.
+    #[error("fit configuration: restarts and every hidden layer size must be at least 1")]
+    EmptyNet,
+    /// A hold-out stride below 2.
+    #[error("fit configuration: holdout_every must be at least 2, got {holdout_every}")]
+    Holdout {
+        /// The stride given.
+        holdout_every: usize,
+    },
+    /// A restart whose parameters left the numbers.
+    #[error("training: restart with seed {seed} diverged")]
+    Diverged {
+        /// The restart's seed.
+        seed: u64,
+    },
+    /// The Hessian at the end of training is not positive definite.
+    #[error("training: the Hessian is not positive definite at the end of training")]
+    Hessian,
+    /// A training thread panicked.
+    #[error("training: a training thread panicked")]
+    ThreadPanicked,
+    /// A net could not be built or evaluated.
     #[error(transparent)]
     Net(#[from] softleg_nets::NetError),
 }

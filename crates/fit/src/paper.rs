@@ -231,10 +231,9 @@ pub fn inputs_for(spec: &NetSpec, log: &BenchLog, threshold_k: f64) -> Vec<Quant
 /// Fits the four nets to a bench log, each on the same training rows, and evaluates them.
 pub fn fit_all(log: &BenchLog, config: &FitAllConfig) -> Result<Vec<FittedNet>, FitError> {
     if config.holdout_every < 2 {
-        return Err(FitError::Config(format!(
-            "holdout_every must be at least 2, got {}",
-            config.holdout_every
-        )));
+        return Err(FitError::Holdout {
+            holdout_every: config.holdout_every,
+        });
     }
     let held_out = |r: usize| r % config.holdout_every == config.holdout_every - 1;
     PAPER_NETS

@@ -209,8 +209,7 @@ pub fn train(data: &Dataset, config: &TrainConfig) -> Result<Fit, FitError> {
     };
     let results = run_restarts(&problem, config);
     let (theta, kept, summaries) = keep_best(results, config)?;
-    let net = Net::new(input_signals, target_signals, shape.to_layers(&theta))
-        .map_err(|e| FitError::Training(e.to_string()))?;
+    let net = Net::new(input_signals, target_signals, shape.to_layers(&theta))?;
     Ok(Fit {
         parameters: shape.parameters(),
         net,
@@ -227,19 +226,13 @@ fn check_data(data: &Dataset, config: &TrainConfig) -> Result<(), FitError> {
     let (ni, no) = (data.inputs.len(), data.targets.len());
     let rows = data.rows();
     if ni == 0 || no == 0 || data.x.len() != rows * ni || data.t.len() != rows * no {
-        return Err(FitError::Data(
-            "inputs and targets do not have matching rows".into(),
-        ));
+        return Err(FitError::RowMismatch);
     }
     if rows < 2 {
-        return Err(FitError::Data(format!(
-            "{rows} samples are too few to train on"
-        )));
+        return Err(FitError::TooFewSamples { rows });
     }
     if config.restarts == 0 || config.hidden.contains(&0) {
-        return Err(FitError::Data(
-            "restarts and every hidden layer size must be at least 1".into(),
-        ));
+        return Err(FitError::EmptyNet);
     }
     Ok(())
 }
@@ -260,14 +253,15 @@ fn column_signals(
                 (lo.min(*v), hi.max(*v))
             });
             if !(lo.is_finite() && hi.is_finite()) {
-                return Err(FitError::Data(format!(
-                    "{name} has a value that is not finite"
-                )));
+                return Err(FitError::NotFinite {
+                    signal: name.to_string(),
+                });
             }
             if hi <= lo {
-                return Err(FitError::Data(format!(
-                    "{name} is constant ({lo}) in the training data"
-                )));
+                return Err(FitError::Constant {
+                    signal: name.to_string(),
+                    value: lo,
+                });
             }
             Ok(Signal::new(name, unit, lo, hi))
         })
@@ -313,9 +307,8 @@ fn run_restarts(problem: &Problem, config: &TrainConfig) -> Vec<RestartResult> {
         workers
             .into_iter()
             .flat_map(|w| {
-                w.join().unwrap_or_else(|_| {
-                    vec![Err(FitError::Training("a training thread panicked".into()))]
-                })
+                w.join()
+                    .unwrap_or_else(|_| vec![Err(FitError::ThreadPanicked)])
             })
             .collect()
     })
@@ -341,7 +334,7 @@ fn keep_best(
         }
     }
     let Some((theta, kept)) = best else {
-        return Err(FitError::Data("no restart was run".into()));
+        return Err(FitError::EmptyNet);
     };
     Ok((theta, kept, summaries))
 }
@@ -422,9 +415,7 @@ fn train_once(
         f64::NAN
     };
     if !x.iter().all(|v| v.is_finite()) {
-        return Err(FitError::Training(format!(
-            "restart with seed {seed} diverged"
-        )));
+        return Err(FitError::Diverged { seed });
     }
     let summary = RestartSummary {
         seed,
@@ -494,9 +485,9 @@ fn log_evidence(
     n_p: usize,
     n_e: f64,
 ) -> Result<f64, FitError> {
-    let (_, log_det) = normal.evidence_terms(beta, alpha, n_p).ok_or_else(|| {
-        FitError::Training("the Hessian is not positive definite at the end of training".into())
-    })?;
+    let (_, log_det) = normal
+        .evidence_terms(beta, alpha, n_p)
+        .ok_or(FitError::Hessian)?;
     Ok(
         -objective - 0.5 * log_det + 0.5 * n_p as f64 * alpha.ln() + 0.5 * n_e * beta.ln()
             - 0.5 * n_e * std::f64::consts::PI.ln(),

@@ -56,9 +56,49 @@ pub enum LegError {
         /// The names there are.
         known: String,
     },
-    /// An impossible configuration value.
-    #[error("leg configuration: {0}")]
-    Config(String),
+    /// A link other than the root with no joint above it.
+    #[error("link '{link}' has no parent joint")]
+    NoParentJoint {
+        /// The link.
+        link: String,
+    },
+    /// Rapier refused a joint (a kinematic loop, say).
+    #[error("Rapier refused joint '{joint}' (a loop?)")]
+    JointRefused {
+        /// The joint.
+        joint: String,
+    },
+    /// A joint that did not make it into the multibody.
+    #[error("joint '{joint}' is not in the multibody")]
+    NotInMultibody {
+        /// The joint.
+        joint: String,
+    },
+    /// The leg's multibody is gone from the physics world.
+    #[error("the multibody is missing")]
+    NoMultibody,
+    /// A joint angle that is not a number.
+    #[error("joint '{joint}': angle {q_rad} is not finite")]
+    NonFiniteAngle {
+        /// The joint.
+        joint: String,
+        /// The angle, rad.
+        q_rad: f64,
+    },
+    /// A posture for statics that does not name every joint once.
+    #[error("the posture names {given} joints; the leg has {joints}")]
+    PostureSize {
+        /// Joints the posture names.
+        given: usize,
+        /// Joints the leg has.
+        joints: usize,
+    },
+    /// Statics asked of a leg built with its joint limits on.
+    #[error("statics needs a leg built without joint limits")]
+    StaticsWithLimits,
+    /// The torque response of the posture is singular.
+    #[error("the torque response is singular")]
+    SingularResponse,
     /// A posture the wearer cannot balance.
     #[error("balance: {0}")]
     Balance(String),

@@ -15,15 +15,13 @@ const PROBE_NM: f64 = 20.0;
 pub fn holding_torques(leg: &mut Leg, posture: &[(JointId, f64)]) -> Result<Vec<f64>, LegError> {
     let n = posture.len();
     if n != leg.joint_names().len() {
-        return Err(LegError::Config(format!(
-            "the posture names {n} joints; the leg has {}",
-            leg.joint_names().len()
-        )));
+        return Err(LegError::PostureSize {
+            given: n,
+            joints: leg.joint_names().len(),
+        });
     }
     if posture.iter().any(|(j, _)| leg.limits(*j).is_some()) {
-        return Err(LegError::Config(
-            "statics needs a leg built without joint limits".into(),
-        ));
+        return Err(LegError::StaticsWithLimits);
     }
     let mut response = |torques: &[(JointId, f64)]| -> Result<Vec<f64>, LegError> {
         leg.set_posture(posture)?;
@@ -40,10 +38,7 @@ pub fn holding_torques(leg: &mut Leg, posture: &[(JointId, f64)]) -> Result<Vec<
         }
     }
     let rhs = -nalgebra::DVector::from_vec(v0);
-    let tau = a
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| LegError::Config("the torque response is singular".into()))?;
+    let tau = a.lu().solve(&rhs).ok_or(LegError::SingularResponse)?;
     leg.set_posture(posture)?;
     Ok(tau.iter().copied().collect())
 }

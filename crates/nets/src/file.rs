@@ -88,18 +88,21 @@ impl NetFile {
 
     /// Parses and validates JSON text; `name` labels errors (a file name).
     pub fn parse(text: &str, name: &str) -> Result<(NetFile, Net), NetError> {
-        let fail = |message: String| NetError::File {
+        let file: NetFile = serde_json::from_str(text).map_err(|source| NetError::Json {
             path: name.to_string(),
-            message,
-        };
-        let file: NetFile = serde_json::from_str(text).map_err(|e| fail(e.to_string()))?;
+            source,
+        })?;
         if file.format_version != FORMAT_VERSION {
-            return Err(fail(format!(
-                "format_version {} is not {FORMAT_VERSION}",
-                file.format_version
-            )));
+            return Err(NetError::Version {
+                path: name.to_string(),
+                found: file.format_version,
+                expected: FORMAT_VERSION,
+            });
         }
-        let net = file.to_net().map_err(|e| fail(e.to_string()))?;
+        let net = file.to_net().map_err(|e| NetError::File {
+            path: name.to_string(),
+            source: Box::new(e),
+        })?;
         Ok((file, net))
     }
 

@@ -80,12 +80,30 @@ pub enum NetError {
         /// Cause.
         source: std::io::Error,
     },
-    /// A model file is not valid JSON for a net, or describes an invalid net.
-    #[error("{path}: {message}")]
+    /// A model file is not valid JSON for a net.
+    #[error("{path}: not a net model file")]
+    Json {
+        /// File.
+        path: String,
+        /// What the JSON reader said.
+        source: serde_json::Error,
+    },
+    /// A model file of another format version.
+    #[error("{path}: format_version {found} is not {expected}")]
+    Version {
+        /// File.
+        path: String,
+        /// The file's version.
+        found: u32,
+        /// The version this build reads.
+        expected: u32,
+    },
+    /// A model file that describes an invalid net.
+    #[error("{path}")]
     File {
         /// File.
         path: String,
-        /// What is wrong.
-        message: String,
+        /// What is wrong with the net.
+        source: Box<NetError>,
     },
 }

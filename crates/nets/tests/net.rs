@@ -156,7 +156,8 @@ fn model_files_round_trip_and_bad_ones_are_named() {
         ("{ not json".to_string(), "small.json"),
     ];
     for (bad, expected) in cases {
-        let err = NetFile::parse(&bad, "small.json").unwrap_err().to_string();
+        let err =
+            softleg_units::toml_file::one_line(&NetFile::parse(&bad, "small.json").unwrap_err());
         assert!(err.starts_with("small.json: "), "{err}");
         assert!(err.contains(expected), "expected '{expected}' in: {err}");
     }

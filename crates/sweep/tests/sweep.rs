@@ -152,7 +152,9 @@ fn bad_sweep_files_are_refused_naming_what_is_wrong() {
             "no_such_scenario.toml",
         ),
     ] {
-        let err = chain(&Sweep::from_text(&text, None, "bad.toml").unwrap_err());
+        let err = softleg_units::toml_file::one_line(
+            &Sweep::from_text(&text, None, "bad.toml").unwrap_err(),
+        );
         assert!(err.contains(expected), "expected '{expected}' in: {err}");
     }
     assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
@@ -201,17 +203,8 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
     let sweep = Sweep::from_text(&text, Some(&dir), "new.toml").unwrap();
     assert_eq!(sweep.points.len(), 12);
     let text = new("actuators.0.pid.kp_dm3_min_per_deg");
-    let err = chain(&Sweep::from_text(&text, Some(&dir), "new.toml").unwrap_err());
+    let err = softleg_units::toml_file::one_line(
+        &Sweep::from_text(&text, Some(&dir), "new.toml").unwrap_err(),
+    );
     assert!(err.contains("control.kp_dm3_min_per_deg"), "{err}");
-}
-
-/// An error and its causes on one line, as the binary prints them.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(&format!(": {c}"));
-        cause = c.source();
-    }
-    text
 }

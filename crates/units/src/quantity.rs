@@ -154,47 +154,29 @@ quantity!(
     |v| v.is_finite() && v > -273.15
 );
 
-impl Default for Finite {
-    fn default() -> Self {
-        Finite(0.0)
-    }
+/// Zero is the default of the rules that hold it.
+macro_rules! zero_default {
+    ($($name:ident),*) => {$(
+        impl Default for $name {
+            fn default() -> Self {
+                $name(0.0)
+            }
+        }
+    )*};
 }
+zero_default!(Finite, NonNegative, NonPositive);
 
-impl Default for NonNegative {
-    fn default() -> Self {
-        NonNegative(0.0)
-    }
+/// A stricter rule implies a looser one: these conversions cannot fail.
+macro_rules! widen {
+    ($($from:ident => $to:ident),*) => {$(
+        impl From<$from> for $to {
+            fn from(q: $from) -> $to {
+                $to(q.0)
+            }
+        }
+    )*};
 }
-
-impl Default for NonPositive {
-    fn default() -> Self {
-        NonPositive(0.0)
-    }
-}
-
-impl From<Positive> for NonNegative {
-    fn from(q: Positive) -> NonNegative {
-        NonNegative(q.0)
-    }
-}
-
-impl From<Positive> for Finite {
-    fn from(q: Positive) -> Finite {
-        Finite(q.0)
-    }
-}
-
-impl From<NonNegative> for Finite {
-    fn from(q: NonNegative) -> Finite {
-        Finite(q.0)
-    }
-}
-
-impl From<NonPositive> for Finite {
-    fn from(q: NonPositive) -> Finite {
-        Finite(q.0)
-    }
-}
+widen!(Positive => NonNegative, Positive => Finite, NonNegative => Finite, NonPositive => Finite);
 
 impl NonNegative {
     /// Zero.

@@ -36,3 +36,16 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(
         error(e.into_inner(), field)
     })
 }
+
+/// An error and its causes on one line, `outer: cause: its cause`, as the binary prints them
+/// (for tests and tools that report an error without anyhow).
+pub fn one_line(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}

@@ -137,8 +137,8 @@ fn insert_bodies(
                 .joints
                 .iter()
                 .find(|j| j.child == link.name)
-                .ok_or_else(|| {
-                    LegError::Config(format!("link '{}' has no parent joint", link.name))
+                .ok_or_else(|| LegError::NoParentJoint {
+                    link: link.name.clone(),
                 })?;
             let parent = description
                 .links
@@ -212,8 +212,8 @@ fn insert_joints(
         let handle = world
             .multibody_joints
             .insert(links[parent].body, links[child].body, builder.build(), true)
-            .ok_or_else(|| {
-                LegError::Config(format!("Rapier refused joint '{}' (a loop?)", j.name))
+            .ok_or_else(|| LegError::JointRefused {
+                joint: j.name.clone(),
             })?;
         handles.push((handle, parent, child));
     }
@@ -230,10 +230,9 @@ fn joint_infos(
     let mut joints = Vec::new();
     for (j, &(handle, parent, child)) in description.joints.iter().zip(handles) {
         let Some((multibody, link_id)) = world.multibody_joints.get(handle) else {
-            return Err(LegError::Config(format!(
-                "joint '{}' is not in the multibody",
-                j.name
-            )));
+            return Err(LegError::NotInMultibody {
+                joint: j.name.clone(),
+            });
         };
         if j.kind == JointKind::Fixed {
             continue;

@@ -242,10 +242,10 @@ impl Leg {
     pub fn set_posture(&mut self, targets: &[(JointId, f64)]) -> Result<(), LegError> {
         for (id, q) in targets {
             if !q.is_finite() {
-                return Err(LegError::Config(format!(
-                    "joint '{}': angle {q} is not finite",
-                    self.joints[id.0].name
-                )));
+                return Err(LegError::NonFiniteAngle {
+                    joint: self.joints[id.0].name.clone(),
+                    q_rad: *q,
+                });
             }
         }
         let current: Vec<f64> = targets.iter().map(|(id, _)| self.q(*id)).collect();
@@ -255,7 +255,7 @@ impl Leg {
             .collect();
         let bodies = &mut self.world.bodies;
         let Some((mb, _)) = self.world.multibody_joints.get_mut(self.multibody) else {
-            return Err(LegError::Config("the multibody is missing".into()));
+            return Err(LegError::NoMultibody);
         };
         let mut displacement = vec![0.0f32; mb.ndofs()];
         for ((_, q), (q0, dof)) in targets.iter().zip(current.iter().zip(&dofs)) {
