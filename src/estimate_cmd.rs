@@ -1,6 +1,7 @@
 //! `softleg estimate`: a bench log through the sensorless estimator, as a lab would check it.
 
-use softleg_units::convert::{celsius_to_kelvin, g_to_kg, kg_to_g};
+use softleg_units::TemperatureC;
+use softleg_units::convert::{g_to_kg, kg_to_g};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -25,7 +26,7 @@ pub struct EstimateArgs {
     out: PathBuf,
     /// Assume a fixed temperature (Eq. 32) instead of the logged one (Eq. 5), deg C.
     #[arg(long, allow_negative_numbers = true)]
-    isothermal_c: Option<f64>,
+    isothermal_c: Option<TemperatureC>,
 }
 
 fn load(dir: &std::path::Path, file: &str) -> Result<Arc<Net>> {
@@ -43,10 +44,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         load(&args.nets, "net_c.json")?,
     );
     let thermal = match args.isothermal_c {
-        Some(c) if c.is_finite() && c > -273.15 => Thermal::Isothermal {
-            temp_k: celsius_to_kelvin(c),
-        },
-        Some(c) => bail!("--isothermal-c must be above -273.15, got {c}"),
+        Some(c) => Thermal::Isothermal { temp_k: c.kelvin() },
         None => Thermal::Measured,
     };
     // The estimator knows the start mass, as the paper's controller does; from then on only

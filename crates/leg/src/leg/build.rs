@@ -82,6 +82,24 @@ impl Leg {
     }
 }
 
+/// The position of a link named by a joint (a description built in code may name one it lacks).
+fn link_index(description: &LegDescription, name: &str) -> Result<usize, LegError> {
+    description
+        .links
+        .iter()
+        .position(|l| l.name == name)
+        .ok_or_else(|| LegError::UnknownName {
+            kind: "link",
+            name: name.to_string(),
+            known: description
+                .links
+                .iter()
+                .map(|l| l.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
 /// Sets the payload's mass and scales every other moving link (mass and inertia alike).
 fn scale_masses(description: &mut LegDescription, config: &LegConfig) -> Result<(), LegError> {
     let known_links = description
@@ -140,11 +158,7 @@ fn insert_bodies(
                 .ok_or_else(|| LegError::NoParentJoint {
                     link: link.name.clone(),
                 })?;
-            let parent = description
-                .links
-                .iter()
-                .position(|l| l.name == j.parent)
-                .unwrap_or(0);
+            let parent = link_index(description, &j.parent)?;
             poses[parent] * rapier_pose(&j.parent_from_child_at_zero())
         };
         poses.push(pose);
@@ -184,14 +198,10 @@ fn insert_joints(
 ) -> Result<Vec<(MultibodyJointHandle, usize, usize)>, LegError> {
     let mut handles = Vec::with_capacity(description.joints.len());
     for j in &description.joints {
-        let index_of = |name: &str| {
-            description
-                .links
-                .iter()
-                .position(|l| l.name == name)
-                .unwrap_or(0)
-        };
-        let (parent, child) = (index_of(&j.parent), index_of(&j.child));
+        let (parent, child) = (
+            link_index(description, &j.parent)?,
+            link_index(description, &j.child)?,
+        );
         let to_axis = Rotation::from_rotation_arc(Vector::X, v3(j.axis).normalize());
         let parent_from_child = rapier_pose(&j.parent_from_child_at_zero());
         let frame1 = Pose::from_parts(
