@@ -82,6 +82,15 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+    /// The actuator refused its set-up from a field (its nets do not fit the plant, no free
+    /// state at the start angle, ...); the actuator's error is the cause.
+    #[error("{field}")]
+    Setup {
+        /// Dotted path of the field.
+        field: String,
+        /// Cause.
+        source: Box<softleg_actuator::ActuatorError>,
+    },
     /// The scenario cannot be written as TOML.
     #[error("scenario as TOML")]
     Serialize(#[source] toml::ser::Error),

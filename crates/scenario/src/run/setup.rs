@@ -23,6 +23,14 @@ fn invalid(field: String, message: String) -> ScenarioError {
     ScenarioError::Invalid { field, message }
 }
 
+/// The actuator's refusal of what a field set up, kept as the cause.
+fn refused(field: String) -> impl FnOnce(softleg_actuator::ActuatorError) -> ScenarioError {
+    move |e| ScenarioError::Setup {
+        field,
+        source: Box::new(e),
+    }
+}
+
 /// A quantity from the file's unit to SI, refused (naming the field) if the change breaks its
 /// rule (a huge value overflowing to infinity).
 fn to_si<Q: Quantity>(field: &str, q: Q, f: impl FnOnce(f64) -> f64) -> Result<Q, ScenarioError> {
@@ -153,12 +161,12 @@ fn channel(
         shared.policy,
         shared.prediction,
     )
-    .map_err(|e| invalid(field("joint"), e.to_string()))?;
+    .map_err(refused(field("joint")))?;
     let initial_mass_kg = match a.initial_mass_g {
         Some(m) => to_si(&field("initial_mass_g"), m, g_to_kg)?,
         None => plant
             .free_mass_kg(start_rad)
-            .map_err(|e| invalid(field("initial_mass_g"), e.to_string()))
+            .map_err(refused(field("initial_mass_g")))
             .and_then(|m| {
                 Positive::new(m).map_err(|e| {
                     invalid(
@@ -181,7 +189,7 @@ fn channel(
         shared.policy,
         f.seed.wrapping_add(i as u64),
     )
-    .map_err(|e| invalid("sensors".into(), e.to_string()))?;
+    .map_err(refused("nets".into()))?;
     let controller = controller(f.load, a, &field)?;
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
@@ -343,7 +351,7 @@ fn actuator(
         initial_mass_kg,
         max_mass_kg,
     };
-    SoftActuator::new(config, plant).map_err(|e| invalid(field("joint"), e.to_string()))
+    SoftActuator::new(config, plant).map_err(refused(field("joint")))
 }
 
 /// The controller the file selects.
