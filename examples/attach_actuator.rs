@@ -23,7 +23,7 @@ use softleg_actuator::{
 use softleg_bench::GasConditions;
 use softleg_leg::{JointTorque, Leg, LegConfig, ThetaMap};
 use softleg_nets::{NetFile, OutsidePolicy};
-use softleg_units::convert::{dm3_min_to_m3_s, g_to_kg};
+use softleg_units::convert::{dm3_min_to_m3_s, g_to_kg, kg_to_g, pa_to_kpa};
 use softleg_units::{NonNegative, NonPositive, Positive};
 
 fn main() -> Result<()> {
@@ -71,7 +71,7 @@ fn main() -> Result<()> {
     let mut config = SoftActuatorConfig::new(map, initial_mass_kg);
     // The nets know nothing past their largest training mass: call the bag full there.
     config.max_mass_kg = Some(Positive::new(g_to_kg(net_a_max_mass_g))?);
-    let mut actuator = SoftActuator::new(config, plant)?;
+    let mut actuator = SoftActuator::new(config, plant);
 
     // A PID from angle error (rad) to flow (m^3/s), within the valve's +-70 dm^3/min.
     let max_flow = dm3_min_to_m3_s(70.0);
@@ -122,7 +122,7 @@ fn main() -> Result<()> {
             println!(
                 "t {t:.1}: {:.1} deg, {:.2} g",
                 map.theta(leg.q(joint)).to_degrees(),
-                actuator.mass_kg() * 1e3
+                kg_to_g(actuator.mass_kg())
             );
         }
         if let Some(e) = actuator.fault() {
@@ -135,8 +135,8 @@ fn main() -> Result<()> {
         leg.time_s(),
         map.theta(leg.q(joint)).to_degrees(),
         target.to_degrees(),
-        r.mass_kg * 1e3,
-        r.p_gauge_pa * 1e-3,
+        kg_to_g(r.mass_kg),
+        pa_to_kpa(r.p_gauge_pa),
         r.torque_nm
     );
     Ok(())

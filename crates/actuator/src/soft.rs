@@ -144,8 +144,8 @@ pub struct SoftActuator {
 
 impl SoftActuator {
     /// An actuator holding `config.initial_mass_kg` of air.
-    pub fn new(config: SoftActuatorConfig, plant: Plant) -> Result<SoftActuator, ActuatorError> {
-        Ok(SoftActuator {
+    pub fn new(config: SoftActuatorConfig, plant: Plant) -> SoftActuator {
+        SoftActuator {
             valve: Valve::new(config.valve),
             mass_kg: config.initial_mass_kg.get(),
             ledger: AirLedger {
@@ -164,7 +164,7 @@ impl SoftActuator {
             fault: None,
             empty: false,
             full: false,
-        })
+        }
     }
 
     /// The configuration.

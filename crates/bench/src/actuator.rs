@@ -31,7 +31,11 @@ use crate::solve::{self, Ends, Method, SolveError};
 use crate::{BenchError, DomainError};
 
 /// The surrogate's parameters, in SI units. [`Default`] is the calibration to the paper.
+///
+/// They stay plain numbers, not checked types: the calibration's Levenberg-Marquardt moves them
+/// as one vector. A bench protocol that sets them is checked by [`ActuatorParams::check`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ActuatorParams {
     /// `V_ref`: chamber volume at 1 rad and zero gauge pressure.
     pub volume_at_1_rad_m3: f64,
@@ -45,6 +49,40 @@ pub struct ActuatorParams {
     pub elastic_torque_nm: f64,
     /// `k1`: growth of the elastic torque per radian of opening.
     pub elastic_stiffness_nm_per_rad: f64,
+}
+
+impl ActuatorParams {
+    /// Every parameter finite; the volume scale, its exponent and the compliance's fade
+    /// pressure above zero (no chamber, no growth or no fade has no model).
+    pub fn check(&self) -> Result<(), BenchError> {
+        let positive = [
+            ("volume_at_1_rad_m3", self.volume_at_1_rad_m3),
+            ("volume_exponent", self.volume_exponent),
+            ("compliance_fade_pa", self.compliance_fade_pa),
+        ];
+        let finite = [
+            ("compliance_per_pa", self.compliance_per_pa),
+            ("elastic_torque_nm", self.elastic_torque_nm),
+            (
+                "elastic_stiffness_nm_per_rad",
+                self.elastic_stiffness_nm_per_rad,
+            ),
+        ];
+        let bad = positive
+            .iter()
+            .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+            .map(|&(name, value)| (name, value, "> 0"))
+            .or_else(|| {
+                finite
+                    .iter()
+                    .find(|(_, v)| !v.is_finite())
+                    .map(|&(name, value)| (name, value, "finite"))
+            });
+        match bad {
+            Some((name, value, rule)) => Err(BenchError::ActuatorParam { name, value, rule }),
+            None => Ok(()),
+        }
+    }
 }
 
 impl Default for ActuatorParams {

@@ -184,7 +184,8 @@ impl BenchConfig {
     }
 
     /// Checks the rules between fields (each value's own rule is its type's): at least one hold
-    /// angle, each above 0 deg, and at least 4 samples per hold angle.
+    /// angle, each above 0 deg, at least 4 samples per hold angle; and the surrogate's
+    /// parameters ([`ActuatorParams::check`]).
     pub fn validate(&self) -> Result<(), BenchError> {
         let n = self.hold_angles_deg.len();
         if n == 0 {
@@ -199,7 +200,7 @@ impl BenchConfig {
         if let Some(a) = self.hold_angles_deg.iter().find(|a| a.get() <= 0.0) {
             return Err(BenchError::HoldAngle { angle_deg: a.get() });
         }
-        Ok(())
+        self.actuator.check()
     }
 }
 

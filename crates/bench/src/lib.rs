@@ -51,6 +51,16 @@ pub enum BenchError {
         /// Hold angles.
         hold_angles: usize,
     },
+    /// A surrogate parameter a protocol set outside what the model takes.
+    #[error("bench configuration: actuator.{name} must be {rule}, got {value}")]
+    ActuatorParam {
+        /// The parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Its rule.
+        rule: &'static str,
+    },
     /// The bench log could not be read or written.
     #[error("cannot read or write {path}")]
     Io {

@@ -203,6 +203,11 @@ fn impossible_protocols_are_refused_naming_the_field_and_the_line() {
             "p.toml line 4: sensors.flow_dm3_s.noise_sd: must be >= 0, got -1",
         ),
         ("substeps = 0\n", "substeps"),
+        (
+            "[actuator]\nvolume_at_1_rad_m3 = 1e-4\nvolume_exponent = -1.0\ncompliance_per_pa = 1e-5\ncompliance_fade_pa = 3e4\nelastic_torque_nm = 0.0\nelastic_stiffness_nm_per_rad = 0.0\n",
+            "actuator.volume_exponent must be > 0, got -1",
+        ),
+        ("[actuator]\nvolume = 1.0\n", "unknown field `volume`"),
         ("warp = 1\n", "unknown field `warp`"),
     ] {
         let err = BenchConfig::from_toml(text, "p.toml")

@@ -66,6 +66,12 @@ impl Coupling {
         }
     }
 
+    /// The follower's joint coordinate at the leader's (rad, on the shipped leg's maps).
+    pub fn follower_q(self, leader_q: f64) -> f64 {
+        self.follower_map()
+            .q(self.follower_rad(self.leader_map().theta(leader_q)))
+    }
+
     /// The leader's map from its joint coordinate to its bending angle on the shipped leg.
     pub fn leader_map(self) -> ThetaMap {
         match self {

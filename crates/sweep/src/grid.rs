@@ -3,8 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use std::num::NonZeroUsize;
+
 use softleg_scenario::file::from_toml;
 use softleg_scenario::{Scenario, sha256_hex, shipped};
+use softleg_units::Finite;
 
 use crate::SweepError;
 
@@ -17,11 +20,11 @@ pub enum AxisSpec {
     /// `steps` values from `from` to `to`.
     Range {
         /// First value.
-        from: f64,
+        from: Finite,
         /// Last value.
-        to: f64,
-        /// How many values (>= 1).
-        steps: usize,
+        to: Finite,
+        /// How many values.
+        steps: NonZeroUsize,
     },
 }
 
@@ -75,16 +78,16 @@ fn axis_values(name: &str, value: &toml::Value) -> Result<Vec<toml::Value>, Swee
         field: format!("axes.{name}"),
         message,
     };
-    let spec = AxisSpec::deserialize(value.clone())
-        .map_err(|_| bad("must be a list of values or { from, to, steps }".into()))?;
+    let spec = AxisSpec::deserialize(value.clone()).map_err(|_| {
+        bad(
+            "must be a list of values, or { from, to, steps } with finite ends and steps >= 1"
+                .into(),
+        )
+    })?;
     let values = match spec {
         AxisSpec::List(v) => v,
         AxisSpec::Range { from, to, steps } => {
-            if steps == 0 || !from.is_finite() || !to.is_finite() {
-                return Err(bad(format!(
-                    "a range needs finite ends and steps >= 1, got from {from} to {to} in {steps}"
-                )));
-            }
+            let (from, to, steps) = (from.get(), to.get(), steps.get());
             (0..steps)
                 .map(|k| {
                     let x = if steps == 1 {

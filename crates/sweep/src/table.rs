@@ -1,5 +1,6 @@
 //! The results table: one row per grid point, written whole, read back leniently.
 
+use softleg_units::toml_file::one_line;
 use std::path::Path;
 
 use softleg_scenario::summary::{ACTUATOR_METRICS, Cell, RUN_METRICS};
@@ -69,20 +70,20 @@ impl Row {
         let result = if rrd {
             let path = dir.join(format!("run_{:05}.rrd", point.index));
             softleg_record::RrdRecorder::to_file(&path, softleg_record::RecordConfig::default())
-                .map_err(|e| e.to_string())
+                .map_err(|e| one_line(&e))
                 .and_then(|mut rec| {
                     let out = point
                         .scenario
                         .run_observed(&mut rec)
-                        .map_err(|e| e.to_string());
-                    rec.close().map_err(|e| e.to_string())?;
+                        .map_err(|e| one_line(&e));
+                    rec.close().map_err(|e| one_line(&e))?;
                     out
                 })
         } else {
             point
                 .scenario
                 .run_observed(&mut Unobserved)
-                .map_err(|e| e.to_string())
+                .map_err(|e| one_line(&e))
         };
         let mut cells = vec![point.index.to_string()];
         cells.extend(point.params.iter().map(|(_, v)| value_cell(v)));

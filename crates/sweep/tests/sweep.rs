@@ -208,3 +208,26 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
     );
     assert!(err.contains("control.kp_dm3_min_per_deg"), "{err}");
 }
+
+#[test]
+fn a_failed_run_keeps_its_error_and_every_cause_in_its_row() {
+    // The knee with the surrogate as the plant runs past its extension stop at 8.21 s (a known
+    // defect): the row must say where, and why, down to the surrogate's own words.
+    let text = r#"
+base = "knee_45kg"
+[axes]
+plant = ["bench"]
+"#;
+    let sweep = Sweep::from_text(text, None, "fail.toml").unwrap();
+    let dir = scratch("failed-row");
+    let report = run_sweep(&sweep, &dir, Shard::ALL, 1, false, &|_, _| {}).unwrap();
+    let row = report.table.rows[0].cells.join(",");
+    for part in [
+        "error",
+        "the plant of the actuator on 'knee'",
+        "the surrogate plant",
+        "bending angle must be in (0; 180] deg",
+    ] {
+        assert!(row.contains(part), "expected '{part}' in: {row}");
+    }
+}

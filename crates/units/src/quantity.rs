@@ -188,6 +188,13 @@ impl Finite {
     pub const ZERO: Finite = Finite(0.0);
 }
 
+impl BendingDeg {
+    /// In radians (finite: the angle is within 0..=180 deg).
+    pub fn radians(self) -> Finite {
+        Finite(crate::convert::deg_to_rad(self.0))
+    }
+}
+
 impl TemperatureC {
     /// In kelvin.
     pub fn kelvin(self) -> f64 {

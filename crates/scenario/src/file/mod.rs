@@ -1,8 +1,9 @@
 //! The scenario file: a TOML document, every field with its unit in its name.
 //!
-//! Unknown fields and missing required ones are refused by the parser; impossible values by
-//! [`ScenarioFile::validate`], with the dotted path of the field in the message. The actuators'
-//! part is in [`ActuatorSpec`].
+//! Unknown fields, missing required ones and values a field's checked type refuses
+//! (`softleg_units`) are refused by the parser, with the file, the line and the dotted path of the
+//! field; the rules between fields by `ScenarioFile::check_consistency` (in `validate.rs`), when
+//! the file becomes a [`crate::Scenario`]. The actuators' part is in [`ActuatorSpec`].
 
 use std::path::PathBuf;
 

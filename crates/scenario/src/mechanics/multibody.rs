@@ -3,8 +3,9 @@
 use std::cell::RefCell;
 
 use softleg_actuator::{ActuatorError, Statics};
+use softleg_leg::paper::Coupling;
 use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Servo, Wearer};
-use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap, paper};
+use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap};
 use softleg_plugin::JointTorque;
 
 use softleg_units::{NonNegative, Positive};
@@ -67,8 +68,8 @@ fn start_posture_deg(channels: &[Channel]) -> (f64, f64) {
     };
     match (start("knee"), start("ankle")) {
         (Some(k), Some(a)) => (k, a),
-        (Some(k), None) => (k, paper::coupled_ankle_deg(k)),
-        (None, Some(a)) => (paper::coupled_knee_deg(a), a),
+        (Some(k), None) => (k, Coupling::AnkleFollowsKnee.follower_deg(k)),
+        (None, Some(a)) => (Coupling::KneeFollowsAnkle.follower_deg(a), a),
         (None, None) => (40.0, 60.0),
     }
 }
@@ -269,16 +270,10 @@ impl Statics for Multibody {
         };
         let knee_q = match (find(knee), find(ankle)) {
             (Some(q), _) => q,
-            (None, Some(ankle_q)) => ThetaMap::KNEE.q(paper::coupled_knee_deg(
-                ThetaMap::ANKLE.theta(ankle_q).to_degrees(),
-            )
-            .to_radians()),
+            (None, Some(ankle_q)) => Coupling::KneeFollowsAnkle.follower_q(ankle_q),
             (None, None) => m.leg.q(knee),
         };
-        let ankle_q = find(ankle).unwrap_or_else(|| {
-            let alpha = ThetaMap::KNEE.theta(knee_q).to_degrees();
-            ThetaMap::ANKLE.q(paper::coupled_ankle_deg(alpha).to_radians())
-        });
+        let ankle_q = find(ankle).unwrap_or_else(|| Coupling::AnkleFollowsKnee.follower_q(knee_q));
         leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])
             .map_err(config_error)?;
         let balance = Balance::for_leg(leg).map_err(config_error)?;

@@ -152,8 +152,8 @@ fn channel(
         }
     };
     within("start_deg", a.start_deg.get())?;
-    let start_rad = deg_to_rad(a.start_deg.get());
-    let (setpoint, target_deg, settled) = setpoint(f, a, start_rad, &field, &within)?;
+    let start_rad = a.start_deg.radians().get();
+    let (setpoint, target_deg, settled) = setpoint(f, a, &field, &within)?;
     within("command.target_deg", target_deg)?;
     let plant = Plant::new(
         shared.model.clone(),
@@ -194,7 +194,7 @@ fn channel(
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
             Command::ramp(
-                Finite::new(start_rad).map_err(|e| invalid(field("start_deg"), e.to_string()))?,
+                a.start_deg.radians(),
                 *target_rad,
                 NonNegative::ZERO,
                 f.wearer.movement_s,
@@ -230,7 +230,6 @@ fn channel(
 fn setpoint(
     f: &ScenarioFile,
     a: &ActuatorSpec,
-    start_rad: f64,
     field: &dyn Fn(&str) -> String,
     within: &dyn Fn(&str, f64) -> Result<(), ScenarioError>,
 ) -> Result<(Setpoint, f64, f64), ScenarioError> {
@@ -251,8 +250,7 @@ fn setpoint(
         } => (
             Setpoint::Own(
                 Command::ramp(
-                    Finite::new(start_rad)
-                        .map_err(|e| invalid(field("start_deg"), e.to_string()))?,
+                    a.start_deg.radians(),
                     radians("target_deg", *target_deg)?,
                     *start_s,
                     *duration_s,
@@ -351,7 +349,7 @@ fn actuator(
         initial_mass_kg,
         max_mass_kg,
     };
-    SoftActuator::new(config, plant).map_err(refused(field("joint")))
+    Ok(SoftActuator::new(config, plant))
 }
 
 /// The controller the file selects.
