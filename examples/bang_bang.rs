@@ -41,10 +41,7 @@ impl Controller for BangBang {
     }
 
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
-        let a = ctx.actuators.get(index).ok_or(ActuatorError::NoActuator {
-            index,
-            actuators: ctx.actuators.len(),
-        })?;
+        let a = ctx.signals(index)?;
         let error = a.setpoint_rad - a.feedback_rad;
         let flow = if error > self.band_rad {
             self.flow_m3_s

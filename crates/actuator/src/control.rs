@@ -93,6 +93,15 @@ impl<'a> ControlContext<'a> {
         }
     }
 
+    /// Actuator `index`'s signals, or [`ActuatorError::NoActuator`] if the context has none
+    /// there.
+    pub fn signals(&self, index: usize) -> Result<&ActuatorSignals, ActuatorError> {
+        self.actuators.get(index).ok_or(ActuatorError::NoActuator {
+            index,
+            actuators: self.actuators.len(),
+        })
+    }
+
     /// The gravity load on every actuated joint (bending sense, N m) with the actuated joints at
     /// `bending_rad`. Each distinct posture is evaluated at most once per control period, however
     /// many controllers ask.
@@ -179,10 +188,7 @@ impl Controller for PidController {
     }
 
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
-        let a = ctx.actuators.get(index).ok_or(ActuatorError::NoActuator {
-            index,
-            actuators: ctx.actuators.len(),
-        })?;
+        let a = ctx.signals(index)?;
         Ok(self.pid.update_within(
             a.setpoint_rad,
             a.feedback_rad,

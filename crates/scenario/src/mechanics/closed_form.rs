@@ -1,7 +1,7 @@
 //! The paper's mechanics: each actuated joint alone against its closed-form load.
 
 use softleg_actuator::{ActuatorError, Statics};
-use softleg_leg::paper;
+use softleg_leg::paper::{self, Coupling};
 use softleg_plugin::{JointState, JointTorque};
 
 use softleg_units::convert::deg_to_rad;
@@ -49,7 +49,7 @@ impl ClosedFormJoint {
             LoadLaw::Ankle => paper::ankle_load_nm(self.payload_kg),
             LoadLaw::Knee => paper::knee_load_nm(
                 self.payload_kg,
-                paper::coupled_ankle_deg(self.theta_rad.to_degrees()),
+                Coupling::AnkleFollowsKnee.follower_deg(self.theta_rad.to_degrees()),
             ),
         }
     }
@@ -60,7 +60,7 @@ impl ClosedFormJoint {
             LoadLaw::Ankle => paper::ankle_inertia_kg_m2(self.payload_kg),
             LoadLaw::Knee => paper::knee_inertia_kg_m2(
                 self.payload_kg,
-                paper::coupled_ankle_deg(self.theta_rad.to_degrees()),
+                Coupling::AnkleFollowsKnee.follower_deg(self.theta_rad.to_degrees()),
             ),
         }
     }
