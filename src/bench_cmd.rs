@@ -33,6 +33,10 @@ pub struct BenchArgs {
     /// Number of samples (rows, one per 0.05 s; default: the protocol's, 128, the paper's).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     samples: Option<usize>,
+    /// Readings averaged to tare the flow meter, gauge and tension meter before the session
+    /// (0: no tare; default: the protocol's, 20).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    tare_samples: Option<usize>,
     /// Multiplies every sensor's white noise (0 for none).
     #[arg(
         long,
@@ -41,7 +45,7 @@ pub struct BenchArgs {
         allow_negative_numbers = true
     )]
     noise_scale: NonNegative,
-    /// Multiplies every sensor's bias bound (0 for unbiased sensors).
+    /// Multiplies every sensor's gain, offset and drift bounds (0 for unbiased sensors).
     #[arg(
         long,
         value_name = "F",
@@ -111,6 +115,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             };
             config.seed = args.seed.unwrap_or(config.seed);
             config.samples = args.samples.unwrap_or(config.samples);
+            config.sensors.tare_samples = args.tare_samples.unwrap_or(config.sensors.tare_samples);
             generate(&out, config, args.noise_scale, args.bias_scale)
         }
     }
@@ -128,6 +133,8 @@ fn generate(
         spec.noise_sd = scaled(spec.noise_sd, noise_scale).context("--noise-scale")?;
         spec.gain_bound = scaled(spec.gain_bound, bias_scale).context("--bias-scale")?;
         spec.offset_bound = scaled(spec.offset_bound, bias_scale).context("--bias-scale")?;
+        spec.drift_bound_per_s =
+            scaled(spec.drift_bound_per_s, bias_scale).context("--bias-scale")?;
     }
     let run = run_bench(&config).context("running the bench")?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use softleg_actuator::{Estimator, SensorErrors};
+use softleg_actuator::Estimator;
 use softleg_bench::BenchLog;
 use softleg_nets::{Net, NetFile, OutsidePolicy};
 use softleg_pneumatics::Thermal;
@@ -56,9 +56,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         g_to_kg(first.mass_g),
         thermal,
         first.flow_sample().p_atm_pa,
-        SensorErrors::default(),
         OutsidePolicy::Flag,
-        0,
     )?;
     let mut out = String::from(
         "time_s,mass_estimate_g,angle_estimate_deg,torque_estimate_nm,angle_deg,torque_nm,angle_error_deg,torque_error_nm\n",

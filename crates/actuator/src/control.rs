@@ -24,10 +24,15 @@ pub struct ActuatorSignals {
     pub feedback_rad: f64,
     /// The sensor readings of this sample and the estimator's mass, angle and torque.
     pub estimate: Estimate,
+    /// The air already on its way through the valve's delay (commanded, not yet delivered),
+    /// as mass at the measured pressure, kg: `estimate.mass_kg + in_flight_kg` is the mass the
+    /// bag will hold once it has arrived.
+    pub in_flight_kg: f64,
     /// The lowest flow the actuator can take now (0 when the bag is empty, else unbounded).
     pub flow_min_m3_s: f64,
-    /// The highest flow the actuator can take now (0 when the bag is full or the estimated
-    /// mass is at the nets' top, else unbounded).
+    /// The highest flow the actuator can take now: 0 when the bag is full, and no more than
+    /// brings the estimated mass plus the air in flight to the nets' top by the end of the
+    /// control period.
     pub flow_max_m3_s: f64,
 }
 
@@ -230,6 +235,7 @@ mod tests {
                 theta_rad,
                 ..Estimate::default()
             },
+            in_flight_kg: 0.0,
             flow_min_m3_s: f64::NEG_INFINITY,
             flow_max_m3_s: f64::INFINITY,
         }

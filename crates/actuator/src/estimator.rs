@@ -1,33 +1,36 @@
 //! The controller's sensorless estimate of angle and torque.
 
-use softleg_units::convert::{kg_to_g, pa_to_kpa};
+use softleg_units::convert::{dm3_to_m3, kg_to_g, kpa_to_pa, m3_to_dm3, pa_to_kpa};
 use std::sync::Arc;
 
 use softleg_bench::BenchRow;
 use softleg_bench::rng::SeededRng;
+use softleg_bench::sensors::{LineSensors, Sensor};
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
-use softleg_units::{Finite, NonNegative};
-
 use crate::ActuatorError;
 
-/// Errors of the controller's flow and pressure sensors (all zero: ideal sensors). Noise levels
-/// are at or above zero, offsets and drifts any finite number.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SensorErrors {
-    /// Standard deviation of the white noise on each pressure reading, Pa.
-    pub pressure_noise_pa: NonNegative,
-    /// Constant offset of the pressure sensor, Pa.
-    pub pressure_bias_pa: Finite,
-    /// Offset growth of the pressure sensor, Pa/s.
-    pub pressure_drift_pa_s: Finite,
-    /// Standard deviation of the white noise on each flow reading, m^3/s.
-    pub flow_noise_m3_s: NonNegative,
-    /// Constant offset of the flow sensor, m^3/s.
-    pub flow_bias_m3_s: Finite,
-    /// Offset growth of the flow sensor, m^3/s per s.
-    pub flow_drift_m3_s2: Finite,
+/// The controller's flow meter and gauge for one run: their errors drawn and their tare taken
+/// (see [`softleg_bench::sensors`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineInstruments {
+    /// The flow meter, dm^3/s at line pressure.
+    pub flow: Sensor,
+    /// The gauge, kPa.
+    pub pressure: Sensor,
+}
+
+impl LineInstruments {
+    /// Draws both sensors' errors (flow meter first) from `rng`, then tares both against their
+    /// known zeros before the run (valve shut, bag vented), as a controller does before use.
+    pub fn draw(specs: &LineSensors, rng: &mut SeededRng) -> LineInstruments {
+        let mut flow = Sensor::draw(specs.flow(), rng);
+        let mut pressure = Sensor::draw(specs.gauge(), rng);
+        flow.tare(specs.tare_samples, rng);
+        pressure.tare(specs.tare_samples, rng);
+        LineInstruments { flow, pressure }
+    }
 }
 
 /// One control period's estimate.
@@ -56,7 +59,7 @@ pub struct Estimator {
     integrator: MassIntegrator,
     net_c: Arc<Net>,
     net_b: Arc<Net>,
-    errors: SensorErrors,
+    instruments: Option<LineInstruments>,
     rng: SeededRng,
     p_atm_pa: f64,
     thermal: Thermal,
@@ -66,24 +69,21 @@ pub struct Estimator {
 }
 
 impl Estimator {
-    /// An estimator that starts from a known air mass, takes the gas temperature as `thermal`
-    /// says, and draws its sensor noise from `seed`.
+    /// An estimator that starts from a known air mass and takes the gas temperature as `thermal`
+    /// says, with exact sensors (see [`Estimator::with_sensors`]).
     ///
     /// [`Thermal::Isothermal`] assumes a fixed temperature (Eq. 32); it is what
     /// [`Estimator::sample`] needs, since the simulated sensors read no temperature.
     /// [`Thermal::Measured`] uses each logged row's temperature (Eq. 5), through
     /// [`Estimator::sample_logged`]. `p_atm_pa` is the atmosphere [`Estimator::sample`] assumes;
     /// a logged row carries its own barometer reading.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         net_c: Arc<Net>,
         net_b: Arc<Net>,
         initial_mass_kg: f64,
         thermal: Thermal,
         p_atm_pa: f64,
-        errors: SensorErrors,
         policy: OutsidePolicy,
-        seed: u64,
     ) -> Result<Estimator, ActuatorError> {
         net_c.expect_shape(&["mass_g", "pressure_kpa"], &["angle_deg"], "Net_C")?;
         net_b.expect_shape(&["mass_g", "pressure_kpa"], &["torque_nm"], "Net_B")?;
@@ -91,14 +91,41 @@ impl Estimator {
             integrator: MassIntegrator::new(initial_mass_kg, thermal),
             net_c,
             net_b,
-            errors,
-            rng: SeededRng::new(seed),
+            instruments: None,
+            rng: SeededRng::new(0),
             p_atm_pa,
             thermal,
             policy,
             count: OutOfBoxCount::default(),
             last: None,
         })
+    }
+
+    /// The same estimator reading the true flow and pressure through sensors of these specs:
+    /// their errors are drawn from `seed`, both are tared, and the noise of every later reading
+    /// comes from the same stream.
+    pub fn with_sensors(mut self, specs: &LineSensors, seed: u64) -> Estimator {
+        self.rng = SeededRng::new(seed);
+        self.instruments = Some(LineInstruments::draw(specs, &mut self.rng));
+        self
+    }
+
+    /// The sensors it reads through (`None`: exact readings).
+    pub fn instruments(&self) -> Option<&LineInstruments> {
+        self.instruments.as_ref()
+    }
+
+    /// The density of air at gauge pressure `p_gauge_pa` under the estimator's assumptions (its
+    /// temperature and atmosphere), kg/m^3: what turns a volume at line pressure into mass, as
+    /// Eq. 32 does. Needs [`Thermal::Isothermal`].
+    pub fn density_kg_m3(&self, p_gauge_pa: f64) -> Result<f64, ActuatorError> {
+        let Thermal::Isothermal { temp_k } = self.thermal else {
+            return Err(ActuatorError::NoTemperatureReading);
+        };
+        Ok(softleg_pneumatics::gas::density_kg_m3(
+            p_gauge_pa + self.p_atm_pa,
+            temp_k,
+        ))
     }
 
     /// Guarded net evaluations so far, and how many were outside the box.
@@ -112,7 +139,7 @@ impl Estimator {
     }
 
     /// Takes the sensor readings at `time_s`: the true mean flow over the period that ends now
-    /// and the true gauge pressure now. Adds the sensors' errors, integrates the mass and
+    /// and the true gauge pressure now. Reads them through its sensors, integrates the mass and
     /// evaluates the nets. Needs [`Thermal::Isothermal`] (the simulated sensors read no
     /// temperature).
     pub fn sample(
@@ -124,15 +151,19 @@ impl Estimator {
         let Thermal::Isothermal { temp_k } = self.thermal else {
             return Err(ActuatorError::NoTemperatureReading);
         };
-        let e = self.errors;
-        let p = true_p_gauge_pa
-            + e.pressure_bias_pa.get()
-            + e.pressure_drift_pa_s.get() * time_s
-            + e.pressure_noise_pa.get() * self.rng.normal();
-        let flow = true_mean_flow_m3_s
-            + e.flow_bias_m3_s.get()
-            + e.flow_drift_m3_s2.get() * time_s
-            + e.flow_noise_m3_s.get() * self.rng.normal();
+        // The nets take the gauge's reading in its own unit, kPa, as it reads it.
+        let (flow, p_kpa) = match &self.instruments {
+            Some(line) => (
+                dm3_to_m3(
+                    line.flow
+                        .read(m3_to_dm3(true_mean_flow_m3_s), time_s, &mut self.rng),
+                ),
+                line.pressure
+                    .read(pa_to_kpa(true_p_gauge_pa), time_s, &mut self.rng),
+            ),
+            None => (true_mean_flow_m3_s, pa_to_kpa(true_p_gauge_pa)),
+        };
+        let p = kpa_to_pa(p_kpa);
         let reading = FlowSample {
             time_s,
             flow_m3_s: flow,
@@ -140,7 +171,7 @@ impl Estimator {
             p_atm_pa: self.p_atm_pa,
             temp_k,
         };
-        self.estimate(&reading, pa_to_kpa(p))
+        self.estimate(&reading, p_kpa)
     }
 
     /// Takes one row of a bench log: its readings are the sensors' own, so no sensor errors are

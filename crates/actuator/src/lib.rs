@@ -30,10 +30,10 @@ mod valve;
 
 pub use command::{Command, WaypointError, Waypoints};
 pub use control::{ActuatorSignals, ControlContext, Controller, PidController, Statics};
-pub use estimator::{Estimate, Estimator, SensorErrors};
+pub use estimator::{Estimate, Estimator, LineInstruments};
 pub use pid::{Pid, PidGains};
 pub use plant::{Plant, PlantModel, Prediction};
-pub use soft::{ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig};
+pub use soft::{ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops};
 pub use valve::{Valve, ValveConfig};
 
 /// Errors of the actuator, its plant, the estimator and the controller: one variant per kind of

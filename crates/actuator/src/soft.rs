@@ -4,15 +4,48 @@ use softleg_nets::OutOfBoxCount;
 use softleg_plugin::{JointState, JointTorque, ThetaMap};
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal, mass_increment_kg};
 
-use softleg_units::{NonNegative, Positive};
+use softleg_units::{BendingDeg, NonNegative, Positive};
 
 use crate::{ActuatorError, Plant, Valve, ValveConfig};
+
+/// The joint's stops as bending angles, lowest first: the plant is evaluated with the angle held
+/// between them. A multibody joint passes its limit by a small, solver-dependent amount (0.05 deg
+/// at the knee's extension stop in the shipped knee run); the bag there is as bent as the stop
+/// lets it be, and the surrogate, whose domain ends at 180 deg, is not asked about 180.05 deg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stops {
+    lo_rad: f64,
+    hi_rad: f64,
+}
+
+impl Stops {
+    /// The actuator's own range, 0..=180 deg.
+    pub const FULL: Stops = Stops {
+        lo_rad: 0.0,
+        hi_rad: std::f64::consts::PI,
+    };
+
+    /// Stops at these bending angles; `None` if the lower one is above the upper one.
+    pub fn new(lo: BendingDeg, hi: BendingDeg) -> Option<Stops> {
+        (lo.get() <= hi.get()).then(|| Stops {
+            lo_rad: lo.radians().get(),
+            hi_rad: hi.radians().get(),
+        })
+    }
+
+    /// The angle held between the stops, rad.
+    pub fn hold(&self, theta_rad: f64) -> f64 {
+        theta_rad.clamp(self.lo_rad, self.hi_rad)
+    }
+}
 
 /// How the actuator is built, beyond its plant. The types hold the rules.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SoftActuatorConfig {
     /// From the joint coordinate to the bending angle, and the torque back.
     pub theta_map: ThetaMap,
+    /// The joint's stops, between which the plant sees the angle.
+    pub stops: Stops,
     /// The proportional valve.
     pub valve: ValveConfig,
     /// The relief valve opens above this gauge pressure (default 72 kPa, the top of the
@@ -34,6 +67,7 @@ impl SoftActuatorConfig {
     pub fn new(theta_map: ThetaMap, initial_mass_kg: Positive) -> Self {
         SoftActuatorConfig {
             theta_map,
+            stops: Stops::FULL,
             valve: ValveConfig::default(),
             relief_gauge_pa: Positive::constant(72_000.0),
             leak_m3_s_per_pa: NonNegative::ZERO,
@@ -235,6 +269,7 @@ impl SoftActuator {
     /// The gauge pressure (Pa) a sensor on the actuator reads at this bending angle now, and the
     /// plant's torque (N m) there: evaluated, not predicted; counted as guarded evaluations.
     pub fn sense(&mut self, theta_rad: f64) -> Result<(f64, f64), ActuatorError> {
+        let theta_rad = self.config.stops.hold(theta_rad);
         self.plant
             .evaluate(self.mass_kg, theta_rad, &mut self.count)
     }
@@ -243,6 +278,7 @@ impl SoftActuator {
     /// [`SoftActuator::sense`] gives them, for an observer: not counted as guarded evaluations,
     /// and NaN where the plant refuses the state.
     pub fn peek(&self, theta_rad: f64) -> (f64, f64) {
+        let theta_rad = self.config.stops.hold(theta_rad);
         let mut uncounted = OutOfBoxCount::default();
         self.plant
             .evaluate(self.mass_kg, theta_rad, &mut uncounted)
@@ -262,9 +298,11 @@ impl SoftActuator {
         mean
     }
 
-    /// One step of `dt_s` starting at `time_s` with the joint at bending angle `theta_rad`:
-    /// returns the actuator torque (>= 0, in the bending sense) to apply over the step.
+    /// One step of `dt_s` starting at `time_s` with the joint at bending angle `theta_rad`
+    /// (held between the stops): returns the actuator torque (>= 0, in the bending sense) to
+    /// apply over the step.
     pub fn step(&mut self, theta_rad: f64, time_s: f64, dt_s: f64) -> Result<f64, ActuatorError> {
+        let theta_rad = self.config.stops.hold(theta_rad);
         let (mut p, mut tau) = self.plant.step(self.mass_kg, theta_rad, &mut self.count)?;
         let cap = self.config.relief_gauge_pa.get();
         if p > cap {

@@ -79,6 +79,25 @@ impl Valve {
         self.last_command_m3_s
     }
 
+    /// The volume (m^3, at line pressure) the valve will still deliver from `time_s` to
+    /// `time_s + delay` under the commands issued so far: the air already on its way, which a
+    /// controller must count before it commands more. Negative when the air is on its way out.
+    pub fn in_flight_m3(&self, time_s: f64) -> f64 {
+        let horizon = time_s + self.config.delay_s.get();
+        let mut volume = 0.0;
+        for (k, &(start, flow)) in self.queue.iter().enumerate() {
+            let end = self
+                .queue
+                .get(k + 1)
+                .map_or(horizon, |next| next.0.min(horizon));
+            let from = start.max(time_s);
+            if end > from {
+                volume += flow * (end - from);
+            }
+        }
+        volume
+    }
+
     /// The flow delivered at `time_s` (times must not go backwards between calls).
     pub fn delivered_m3_s(&mut self, time_s: f64) -> f64 {
         while self.queue.len() > 1 && self.queue[1].0 <= time_s + TIME_EPS_S {
@@ -110,5 +129,28 @@ mod tests {
         assert_eq!(v.delivered_m3_s(0.249), 1.0);
         assert_eq!(v.delivered_m3_s(0.25), -0.5);
         assert_eq!(v.delivered_m3_s(10.0), -0.5);
+    }
+
+    #[test]
+    fn the_air_in_flight_is_what_the_issued_commands_still_deliver() {
+        let mut v = Valve::new(ValveConfig {
+            delay_s: NonNegative::constant(0.2),
+            max_flow_m3_s: Positive::constant(10.0),
+            min_flow_m3_s: NonPositive::constant(-10.0),
+        });
+        assert_eq!(
+            v.in_flight_m3(0.0),
+            0.0,
+            "a shut valve has nothing on its way"
+        );
+        // Commands of 1, 2 and 4 m^3/s at 0, 0.05 and 0.1 s: they arrive at 0.2, 0.25, 0.3 s.
+        v.command(0.0, 1.0);
+        v.command(0.05, 2.0);
+        v.command(0.1, 4.0);
+        // At 0.1 s the window is 0.1..0.3 s: 1 x 0.05 + 2 x 0.05, and the 4 arrives at 0.3.
+        assert!((v.in_flight_m3(0.1) - 0.15).abs() < 1e-12);
+        // At 0.25 s (0.25..0.45): 2 x 0.05 + 4 x 0.15, the last command lasting to the horizon.
+        let _ = v.delivered_m3_s(0.25);
+        assert!((v.in_flight_m3(0.25) - 0.7).abs() < 1e-12);
     }
 }

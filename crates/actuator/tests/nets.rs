@@ -5,9 +5,10 @@
 use softleg_units::Finite;
 use std::sync::Arc;
 
-use softleg_actuator::{Estimator, Plant, PlantModel, Prediction, SensorErrors};
+use softleg_actuator::{Estimator, Plant, PlantModel, Prediction};
 use softleg_bench::BenchRow;
 use softleg_bench::GasConditions;
+use softleg_bench::sensors::LineSensors;
 use softleg_nets::{Activation, Layer, Net, OutsidePolicy, Signal};
 use softleg_pneumatics::Thermal;
 
@@ -111,9 +112,7 @@ fn a_net_in_the_wrong_role_is_named_with_both_shapes() {
             1e-3,
             Thermal::Isothermal { temp_k: 298.15 },
             101_325.0,
-            SensorErrors::default(),
             OutsidePolicy::Flag,
-            0,
         )
     };
     let e = estimator(&net_b, &net_b).unwrap_err().to_string();
@@ -131,13 +130,12 @@ fn a_net_in_the_wrong_role_is_named_with_both_shapes() {
 }
 
 /// An estimator on nets whose outputs depend on the pressure (Net_C) and the mass (Net_B).
-fn estimator(thermal: Thermal, errors: SensorErrors) -> Estimator {
+fn estimator(thermal: Thermal) -> Estimator {
     let inputs = ["mass_g", "pressure_kpa"];
     let net_c = weighted_net(inputs, "angle_deg", [0.0, 180.0], [0.0, 1.0], 0.0);
     let net_b = weighted_net(inputs, "torque_nm", [-10.0, 10.0], [1.0, 0.0], 0.0);
     let policy = OutsidePolicy::Flag;
-    Estimator::new(net_c, net_b, 1e-3, thermal, 101_325.0, errors, policy, 0)
-        .unwrap_or_else(|e| panic!("{e}"))
+    Estimator::new(net_c, net_b, 1e-3, thermal, 101_325.0, policy).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Logged pressures (kPa) that do not come back to the bit from Pa: `(x * 1e3) * 1e-3 != x`.
@@ -165,7 +163,7 @@ fn rows(temps_c: &[f64]) -> Vec<BenchRow> {
 #[test]
 fn a_measured_temperature_is_the_logged_one_and_an_isothermal_one_ignores_it() {
     let masses = |thermal: Thermal, temps_c: &[f64]| -> Vec<f64> {
-        let mut e = estimator(thermal, SensorErrors::default());
+        let mut e = estimator(thermal);
         let rows = rows(temps_c);
         rows.iter()
             .map(|r| e.sample_logged(r).unwrap().mass_kg)
@@ -192,12 +190,11 @@ fn a_measured_temperature_is_the_logged_one_and_an_isothermal_one_ignores_it() {
 
 #[test]
 fn logged_rows_reach_the_nets_as_logged_with_no_sensor_errors_added() {
-    let errors = SensorErrors {
-        pressure_bias_pa: Finite::constant(500.0),
-        flow_bias_m3_s: Finite::constant(1e-5),
-        ..SensorErrors::default()
-    };
-    let mut e = estimator(Thermal::Measured, errors);
+    let mut sensors = LineSensors::default();
+    sensors.p_gauge_kpa.offset = Some(Finite::constant(0.5));
+    sensors.flow_dm3_s.offset = Some(Finite::constant(0.01));
+    sensors.tare_samples = 0;
+    let mut e = estimator(Thermal::Measured).with_sensors(&sensors, 4);
     let net_c = weighted_net(
         ["mass_g", "pressure_kpa"],
         "angle_deg",
@@ -228,13 +225,29 @@ fn logged_rows_reach_the_nets_as_logged_with_no_sensor_errors_added() {
 
 #[test]
 fn the_simulated_sensors_need_an_isothermal_estimator() {
-    let mut iso = estimator(
-        Thermal::Isothermal { temp_k: 298.15 },
-        SensorErrors::default(),
-    );
+    let mut iso = estimator(Thermal::Isothermal { temp_k: 298.15 });
     assert!(iso.sample(0.0, 1e-5, 20e3).is_ok());
-    let mut measured = estimator(Thermal::Measured, SensorErrors::default());
+    let mut measured = estimator(Thermal::Measured);
     let e = measured.sample(0.0, 1e-5, 20e3).unwrap_err().to_string();
     assert!(e.contains("read no temperature"), "{e}");
     assert!(measured.last().is_none());
+}
+
+#[test]
+fn the_run_tares_its_gauge_before_use_and_keeps_its_gain_error() {
+    // A gauge 2 kPa high at zero and 2 % high in span; no noise, so the figures are exact.
+    let mut sensors = LineSensors::ideal();
+    sensors.p_gauge_kpa.offset = Some(Finite::constant(2.0));
+    sensors.p_gauge_kpa.gain = Some(Finite::constant(0.02));
+    let reading_kpa = |tare_samples: usize| {
+        let specs = LineSensors {
+            tare_samples,
+            ..sensors
+        };
+        let mut e = estimator(Thermal::Isothermal { temp_k: 298.15 }).with_sensors(&specs, 1);
+        e.sample(0.05, 0.0, 30e3).unwrap().p_gauge_pa * 1e-3
+    };
+    // Untared: 30 * 1.02 + 2 = 32.6 kPa; tared: the 2 kPa is gone, the 0.6 kPa of gain stays.
+    assert!((reading_kpa(0) - 32.6).abs() < 1e-9, "{}", reading_kpa(0));
+    assert!((reading_kpa(20) - 30.6).abs() < 1e-9, "{}", reading_kpa(20));
 }

@@ -29,7 +29,7 @@ use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
 use crate::log::{BenchLog, BenchRow, COLUMNS};
 use crate::rng::SeededRng;
-use crate::sensors::{Sensor, SensorSet, quantize};
+use crate::sensors::{Sensor, SensorSet, SensorSpec, quantize};
 
 /// How the air temperature follows the inflation: `dT/dt = heating * dP/dt - (T - T_amb) / tau`.
 ///
@@ -404,7 +404,7 @@ impl<'a> Plant<'a> {
     }
 }
 
-/// The session's sensors, each with its bias drawn.
+/// The session's sensors, each with its errors drawn and, where it has a known zero, tared.
 struct Instruments {
     /// Flow meter, dm3/s at line pressure.
     flow_meter: Sensor,
@@ -421,14 +421,19 @@ struct Instruments {
 }
 
 impl Instruments {
-    /// Draws the session's sensor biases, in a fixed order.
+    /// Draws the session's sensor errors in a fixed order, then tares the sensors that see a
+    /// known zero before the session (valve shut, bag vented, rope slack).
     fn draw(s: &SensorSet, rng: &mut SeededRng) -> Self {
-        let flow_meter = Sensor::draw(s.flow_dm3_s, rng);
-        let pressure = Sensor::draw(s.p_gauge_kpa, rng);
-        let barometer = Sensor::draw(s.p_atm_kpa, rng);
-        let thermistor = Sensor::draw(s.temp_c, rng);
-        let tension = Sensor::draw(s.torque_nm, rng);
-        let angle_meter = Sensor::draw(s.angle_deg, rng);
+        let mut draw = |spec: SensorSpec| Sensor::draw(spec.scaled(s.error_scale), rng);
+        let mut flow_meter = draw(s.flow_dm3_s);
+        let mut pressure = draw(s.p_gauge_kpa);
+        let barometer = draw(s.p_atm_kpa);
+        let thermistor = draw(s.temp_c);
+        let mut tension = draw(s.torque_nm);
+        let angle_meter = draw(s.angle_deg);
+        for sensor in [&mut flow_meter, &mut pressure, &mut tension] {
+            sensor.tare(s.tare_samples, rng);
+        }
         Instruments {
             flow_meter,
             pressure,
@@ -442,14 +447,17 @@ impl Instruments {
     /// The log row of one true sample, every sensor read once in a fixed order; the mass column
     /// is left at zero (see [`with_integrated_mass`]).
     fn read(&self, truth: &TrueSample, p_atm_kpa: f64, rng: &mut SeededRng) -> BenchRow {
+        let t = truth.time_s;
         BenchRow {
-            time_s: quantize(truth.time_s, 1e-3),
-            flow_dm3_s: self.flow_meter.read(m3_to_dm3(truth.flow_m3_s), rng),
-            p_gauge_kpa: self.pressure.read(pa_to_kpa(truth.p_gauge_pa), rng),
-            p_atm_kpa: self.barometer.read(p_atm_kpa, rng),
-            temp_c: self.thermistor.read(kelvin_to_celsius(truth.temp_k), rng),
-            angle_deg: self.angle_meter.read(truth.angle_rad.to_degrees(), rng),
-            torque_nm: self.tension.read(truth.torque_nm, rng),
+            time_s: quantize(t, 1e-3),
+            flow_dm3_s: self.flow_meter.read(m3_to_dm3(truth.flow_m3_s), t, rng),
+            p_gauge_kpa: self.pressure.read(pa_to_kpa(truth.p_gauge_pa), t, rng),
+            p_atm_kpa: self.barometer.read(p_atm_kpa, t, rng),
+            temp_c: self
+                .thermistor
+                .read(kelvin_to_celsius(truth.temp_k), t, rng),
+            angle_deg: self.angle_meter.read(truth.angle_rad.to_degrees(), t, rng),
+            torque_nm: self.tension.read(truth.torque_nm, t, rng),
             mass_g: 0.0,
         }
     }

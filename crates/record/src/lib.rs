@@ -25,7 +25,7 @@ mod series;
 use std::path::{Path, PathBuf};
 
 use rerun::RecordingStream;
-use softleg_scenario::{Event, Frame, Observer, Start, Summary};
+use softleg_scenario::{Event, Frame, Level, Observer, Start, Summary};
 use softleg_units::Positive;
 
 pub use crate::decode::Contents;
@@ -344,11 +344,12 @@ impl Observer for RrdRecorder {
         } else {
             format!("{}: {}", event.joint, event.what)
         };
-        rec.log(
-            "events",
-            &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::INFO),
-        )
-        .map_err(|e| rerun_error(&self.path, e))
+        let level = match event.level {
+            Level::Info => rerun::TextLogLevel::INFO,
+            Level::Warning => rerun::TextLogLevel::WARN,
+        };
+        rec.log("events", &rerun::TextLog::new(text).with_level(level))
+            .map_err(|e| rerun_error(&self.path, e))
     }
 
     fn finish(&mut self, summary: &Summary) -> Result<(), RecordError> {

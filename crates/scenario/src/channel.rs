@@ -40,8 +40,11 @@ pub(crate) struct ChannelSpec {
     pub settled_from_s: f64,
     /// The largest bending angle the joint can reach (its extension stop), rad.
     pub extension_stop_rad: f64,
-    /// The run stops inflating when the estimated mass reaches this (the nets' top), kg.
+    /// The run stops inflating when the estimated mass reaches this (just under the nets' top),
+    /// kg.
     pub mass_limit_kg: f64,
+    /// The run stops drawing air out when the measured pressure is under this, Pa.
+    pub pressure_floor_pa: f64,
 }
 
 /// What the control loop carries from one period to the next.

@@ -38,7 +38,7 @@ pub use run::Simulation;
 pub use scenario::{Assets, NetAsset, RunOutput, Scenario, sha256_hex};
 pub use series::Series;
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
-pub use summary::{ActuatorSummary, Event, Provenance, Summary};
+pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary};
 
 use softleg_leg::ThetaMap;
 

@@ -179,6 +179,18 @@ pub const RUN_METRICS: &[Metric<Summary>] = &[
     Metric { name: "wearer_work_j", unit: "J", in_table: true, cell: |s| s.wearer_work_j.cell() },
 ];
 
+/// How much an event matters to the run's reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Level {
+    /// The run going as designed (the targets reached, the balance restored).
+    Info,
+    /// Something a reader of the results must know: a limit reached (the relief valve, the
+    /// nets' top, an empty bag), a net evaluated outside what it was fitted on, the balance out
+    /// of reach.
+    Warning,
+}
+
 /// Something that happened during the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {
@@ -186,6 +198,8 @@ pub struct Event {
     pub time_s: f64,
     /// Which actuator's joint (empty: the whole run).
     pub joint: String,
+    /// How much it matters.
+    pub level: Level,
     /// What.
     pub what: String,
 }

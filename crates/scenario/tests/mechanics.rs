@@ -1,6 +1,7 @@
 //! The paper-mode mechanics and a run's bookkeeping against independent answers.
 #![allow(clippy::unwrap_used)]
 
+use softleg_bench::sensors::LineSensors;
 use softleg_scenario::Scenario;
 use softleg_scenario::mechanics::{ClosedFormJoint, LoadLaw};
 use softleg_units::{Finite, NonNegative, Positive};
@@ -120,8 +121,11 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
     // The estimator's mass differs from the plant's only by sampling (0.05 s against the
     // physics step), so the estimate error stays small on the ankle scenario.
     let mut s = Scenario::shipped("ankle_45kg").unwrap();
-    s.edit(|f| f.load = softleg_scenario::LoadMode::ClosedForm)
-        .unwrap();
+    s.edit(|f| {
+        f.load = softleg_scenario::LoadMode::ClosedForm;
+        f.sensors = LineSensors::ideal();
+    })
+    .unwrap();
     let out = s.run().unwrap();
     let m = out.series.column("ankle_mass_g").unwrap();
     let m_hat = out.series.column("ankle_mass_estimate_g").unwrap();
@@ -131,9 +135,12 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
         .map(|(a, b)| (a - b).abs() / a)
         .fold(0.0, f64::max);
     assert!(worst < 0.01, "mass estimate off by {:.3} %", worst * 100.0);
-    // A biased pressure sensor makes it worse: the test can fail.
-    s.edit(|f| f.sensors.pressure_bias_kpa = Finite::constant(3.0))
-        .unwrap();
+    // An untared pressure offset makes it worse: the test can fail.
+    s.edit(|f| {
+        f.sensors.p_gauge_kpa.offset = Some(Finite::constant(3.0));
+        f.sensors.tare_samples = 0;
+    })
+    .unwrap();
     let biased = s.run().unwrap();
     let a0 = &out.summary.actuators["ankle"];
     let a1 = &biased.summary.actuators["ankle"];

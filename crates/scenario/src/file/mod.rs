@@ -9,8 +9,9 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 use softleg_actuator::Prediction;
+use softleg_bench::sensors::LineSensors;
 use softleg_nets::OutsidePolicy;
-use softleg_units::{Finite, NonNegative, Positive, TemperatureC};
+use softleg_units::{NonNegative, Positive, TemperatureC};
 
 use crate::ScenarioError;
 
@@ -107,9 +108,11 @@ pub struct ScenarioFile {
     /// The gas in the actuators.
     #[serde(default)]
     pub gas: Gas,
-    /// Errors of the controller's sensors.
+    /// The controller's flow meter and gauge, and their tare (`[sensors]`: the same fields as a
+    /// bench protocol's `[sensors]`; default: the bench's data-sheet classes, tared with 20
+    /// readings). Each actuator draws its own sensors' errors from `seed` plus its index.
     #[serde(default)]
-    pub sensors: Sensors,
+    pub sensors: LineSensors,
     /// The wearer's servos (multibody mode).
     #[serde(default)]
     pub wearer: Wearer,
@@ -194,24 +197,6 @@ impl Default for Gas {
             p_atm_kpa: Positive::constant(101.325),
         }
     }
-}
-
-/// `[sensors]`: errors of the controller's flow and pressure sensors.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct Sensors {
-    /// White noise on each pressure reading (standard deviation), kPa.
-    pub pressure_noise_kpa: NonNegative,
-    /// Constant pressure offset, kPa.
-    pub pressure_bias_kpa: Finite,
-    /// Pressure offset growth, kPa/s.
-    pub pressure_drift_kpa_s: Finite,
-    /// White noise on each flow reading (standard deviation), dm^3/min.
-    pub flow_noise_dm3_min: NonNegative,
-    /// Constant flow offset, dm^3/min.
-    pub flow_bias_dm3_min: Finite,
-    /// Flow offset growth, dm^3/min per s.
-    pub flow_drift_dm3_min_s: Finite,
 }
 
 /// Who wears the device.

@@ -1,13 +1,13 @@
 //! One control period: every actuator's sensors and estimate first, then every controller.
 
-use softleg_actuator::{ActuatorSignals, ControlContext};
+use softleg_actuator::{ActuatorSignals, ControlContext, Estimate};
 use softleg_units::convert::kg_to_g;
 
 use super::Simulation;
 use crate::ScenarioError;
 use crate::channel::{Channel, Setpoint, Tick};
 use crate::file::{CouplingSource, Feedback};
-use crate::summary::Event;
+use crate::summary::{Event, Level};
 
 /// What every channel's set-point may draw on this period: each channel's own set-point now,
 /// the angle it fed back last period, and the wearer's intent now.
@@ -134,15 +134,18 @@ impl Simulation<'_> {
             Feedback::Estimated => est.theta_rad,
         };
         ch.state.feedback_rad = measured;
-        // The controller's own limit: past the largest mass its nets were fitted on, its
-        // estimate is blind, so no more air goes in (and the run says so once).
-        let at_top = est.mass_kg >= ch.spec.mass_limit_kg;
+        let period_s = self.scenario.file.control.period_s.get();
+        let limits = DataLimits::of(ch, &est, t, period_s)?;
+        let (in_flight_kg, at_top) = (limits.in_flight_kg, limits.at_top());
         if at_top && !ch.state.at_mass_limit {
             self.events.push(Event {
                 time_s: t,
                 joint: ch.spec.joint.clone(),
+                level: Level::Warning,
                 what: format!(
-                    "estimated air mass at the nets' top ({:.2} g): inflow stopped",
+                    "estimated air mass and the air on its way ({:.2} g) near the nets' top \
+                     ({:.2} g): inflow limited",
+                    kg_to_g(est.mass_kg + in_flight_kg),
                     kg_to_g(ch.spec.mass_limit_kg)
                 ),
             });
@@ -154,6 +157,7 @@ impl Simulation<'_> {
             self.events.push(Event {
                 time_s: t,
                 joint: ch.spec.joint.clone(),
+                level: Level::Warning,
                 what: "a net was evaluated outside its confidence box".into(),
             });
         }
@@ -171,16 +175,83 @@ impl Simulation<'_> {
             setpoint_rad: setpoint,
             feedback_rad: measured,
             estimate: est,
-            flow_min_m3_s: if ch.actuator.is_empty() {
+            in_flight_kg,
+            flow_min_m3_s: if ch.actuator.is_empty() || limits.at_floor {
                 0.0
             } else {
                 f64::NEG_INFINITY
             },
-            flow_max_m3_s: if at_top || ch.actuator.is_full() {
+            flow_max_m3_s: if ch.actuator.is_full() {
                 0.0
+            } else if at_top {
+                limits.top_flow_m3_s
             } else {
                 f64::INFINITY
             },
         })
+    }
+}
+
+/// The limits the nets' data puts on the valve at one control sample: what the estimator has
+/// seen is all it can be trusted on.
+struct DataLimits {
+    /// The air on its way through the valve's delay, as mass at the measured pressure, kg.
+    in_flight_kg: f64,
+    /// The largest inflow that keeps the estimate under the nets' top, m^3/s.
+    top_flow_m3_s: f64,
+    /// The valve's largest inflow, m^3/s.
+    valve_max_m3_s: f64,
+    /// Whether the measured pressure is under the data's floor (outflow stops).
+    at_floor: bool,
+}
+
+impl DataLimits {
+    /// The limits of channel `ch` with estimate `est` at `t`.
+    ///
+    /// Past the largest mass its nets were fitted on, the estimate is blind. The air already on
+    /// its way through the valve's delay counts: the inflow allowed now brings the estimated
+    /// mass plus that air to the top by the end of this period, no further. It counts that air
+    /// as the estimator will: at the highest density it can arrive at (the relief valve's cap)
+    /// and read by a flow meter up to its class's gain error high, so that the estimate never
+    /// passes the top; recomputed every period, the approach slows near the top instead of
+    /// overshooting it. Below the lowest pressure of the data (plus a margin) the valve draws no
+    /// more air out.
+    fn of(
+        ch: &Channel,
+        est: &Estimate,
+        t: f64,
+        period_s: f64,
+    ) -> Result<DataLimits, ScenarioError> {
+        let estimate_error = |source| ScenarioError::Actuator {
+            time_s: t,
+            joint: ch.spec.joint.clone(),
+            part: "estimator",
+            source: Box::new(source),
+        };
+        let density = |p_gauge_pa: f64| {
+            ch.estimator
+                .density_kg_m3(p_gauge_pa)
+                .map_err(estimate_error)
+        };
+        let here = density(est.p_gauge_pa)?;
+        let densest = density(ch.actuator.config().relief_gauge_pa.get())?.max(here);
+        let gain_bound = ch
+            .estimator
+            .instruments()
+            .map_or(0.0, |line| line.flow.spec().gain_bound.get());
+        let per_m3 = densest * (1.0 + gain_bound);
+        let in_flight_m3 = ch.actuator.valve().in_flight_m3(t);
+        let room_kg = ch.spec.mass_limit_kg - est.mass_kg - in_flight_m3.max(0.0) * per_m3;
+        Ok(DataLimits {
+            in_flight_kg: in_flight_m3 * here,
+            top_flow_m3_s: (room_kg / (per_m3 * period_s)).max(0.0),
+            valve_max_m3_s: ch.actuator.valve().config().max_flow_m3_s.get(),
+            at_floor: est.p_gauge_pa < ch.spec.pressure_floor_pa,
+        })
+    }
+
+    /// Whether the top binds: the inflow it allows is less than the valve's largest.
+    fn at_top(&self) -> bool {
+        self.top_flow_m3_s < self.valve_max_m3_s
     }
 }

@@ -8,13 +8,14 @@ use softleg_actuator::ActuatorEvent;
 use super::Simulation;
 use crate::ScenarioError;
 use crate::observe::Observer;
-use crate::summary::{ActuatorSummary, Event, Provenance, Summary};
+use crate::summary::{ActuatorSummary, Event, Level, Provenance, Summary};
 
 /// The event of a completed run: the targets reached at `time_s` and held.
 pub(super) fn completion_event(time_s: f64, hold_s: f64) -> Event {
     Event {
         time_s,
         joint: String::new(),
+        level: Level::Info,
         what: format!("target reached and held for {hold_s} s"),
     }
 }
@@ -42,9 +43,11 @@ fn actuator_event(joint: &str, e: &ActuatorEvent) -> Event {
             "the bag is full (the nets' largest mass); inflow cut".into(),
         ),
     };
+    // Every actuator event is a limit reached: the relief valve, an empty or a full bag.
     Event {
         time_s,
         joint: joint.to_string(),
+        level: Level::Warning,
         what,
     }
 }

@@ -23,7 +23,7 @@ use crate::mechanics::{ClosedForm, Mechanics, Multibody};
 use crate::observe::{ActuatorFrame, Frame, Observer, Start};
 use crate::scenario::{Assets, RunOutput, Scenario};
 use crate::series::{self, Series};
-use crate::summary::Event;
+use crate::summary::{Event, Level};
 
 /// One run of a scenario, built and ready: its channels (one per actuator), its mechanics, its
 /// events. [`Scenario::run`] builds one and runs it; build one yourself to replace a
@@ -252,6 +252,11 @@ impl<'a> Simulation<'a> {
                 self.events.push(Event {
                     time_s: t,
                     joint: "hip".into(),
+                    level: if shortfall.is_some() {
+                        Level::Warning
+                    } else {
+                        Level::Info
+                    },
                     what: match shortfall {
                         Some(why) => format!("balance out of reach: {why}"),
                         None => "balance restored".into(),

@@ -5,14 +5,14 @@ use std::sync::Arc;
 
 use softleg_actuator::{
     Command, Controller, Estimator, PidController, PidGains, Plant, PlantModel, Prediction,
-    SensorErrors, SoftActuator, SoftActuatorConfig, ValveConfig,
+    SoftActuator, SoftActuatorConfig, Stops, ValveConfig,
 };
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
 use softleg_pneumatics::Thermal;
 use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, g_to_kg, kpa_to_pa, per_kpa_to_per_pa};
-use softleg_units::{Finite, NonNegative, Positive, Quantity};
+use softleg_units::{BendingDeg, Finite, NonNegative, Positive, Quantity};
 
 use crate::channel::{Channel, ChannelSpec, JointStats, LoopState, Setpoint};
 use crate::file::{ActuatorSpec, CommandSpec, ControlSpec, LoadMode, PlantKind, ScenarioFile};
@@ -43,23 +43,23 @@ fn flow_si<Q: Quantity>(field: &str, q: Q) -> Result<Q, ScenarioError> {
     to_si(field, q, dm3_min_to_m3_s)
 }
 
+/// The run stops inflating at this fraction of the largest mass Net_C was fitted on (1 % under
+/// it, 40 mg for the shipped nets): with the valve shut the flow meter's noise and drift still
+/// integrate into the estimated mass, a few milligrams over a run (3 to 8 mg in the shipped
+/// runs), and the margin keeps the estimate inside the data it was fitted on.
+const TOP_FRACTION: f64 = 0.99;
+
+const FLOOR_MARGIN_KPA: f64 = 0.5;
+
 /// What every channel of a run shares.
 struct Shared {
     gas: GasConditions,
     policy: OutsidePolicy,
     prediction: Prediction,
     model: PlantModel,
-    errors: SensorErrors,
 }
 
 fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
-    let s = &f.sensors;
-    fn flow<Q: Quantity>(name: &str, q: Q) -> Result<Q, ScenarioError> {
-        flow_si(&format!("sensors.{name}"), q)
-    }
-    fn pressure<Q: Quantity>(name: &str, q: Q) -> Result<Q, ScenarioError> {
-        to_si(&format!("sensors.{name}"), q, kpa_to_pa)
-    }
     Ok(Shared {
         gas: GasConditions {
             temp_k: f.gas.temp_c.kelvin(),
@@ -73,14 +73,6 @@ fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
                 net_b: Arc::clone(&assets.net_b.net),
             },
             PlantKind::Bench => PlantModel::Surrogate(Actuator::default_calibrated()),
-        },
-        errors: SensorErrors {
-            pressure_noise_pa: pressure("pressure_noise_kpa", s.pressure_noise_kpa)?,
-            pressure_bias_pa: pressure("pressure_bias_kpa", s.pressure_bias_kpa)?,
-            pressure_drift_pa_s: pressure("pressure_drift_kpa_s", s.pressure_drift_kpa_s)?,
-            flow_noise_m3_s: flow("flow_noise_dm3_min", s.flow_noise_dm3_min)?,
-            flow_bias_m3_s: flow("flow_bias_dm3_min", s.flow_bias_dm3_min)?,
-            flow_drift_m3_s2: flow("flow_drift_dm3_min_s", s.flow_drift_dm3_min_s)?,
         },
     })
 }
@@ -176,7 +168,7 @@ fn channel(
                 })
             })?,
     };
-    let actuator = actuator(f, assets, a, map, plant, initial_mass_kg, &field)?;
+    let actuator = actuator(f, assets, a, (map, range), plant, initial_mass_kg, &field)?;
     let estimator = Estimator::new(
         Arc::clone(&assets.net_c.net),
         Arc::clone(&assets.net_b.net),
@@ -185,11 +177,10 @@ fn channel(
             temp_k: shared.gas.temp_k,
         },
         shared.gas.p_atm_pa,
-        shared.errors,
         shared.policy,
-        f.seed.wrapping_add(i as u64),
     )
-    .map_err(refused("nets".into()))?;
+    .map_err(refused("nets".into()))?
+    .with_sensors(&f.sensors, f.seed.wrapping_add(i as u64));
     let controller = controller(f.load, a, &field)?;
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
@@ -213,7 +204,8 @@ fn channel(
             target_rad: deg_to_rad(target_deg),
             settled_from_s: settled,
             extension_stop_rad: range[1].to_radians(),
-            mass_limit_kg: g_to_kg(assets.net_c.net.inputs()[0].max),
+            mass_limit_kg: TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max),
+            pressure_floor_pa: kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA),
         },
         setpoint,
         intent,
@@ -310,15 +302,27 @@ fn setpoint(
     })
 }
 
+/// The joint's range as the actuator's stops (the range's slack of 1e-6 deg cut off).
+fn stops(range_deg: [f64; 2]) -> Option<Stops> {
+    let bending = |deg: f64| BendingDeg::new(deg.clamp(0.0, 180.0)).ok();
+    Stops::new(bending(range_deg[0] + 1e-6)?, bending(range_deg[1] - 1e-6)?)
+}
+
 fn actuator(
     f: &ScenarioFile,
     assets: &Assets,
     a: &ActuatorSpec,
-    map: ThetaMap,
+    (map, range_deg): (ThetaMap, [f64; 2]),
     plant: Plant,
     initial_mass_kg: Positive,
     field: &dyn Fn(&str) -> String,
 ) -> Result<SoftActuator, ScenarioError> {
+    let stops = stops(range_deg).ok_or_else(|| {
+        invalid(
+            field("joint"),
+            format!("the joint's range {range_deg:?} deg holds no bending angle"),
+        )
+    })?;
     let max_mass_kg = match f.plant {
         // A neural plant knows nothing past its largest training mass: its bag is full there.
         // The surrogate has no such edge; for both, the run also stops inflating when the
@@ -335,6 +339,7 @@ fn actuator(
             LoadMode::Multibody => map,
             LoadMode::ClosedForm => ThetaMap::IDENTITY,
         },
+        stops,
         valve: ValveConfig {
             delay_s: a.valve.delay_s,
             max_flow_m3_s: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
