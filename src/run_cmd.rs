@@ -25,6 +25,10 @@ pub struct RunArgs {
     /// Physics time step, s; overrides the file.
     #[arg(long, allow_negative_numbers = true)]
     dt_s: Option<Positive>,
+    /// Seed of the sensors' drawn errors and noise (actuator i draws from seed + i); overrides
+    /// the file.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Output directory for NAME.csv and NAME.summary.json.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -89,6 +93,7 @@ fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
             f.load = args.load.unwrap_or(f.load);
             f.plant = args.plant.unwrap_or(f.plant);
             f.physics.dt_s = args.dt_s.unwrap_or(f.physics.dt_s);
+            f.seed = args.seed.unwrap_or(f.seed);
         })
         .context("--dt-s")
 }

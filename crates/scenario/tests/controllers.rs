@@ -7,9 +7,10 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use softleg_actuator::{ActuatorError, ControlContext, Controller, PidController, PidGains};
+use softleg_bench::sensors::LineSensors;
 use softleg_leg::paper;
 use softleg_pneumatics::units::dm3_min_to_m3_s;
-use softleg_scenario::{LoadMode, Scenario, Simulation, Unobserved};
+use softleg_scenario::{LoadMode, PlantKind, Scenario, Simulation, Unobserved};
 
 /// Delegates to a PID with the squat-to-stand knee's gains, and notes what it was shown.
 struct Watching {
@@ -98,28 +99,45 @@ impl Controller for Greedy {
 
 #[test]
 fn no_controller_can_push_air_past_the_nets_top() {
-    let scenario = Scenario::shipped("ankle_45kg").unwrap();
+    // A step of the valve's full inflow from the first period, on the surrogate plant, which has
+    // no full bag of its own: all that keeps the air under the nets' top is the run's limit,
+    // and it must count the 0.2 s of air already in the valve's delay.
+    let mut scenario = Scenario::shipped("ankle_45kg").unwrap();
+    scenario
+        .edit(|f| {
+            f.plant = PlantKind::Bench;
+            f.sensors = LineSensors::default();
+        })
+        .unwrap();
     let assets = scenario.assets().unwrap();
     let mut sim = Simulation::new(&scenario, &assets).unwrap();
     sim.set_controller("ankle", Box::new(Greedy)).unwrap();
     let out = sim.run(&mut Unobserved).unwrap();
     let top_g = assets.net_c.net.inputs()[0].max;
     let estimate = out.series.column("ankle_mass_estimate_g").unwrap();
+    let plant = out.series.column("ankle_mass_g").unwrap();
     let command = out.series.column("ankle_flow_command_dm3_min").unwrap();
-    let first = estimate.iter().position(|m| *m >= top_g).unwrap();
     assert_eq!(command[0], 70.0, "saturated by the valve");
-    // From the period the estimate reaches the top, no more air is asked for.
-    for k in first..command.len() {
-        if estimate[k] >= top_g {
-            assert!(command[k] <= 0.0, "{} at {k}", command[k]);
-        }
-    }
+    let largest = |xs: &[f64]| xs.iter().copied().fold(f64::MIN, f64::max);
+    // The estimate never passes the top, and the plant holds no more than the flow meter's
+    // class (3 %) can hide from it.
     assert!(
-        out.summary
-            .events
-            .iter()
-            .any(|e| e.what.contains("inflow stopped"))
+        largest(&estimate) <= top_g,
+        "estimate {}",
+        largest(&estimate)
     );
+    assert!(largest(&plant) <= top_g * 1.03, "plant {}", largest(&plant));
+    // Inflow was cut while the estimate was well under the top: the air in flight then was
+    // worth about 0.2 s x 70 dm^3/min, some 0.3 g.
+    let first_cut = command.iter().position(|&u| u < 70.0).unwrap();
+    assert!(
+        estimate[first_cut] < top_g - 0.2,
+        "cut at {} g",
+        estimate[first_cut]
+    );
+    assert!(out.summary.events.iter().any(|e| {
+        e.what.contains("air on its way") && e.level == softleg_scenario::Level::Warning
+    }));
 }
 
 /// Knee and ankle angles (deg) and the statics model's loads there (N m).

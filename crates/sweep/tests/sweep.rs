@@ -211,12 +211,14 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
 
 #[test]
 fn a_failed_run_keeps_its_error_and_every_cause_in_its_row() {
-    // The knee with the surrogate as the plant runs past its extension stop at 8.21 s (a known
-    // defect): the row must say where, and why, down to the surrogate's own words.
+    // The knee with the surrogate as the plant, its nets refusing any input outside their box:
+    // at 1.5 s the gauge reads more than Net_C was fitted on. The row must say where, and why,
+    // down to the net's own words.
     let text = r#"
 base = "knee_45kg"
 [axes]
 plant = ["bench"]
+"nets.outside_policy" = ["error"]
 "#;
     let sweep = Sweep::from_text(text, None, "fail.toml").unwrap();
     let dir = scratch("failed-row");
@@ -224,9 +226,9 @@ plant = ["bench"]
     let row = report.table.rows[0].cells.join(",");
     for part in [
         "error",
-        "the plant of the actuator on 'knee'",
-        "the surrogate plant",
-        "bending angle must be in (0; 180] deg",
+        "at t = 1.500 s",
+        "the estimator of the actuator on 'knee'",
+        "input pressure_kpa = 68.592 is outside the net's confidence box",
     ] {
         assert!(row.contains(part), "expected '{part}' in: {row}");
     }
