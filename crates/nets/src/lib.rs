@@ -22,10 +22,12 @@
 
 mod file;
 mod guard;
+mod hull;
 mod net;
 
 pub use file::{FORMAT_VERSION, NetFile, TrainingInfo};
 pub use guard::{OutOfBoxCount, OutsidePolicy};
+pub use hull::{HULL_TOLERANCE, Hull, HullError};
 pub use net::{Activation, Layer, MAX_WIDTH, Net, Scaling, Signal};
 
 /// What can go wrong with a net or its file.
