@@ -4,9 +4,12 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Layer, Net, NetError, Signal};
+use crate::{Hull, Layer, Net, NetError, Signal};
 
 /// Version of the model-file layout; a file of another version is refused.
+///
+/// The optional `hull` did not change it: every file without a hull reads as before, and a
+/// build older than the hull refuses a file with one by naming the unknown field `hull`.
 pub const FORMAT_VERSION: u32 = 1;
 
 /// How a net was trained: enough to tell two nets apart and to reproduce one.
@@ -47,6 +50,11 @@ pub struct NetFile {
     pub description: String,
     /// Inputs, with units and confidence box.
     pub inputs: Vec<Signal>,
+    /// For a 2-input net, the vertices of the convex hull of its training inputs,
+    /// counter-clockwise, in the inputs' units and order. Absent in files written before it
+    /// (and left out when there is none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull: Option<Vec<[f64; 2]>>,
     /// Outputs, with units and scaling range.
     pub outputs: Vec<Signal>,
     /// Layers, input side first.
@@ -63,19 +71,29 @@ impl NetFile {
             name: name.to_string(),
             description: description.to_string(),
             inputs: net.inputs().to_vec(),
+            hull: net.hull().map(|h| h.vertices().to_vec()),
             outputs: net.outputs().to_vec(),
             layers: net.layers().to_vec(),
             training,
         }
     }
 
-    /// Builds the net the file describes, checking every shape and number.
+    /// Builds the net the file describes, checking every shape and number, and the hull
+    /// (at least three finite vertices, convex and counter-clockwise, inside the box).
     pub fn to_net(&self) -> Result<Net, NetError> {
-        Net::new(
+        let net = Net::new(
             self.inputs.clone(),
             self.outputs.clone(),
             self.layers.clone(),
-        )
+        )?;
+        let Some(vertices) = &self.hull else {
+            return Ok(net);
+        };
+        let hull = Hull::from_vertices(vertices).map_err(|source| NetError::Hull {
+            field: "hull",
+            source,
+        })?;
+        net.with_hull(hull)
     }
 
     /// The JSON text (pretty, with a final newline): the same net gives the same bytes.

@@ -3,6 +3,10 @@
 //! A net knows nothing beyond the data it was fitted to. The box is the span of that data, per
 //! input. What happens outside is the caller's choice, and the count of such evaluations is the
 //! caller's state: a shared, read-only net serves parallel runs that each keep their own count.
+//!
+//! A net with a [`Hull`](crate::Hull) of its training inputs also has its inputs tested against
+//! the hull and counted; the policy still acts on the box alone (an input inside the box but
+//! outside the hull is evaluated as given).
 
 use serde::{Deserialize, Serialize};
 
@@ -23,16 +27,25 @@ pub enum OutsidePolicy {
 }
 
 /// A run's tally of guarded evaluations.
+///
+/// `outside` and `outside_hull` are two tests of the same evaluations. The hull lies in the box,
+/// so an input outside the box is outside the hull too (up to the hull's tolerance), but one
+/// inside the box may be outside the hull; a net without a hull counts nothing in
+/// `outside_hull`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct OutOfBoxCount {
     /// Guarded evaluations made.
     pub evaluations: u64,
-    /// Of those, how many had an input outside the box.
+    /// Of those, how many had an input outside the confidence box (the one the policy acts on).
     pub outside: u64,
+    /// Of those, how many had an input outside the net's hull of its training inputs; counted
+    /// only for nets that have a hull.
+    pub outside_hull: u64,
 }
 
 impl Net {
-    /// Evaluates with the inputs checked against the confidence box (allocates nothing).
+    /// Evaluates with the inputs checked against the confidence box, and counted against the
+    /// hull where the net has one (allocates nothing).
     pub fn eval_guarded(
         &self,
         input: &[f64],
@@ -48,6 +61,9 @@ impl Net {
             });
         }
         count.evaluations += 1;
+        if self.hull().is_some_and(|h| !h.contains(input)) {
+            count.outside_hull += 1;
+        }
         let outside = self
             .inputs()
             .iter()

@@ -4,6 +4,8 @@
 //! A [`Net`] is a fully connected feed-forward network as MATLAB's `fitnet` builds it: `tansig`
 //! hidden layers, a linear output layer, inputs and targets scaled to [-1, 1] by `mapminmax`
 //! (the scaling is stored with the net). Evaluation is in f64 and allocates nothing.
+//! A 2-input net may also carry the [`Hull`] of its training inputs, a tighter coverage test
+//! than the box.
 //! Training lives in `softleg-fit`; this crate is all a plant or an estimator needs.
 //!
 //! ```
@@ -72,6 +74,36 @@ pub enum NetError {
         /// Lower limit.
         min: f64,
         /// Upper limit.
+        max: f64,
+    },
+    /// A model file's field that is not a convex hull (the field is named, the cause says why).
+    #[error("{field}")]
+    Hull {
+        /// The field, `hull`.
+        field: &'static str,
+        /// What is wrong with its vertices.
+        source: HullError,
+    },
+    /// A hull given to a net that does not have two inputs.
+    #[error("hull: a hull is of a net with 2 inputs, this one has {inputs}")]
+    HullInputs {
+        /// The net's number of inputs.
+        inputs: usize,
+    },
+    /// A hull vertex outside the net's confidence box: the hull and the box are of other data.
+    #[error(
+        "hull: vertex {vertex} has {name} = {value}, outside the confidence box [{min}, {max}]"
+    )]
+    HullOutsideBox {
+        /// Index of the vertex.
+        vertex: usize,
+        /// The input, with unit.
+        name: String,
+        /// The vertex's coordinate.
+        value: f64,
+        /// Lower limit of the box.
+        min: f64,
+        /// Upper limit of the box.
         max: f64,
     },
     /// A model file could not be read or written.

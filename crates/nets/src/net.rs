@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::NetError;
+use crate::{Hull, NetError};
 
 /// Widest layer a net may have: evaluation works in stack buffers of this size.
 pub const MAX_WIDTH: usize = 64;
@@ -99,7 +99,8 @@ impl Scaling {
     }
 }
 
-/// A feed-forward network with its input and output scaling.
+/// A feed-forward network with its input and output scaling, and for a 2-input net optionally
+/// the convex hull of its training inputs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Net {
     inputs: Vec<Signal>,
@@ -107,6 +108,7 @@ pub struct Net {
     layers: Vec<Layer>,
     input_scaling: Vec<Scaling>,
     output_scaling: Vec<Scaling>,
+    hull: Option<Hull>,
 }
 
 impl Net {
@@ -189,7 +191,39 @@ impl Net {
             layers,
             input_scaling,
             output_scaling,
+            hull: None,
         })
+    }
+
+    /// The net with the hull of its training inputs. Refused: a net without exactly two
+    /// inputs ([`NetError::HullInputs`]) and a vertex outside the confidence box
+    /// ([`NetError::HullOutsideBox`]: the box and the hull are the same data's).
+    pub fn with_hull(mut self, hull: Hull) -> Result<Self, NetError> {
+        if self.inputs.len() != 2 {
+            return Err(NetError::HullInputs {
+                inputs: self.inputs.len(),
+            });
+        }
+        for (vertex, p) in hull.vertices().iter().enumerate() {
+            for (s, value) in self.inputs.iter().zip(p) {
+                if !(s.min..=s.max).contains(value) {
+                    return Err(NetError::HullOutsideBox {
+                        vertex,
+                        name: s.name.clone(),
+                        value: *value,
+                        min: s.min,
+                        max: s.max,
+                    });
+                }
+            }
+        }
+        self.hull = Some(hull);
+        Ok(self)
+    }
+
+    /// The convex hull of the training inputs, for a 2-input net that has one.
+    pub fn hull(&self) -> Option<&Hull> {
+        self.hull.as_ref()
     }
 
     /// The inputs, in order.

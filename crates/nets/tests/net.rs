@@ -4,7 +4,8 @@
 #![allow(clippy::unwrap_used)]
 
 use softleg_nets::{
-    Activation, Layer, Net, NetError, NetFile, OutOfBoxCount, OutsidePolicy, Signal,
+    Activation, Hull, HullError, Layer, Net, NetError, NetFile, OutOfBoxCount, OutsidePolicy,
+    Signal,
 };
 
 /// A 2-2-1 net over inputs a in [0, 4], b in [10, 20] and output y in [-5, 5].
@@ -77,7 +78,8 @@ fn the_guard_clamps_flags_or_refuses_and_counts() {
         count,
         OutOfBoxCount {
             evaluations: 1,
-            outside: 0
+            outside: 0,
+            outside_hull: 0,
         }
     );
     // Clamp: evaluated at the edge of the box.
@@ -97,7 +99,9 @@ fn the_guard_clamps_flags_or_refuses_and_counts() {
         count,
         OutOfBoxCount {
             evaluations: 4,
-            outside: 3
+            outside: 3,
+            // `small` has no hull: nothing is counted against one.
+            outside_hull: 0,
         }
     );
     // NaN is never quietly clamped.
@@ -204,6 +208,136 @@ fn a_net_in_the_wrong_role_is_refused_with_both_shapes() {
             )
         );
     }
+}
+
+/// `small` with the triangle below its box's diagonal: a in [0, 4], b from 10 up to 10 + 2.5 a.
+fn small_with_hull() -> Net {
+    let hull = Hull::from_points(&[[0.0, 10.0], [4.0, 10.0], [4.0, 20.0]]).unwrap();
+    small().with_hull(hull).unwrap()
+}
+
+#[test]
+fn the_hull_is_counted_beside_the_box_and_the_policy_acts_on_the_box_only() {
+    let net = small_with_hull();
+    let mut count = OutOfBoxCount::default();
+    let mut y = [0.0];
+    // Inside both.
+    net.eval_guarded(&[3.0, 11.0], &mut y, OutsidePolicy::Error, &mut count)
+        .unwrap();
+    // Inside the box, above the diagonal: outside the hull, and not refused.
+    net.eval_guarded(&[1.0, 18.0], &mut y, OutsidePolicy::Error, &mut count)
+        .unwrap();
+    assert!(
+        (y[0] - by_hand(1.0, 18.0)).abs() < 1e-12,
+        "evaluated as given"
+    );
+    // Outside both: clamped to the box as before.
+    net.eval_guarded(&[9.0, 15.0], &mut y, OutsidePolicy::Clamp, &mut count)
+        .unwrap();
+    assert!((y[0] - by_hand(4.0, 15.0)).abs() < 1e-12);
+    // A training point on the hull's edge is inside.
+    net.eval_guarded(&[2.0, 15.0], &mut y, OutsidePolicy::Error, &mut count)
+        .unwrap();
+    assert_eq!(
+        count,
+        OutOfBoxCount {
+            evaluations: 4,
+            outside: 1,
+            outside_hull: 2,
+        }
+    );
+}
+
+#[test]
+fn a_hull_must_fit_its_net() {
+    let one_input = Net::new(
+        vec![Signal::new("x", "1", 0.0, 1.0)],
+        vec![Signal::new("y", "1", 0.0, 1.0)],
+        vec![Layer {
+            inputs: 1,
+            outputs: 1,
+            weights: vec![1.0],
+            biases: vec![0.0],
+            activation: Activation::Linear,
+        }],
+    )
+    .unwrap();
+    let triangle = Hull::from_points(&[[0.0, 10.0], [1.0, 10.0], [1.0, 11.0]]).unwrap();
+    assert!(matches!(
+        one_input.with_hull(triangle.clone()),
+        Err(NetError::HullInputs { inputs: 1 })
+    ));
+    assert!(small().with_hull(triangle).is_ok());
+    let wide = Hull::from_points(&[[0.0, 10.0], [5.0, 10.0], [4.0, 20.0]]).unwrap();
+    let err = small().with_hull(wide).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "hull: vertex 1 has a = 5, outside the confidence box [0, 4]"
+    );
+    assert!(small().hull().is_none());
+}
+
+#[test]
+fn a_hull_round_trips_through_the_file_and_a_file_without_one_still_loads() {
+    let net = small_with_hull();
+    let file = NetFile::new("small", "a test net", &net, None);
+    let text = file.to_json().unwrap();
+    assert!(text.contains("\"hull\""), "{text}");
+    let (back, net2) = NetFile::parse(&text, "small.json").unwrap();
+    assert_eq!((back, &net2), (file, &net));
+    assert_eq!(
+        net2.hull().map(Hull::vertices),
+        Some(&[[0.0, 10.0], [4.0, 10.0], [4.0, 20.0]][..])
+    );
+    // Written without a hull, the file has no such field, as before there was one.
+    let plain = NetFile::new("small", "a test net", &small(), None)
+        .to_json()
+        .unwrap();
+    assert!(!plain.contains("hull"), "{plain}");
+    assert!(
+        NetFile::parse(&plain, "small.json")
+            .unwrap()
+            .1
+            .hull()
+            .is_none()
+    );
+    // Bad hulls are named by file and field.
+    let hull_text = |vertices: &str| {
+        plain.replacen(
+            "\"inputs\": [",
+            &format!("\"hull\": {vertices},\n  \"inputs\": ["),
+            1,
+        )
+    };
+    assert!(NetFile::parse(&hull_text("[[0, 10], [4, 10], [4, 20]]"), "small.json").is_ok());
+    let cases = [
+        (
+            "[[0, 10], [4, 20], [4, 10]]",
+            "small.json: hull: vertex 0 (0, 10) does not turn counter-clockwise",
+        ),
+        (
+            "[[0, 10], [4, 10]]",
+            "small.json: hull: 2 vertices: a hull has at least 3",
+        ),
+        (
+            "[[0, 10], [4, 10], [4, 30]]",
+            "small.json: hull: vertex 2 has b = 30, outside",
+        ),
+        (
+            "[[0, 10], [4, 10], [4]]",
+            "small.json: not a net model file",
+        ),
+    ];
+    for (vertices, expected) in cases {
+        let bad = hull_text(vertices);
+        let err =
+            softleg_units::toml_file::one_line(&NetFile::parse(&bad, "small.json").unwrap_err());
+        assert!(err.starts_with(expected), "expected '{expected}' in: {err}");
+    }
+    assert!(matches!(
+        Hull::from_vertices(&[[0.0, 10.0], [4.0, 10.0]]),
+        Err(HullError::TooFewVertices { vertices: 2 })
+    ));
 }
 
 fn to_strings(names: &[&str]) -> Vec<String> {

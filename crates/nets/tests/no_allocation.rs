@@ -1,4 +1,5 @@
-//! Evaluation allocates nothing: counted with a global allocator that tallies every allocation.
+//! Evaluation allocates nothing, the guard's box and hull tests included: counted with a global
+//! allocator that tallies every allocation.
 
 // The only unsafe code in the project: a test allocator that forwards to the system's.
 #![allow(unsafe_code)]
@@ -6,7 +7,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use softleg_nets::{Activation, Layer, Net, OutOfBoxCount, OutsidePolicy, Signal};
+use softleg_nets::{Activation, Hull, Layer, Net, OutOfBoxCount, OutsidePolicy, Signal};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -47,6 +48,8 @@ fn forward_evaluation_does_not_allocate() {
         ],
         vec![hidden(2, 20), hidden(20, 20), last],
     )
+    .unwrap()
+    .with_hull(Hull::from_points(&[[0.0, 0.0], [4.0, 10.0], [4.0, 72.0], [1.0, 30.0]]).unwrap())
     .unwrap();
     let mut y = [0.0; 2];
     let mut count = OutOfBoxCount::default();
@@ -59,9 +62,17 @@ fn forward_evaluation_does_not_allocate() {
         net.eval_guarded(&[5.0, 80.0], &mut y, OutsidePolicy::Clamp, &mut count)
             .unwrap();
         sum += y[1];
+        // Inside the box, in and out of the hull.
+        net.eval_guarded(&x, &mut y, OutsidePolicy::Flag, &mut count)
+            .unwrap();
+        sum += y[0];
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sum.is_finite());
+    assert!(
+        count.outside_hull > 1000 && count.outside_hull < 2000,
+        "the hull was tested: {count:?}"
+    );
     assert_eq!(
         after,
         before,
