@@ -20,6 +20,12 @@ use std::cmp::Ordering;
 /// inside whatever the rounding of the test.
 pub const HULL_TOLERANCE: f64 = 1e-9;
 
+/// A point closer than this to the line through its neighbours, as a fraction of the bounding
+/// box, is not made a vertex: every corner the hull keeps turns clear of rounding, so that its
+/// vertices still make a convex polygon when read back from a file to within an ulp. Dropping
+/// such a point moves the boundary by no more than this, well inside [`HULL_TOLERANCE`].
+const MIN_CORNER: f64 = 1e-12;
+
 /// Why a set of points or vertices makes no hull.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HullError {
@@ -90,20 +96,42 @@ fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 }
 
-/// One chain of Andrew's algorithm over points in sorted order: only strict left turns kept,
-/// without its last point.
-fn monotone_chain<'a>(points: impl Iterator<Item = &'a [f64; 2]>) -> Vec<[f64; 2]> {
+/// One chain of Andrew's algorithm over points in sorted order, without its last point: a
+/// point is kept only where the chain turns left by more than [`MIN_CORNER`] (`unit` maps a
+/// point into the bounding box's unit square).
+fn monotone_chain<'a>(
+    points: impl Iterator<Item = &'a [f64; 2]>,
+    unit: impl Fn([f64; 2]) -> [f64; 2],
+) -> Vec<[f64; 2]> {
     let mut chain: Vec<[f64; 2]> = Vec::new();
     for &p in points {
-        while let [.., a, b] = chain[..]
-            && cross(a, b, p) <= 0.0
-        {
+        while let [.., a, b] = chain[..] {
+            let (a, b, q) = (unit(a), unit(b), unit(p));
+            // Twice the triangle's area over its base a-q: b's distance to the left of a-q.
+            if cross(a, b, q) > MIN_CORNER * (q[0] - a[0]).hypot(q[1] - a[1]) {
+                break;
+            }
             chain.pop();
         }
         chain.push(p);
     }
     chain.pop();
     chain
+}
+
+/// The lower corner and the size of the points' bounding box.
+fn bounding_box(points: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let fold =
+        |k: usize, f: fn(f64, f64) -> f64, start: f64| points.iter().map(|p| p[k]).fold(start, f);
+    let origin = [
+        fold(0, f64::min, f64::INFINITY),
+        fold(1, f64::min, f64::INFINITY),
+    ];
+    let upper = [
+        fold(0, f64::max, f64::NEG_INFINITY),
+        fold(1, f64::max, f64::NEG_INFINITY),
+    ];
+    (origin, [upper[0] - origin[0], upper[1] - origin[1]])
 }
 
 impl Hull {
@@ -132,10 +160,15 @@ impl Hull {
         if sorted.len() < 3 {
             return Err(degenerate);
         }
+        let (origin, span) = bounding_box(&sorted);
+        if span[0] <= 0.0 || span[1] <= 0.0 {
+            return Err(degenerate);
+        }
+        let unit = |p: [f64; 2]| [(p[0] - origin[0]) / span[0], (p[1] - origin[1]) / span[1]];
         // The lower chain left to right, the upper one right to left; each drops the last
         // point, which starts the other.
-        let mut chain = monotone_chain(sorted.iter());
-        chain.extend(monotone_chain(sorted.iter().rev()));
+        let mut chain = monotone_chain(sorted.iter(), unit);
+        chain.extend(monotone_chain(sorted.iter().rev(), unit));
         if chain.len() < 3 {
             return Err(degenerate);
         }

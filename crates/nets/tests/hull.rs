@@ -198,3 +198,34 @@ fn a_built_hull_reads_back_from_its_vertices() {
     let hull = Hull::from_points(&points).unwrap();
     assert_eq!(Hull::from_vertices(hull.vertices()).unwrap(), hull);
 }
+
+#[test]
+fn points_along_an_edge_up_to_rounding_are_not_corners_and_survive_an_ulp() {
+    // Masses 0.1, 0.2, ... (rounded) on two parallel lines, as a bench log's band: in exact
+    // arithmetic each line is one edge; in floating point its points wobble by an ulp.
+    let points: Vec<[f64; 2]> = (0..40)
+        .flat_map(|k| {
+            let m = 0.1 + 0.1 * k as f64;
+            [[m, 43.0 + 20.0 * m], [m, 37.0 + 20.0 * m]]
+        })
+        .collect();
+    let hull = Hull::from_points(&points).unwrap();
+    assert_eq!(hull.vertices().len(), 4, "{:?}", hull.vertices());
+    assert!(points.iter().all(|p| hull.contains(p)));
+    // A file's decimal text may read back an ulp away: still a convex polygon.
+    for shift in [f64::next_up, f64::next_down] {
+        let moved: Vec<[f64; 2]> = hull
+            .vertices()
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                if k % 2 == 0 {
+                    [shift(v[0]), v[1]]
+                } else {
+                    [v[0], shift(v[1])]
+                }
+            })
+            .collect();
+        assert!(Hull::from_vertices(&moved).is_ok());
+    }
+}
