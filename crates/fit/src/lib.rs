@@ -68,6 +68,15 @@ pub enum FitError {
     /// A training thread panicked.
     #[error("training: a training thread panicked")]
     ThreadPanicked,
+    /// The training inputs of a 2-input net span no area (fewer than three rows off one line):
+    /// they have no convex hull.
+    #[error("training data: the inputs {inputs:?} have no convex hull")]
+    Hull {
+        /// The inputs' names.
+        inputs: Vec<String>,
+        /// Why.
+        source: softleg_nets::HullError,
+    },
     /// A net could not be built or evaluated.
     #[error(transparent)]
     Net(#[from] softleg_nets::NetError),

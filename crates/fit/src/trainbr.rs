@@ -22,7 +22,7 @@
 
 use nalgebra::DVector;
 use serde::Serialize;
-use softleg_nets::{Net, Signal};
+use softleg_nets::{Hull, Net, Signal};
 
 use crate::FitError;
 use crate::normal::Normal;
@@ -45,6 +45,21 @@ impl Dataset {
     /// Number of samples.
     pub fn rows(&self) -> usize {
         self.x.len() / self.inputs.len().max(1)
+    }
+
+    /// The convex hull of the inputs of a 2-input dataset (every row, in input order); `None`
+    /// for another number of inputs. An error names the inputs whose rows span no area.
+    pub fn input_hull(&self) -> Result<Option<Hull>, FitError> {
+        if self.inputs.len() != 2 {
+            return Ok(None);
+        }
+        let points: Vec<[f64; 2]> = self.x.chunks_exact(2).map(|row| [row[0], row[1]]).collect();
+        Hull::from_points(&points)
+            .map(Some)
+            .map_err(|source| FitError::Hull {
+                inputs: self.inputs.iter().map(|(name, _)| name.clone()).collect(),
+                source,
+            })
     }
 
     /// The rows for which `keep(index)` holds.
@@ -195,11 +210,16 @@ pub struct Fit {
 /// Bayesian regularization the restart with the largest log evidence is kept (MacKay's rule for
 /// choosing among local optima of one architecture); without it, the one with the smallest
 /// training error.
+///
+/// The net's confidence box is the span of `data`'s inputs; a 2-input net also carries the
+/// convex hull of the same rows ([`Dataset::input_hull`]).
 pub fn train(data: &Dataset, config: &TrainConfig) -> Result<Fit, FitError> {
     check_data(data, config)?;
     let (ni, no) = (data.inputs.len(), data.targets.len());
     let input_signals = column_signals(&data.inputs, &data.x, ni)?;
     let target_signals = column_signals(&data.targets, &data.t, no)?;
+    // Before training: inputs on one line are refused without the cost of a fit.
+    let hull = data.input_hull()?;
     let shape = Shape::new(ni, &config.hidden, no);
     let problem = Problem {
         shape: &shape,
@@ -210,6 +230,10 @@ pub fn train(data: &Dataset, config: &TrainConfig) -> Result<Fit, FitError> {
     let results = run_restarts(&problem, config);
     let (theta, kept, summaries) = keep_best(results, config)?;
     let net = Net::new(input_signals, target_signals, shape.to_layers(&theta))?;
+    let net = match hull {
+        Some(hull) => net.with_hull(hull)?,
+        None => net,
+    };
     Ok(Fit {
         parameters: shape.parameters(),
         net,

@@ -190,3 +190,51 @@ fn stopping_rules_are_honoured() {
     .unwrap_err();
     assert!(err.to_string().contains("hidden"), "{err}");
 }
+
+#[test]
+fn a_two_input_net_carries_the_hull_of_its_training_inputs_and_inputs_on_a_line_are_refused() {
+    // The corners of [0, 1] x [10, 20], its centre and an edge's midpoint.
+    let x = vec![
+        0.0, 10.0, 1.0, 10.0, 1.0, 20.0, 0.0, 20.0, 0.5, 15.0, 0.5, 10.0,
+    ];
+    let t: Vec<f64> = x.chunks(2).map(|r| r[0] + 0.1 * r[1]).collect();
+    let data = Dataset {
+        inputs: names(&["a", "b"]),
+        targets: names(&["y"]),
+        x,
+        t,
+    };
+    let config = TrainConfig {
+        hidden: vec![],
+        restarts: 1,
+        epochs: 5,
+        ..TrainConfig::default()
+    };
+    let fit = train(&data, &config).unwrap();
+    let hull = fit.net.hull().unwrap();
+    assert_eq!(
+        hull.vertices(),
+        &[[0.0, 10.0], [1.0, 10.0], [1.0, 20.0], [0.0, 20.0]]
+    );
+    // One input: no hull.
+    let one = Dataset {
+        inputs: names(&["a"]),
+        x: vec![0.0, 0.5, 1.0],
+        t: vec![0.0, 0.4, 1.1],
+        ..data.clone()
+    };
+    assert!(train(&one, &config).unwrap().net.hull().is_none());
+    // Inputs on one line have a box but no area: refused before training.
+    let line = Dataset {
+        x: vec![
+            0.0, 10.0, 0.5, 15.0, 1.0, 20.0, 0.25, 12.5, 0.75, 17.5, 0.1, 11.0,
+        ],
+        ..data
+    };
+    let err = train(&line, &config).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("the inputs [\"a\", \"b\"] have no convex hull"),
+        "{err}"
+    );
+}
