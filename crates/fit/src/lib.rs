@@ -7,7 +7,10 @@
 //!   k-fold cross-validation.
 //! * [`evaluate`]: error metrics on any data set, and a monotonicity check of each fitted
 //!   function over the feasible part of the confidence box.
+//! * [`coverage`]: which states of a run lie outside the convex hull of a bench log's training
+//!   inputs (the hull each fitted 2-input net carries).
 
+pub mod coverage;
 pub mod evaluate;
 mod init;
 mod normal;

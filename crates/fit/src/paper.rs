@@ -158,6 +158,16 @@ impl Default for FitAllConfig {
     }
 }
 
+impl FitAllConfig {
+    /// Whether row `row` of a bench log is held out of training (every `holdout_every`-th, the
+    /// 5th, 10th, ...): the other rows are the ones each net's box and hull are the span of.
+    pub fn holds_out(&self, row: usize) -> bool {
+        self.holdout_every
+            .checked_sub(1)
+            .is_some_and(|last| row % self.holdout_every == last)
+    }
+}
+
 /// Cross-validation results: the mean over folds of each fold's held-out metrics.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CrossValidation {
@@ -235,7 +245,7 @@ pub fn fit_all(log: &BenchLog, config: &FitAllConfig) -> Result<Vec<FittedNet>, 
             holdout_every: config.holdout_every,
         });
     }
-    let held_out = |r: usize| r % config.holdout_every == config.holdout_every - 1;
+    let held_out = |r: usize| config.holds_out(r);
     PAPER_NETS
         .iter()
         .zip(&config.hidden)
