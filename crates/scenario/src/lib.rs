@@ -36,7 +36,7 @@ pub use file::{Feedback, LoadMode, PlantKind, ScenarioFile};
 pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
 pub use run::Simulation;
 pub use scenario::{Assets, NetAsset, RunOutput, Scenario, sha256_hex};
-pub use series::Series;
+pub use series::{Series, SeriesError};
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Provenance, Summary};
 

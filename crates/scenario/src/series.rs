@@ -6,7 +6,30 @@
 //! torque on each joint without an actuator. The CSV ([`Series`]), `softleg-record`'s
 //! recording and its figure all read these lists; adding a quantity is one entry.
 
+use std::path::Path;
+
 use crate::observe::ActuatorFrame;
+
+/// Why a run's CSV cannot be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum SeriesError {
+    /// The file cannot be read.
+    #[error("cannot read {path}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The text is not a run's CSV: the message names the line and the column.
+    #[error("{path}: {message}")]
+    Csv {
+        /// File.
+        path: String,
+        /// What is wrong, and where.
+        message: String,
+    },
+}
 
 /// The panel a quantity is drawn in: the paper's Fig. 9/10 panels, and flow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -253,6 +276,73 @@ impl Series {
         Some(self.rows.iter().map(|r| r[k]).collect())
     }
 
+    /// Reads the CSV text [`Series::to_csv`] writes (`name` labels errors: a file name): a
+    /// header of column names, then rows of numbers, an empty cell a value that does not apply
+    /// (NaN). Refused: no header, a repeated column, a row of another width, a cell that is not
+    /// a number, naming the line and the column.
+    pub fn parse_csv(text: &str, name: &str) -> Result<Series, SeriesError> {
+        let fail = |message: String| SeriesError::Csv {
+            path: name.to_string(),
+            message,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let Some((_, header)) = lines.next() else {
+            return Err(fail("no header line".into()));
+        };
+        let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+        if let Some((k, c)) = columns
+            .iter()
+            .enumerate()
+            .find(|(k, c)| c.is_empty() || columns[..*k].contains(c))
+        {
+            return Err(fail(format!(
+                "header: column {} ('{c}') is empty or repeated",
+                k + 1
+            )));
+        }
+        let mut series = Series::new(columns);
+        for (index, line) in lines {
+            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+            if cells.len() != series.columns.len() {
+                return Err(fail(format!(
+                    "line {}: {} cells for {} columns",
+                    index + 1,
+                    cells.len(),
+                    series.columns.len()
+                )));
+            }
+            let row = cells
+                .iter()
+                .zip(&series.columns)
+                .map(|(cell, column)| {
+                    if cell.is_empty() {
+                        return Ok(f64::NAN);
+                    }
+                    cell.parse::<f64>().map_err(|_| {
+                        fail(format!(
+                            "line {}, column {column}: '{cell}' is not a number",
+                            index + 1
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            series.rows.push(row);
+        }
+        Ok(series)
+    }
+
+    /// Reads a run's CSV file (see [`Series::parse_csv`]).
+    pub fn read_csv(path: &Path) -> Result<Series, SeriesError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SeriesError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse_csv(&text, &path.display().to_string())
+    }
+
     /// CSV text: a header, then rows with 6 decimals; a value that does not apply (NaN) is empty.
     pub fn to_csv(&self) -> String {
         let mut out = self.columns.join(",");
@@ -312,6 +402,34 @@ mod tests {
                 "{} is figured but not in the CSV",
                 q.name
             );
+        }
+    }
+
+    #[test]
+    fn the_csv_reads_back_and_bad_text_is_refused_by_line_and_column() {
+        let mut series = Series::new(vec!["time_s".into(), "knee_angle_deg".into()]);
+        series.push(&[0.0, 40.25]).unwrap();
+        series.push(&[0.002, f64::NAN]).unwrap();
+        let back = Series::parse_csv(&series.to_csv(), "run.csv").unwrap();
+        assert_eq!(back.columns(), series.columns());
+        assert_eq!(back.column("time_s"), Some(vec![0.0, 0.002]));
+        let angle = back.column("knee_angle_deg").unwrap();
+        assert_eq!(angle[0], 40.25);
+        assert!(angle[1].is_nan(), "an empty cell does not apply");
+        for (text, expected) in [
+            ("", "run.csv: no header line"),
+            (
+                "a,b,a\n1,2,3\n",
+                "run.csv: header: column 3 ('a') is empty or repeated",
+            ),
+            ("a,b\n1,2\n3\n", "run.csv: line 3: 1 cells for 2 columns"),
+            (
+                "a,b\n1,x\n",
+                "run.csv: line 2, column b: 'x' is not a number",
+            ),
+        ] {
+            let err = Series::parse_csv(text, "run.csv").unwrap_err();
+            assert_eq!(err.to_string(), expected);
         }
     }
 
