@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 mod bench_cmd;
+mod coverage_cmd;
 mod estimate_cmd;
 mod fit_cmd;
 mod run_cmd;
@@ -44,6 +45,10 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Merges the outputs of sweep shards into one table.
     SweepMerge(sweep_cmd::MergeArgs),
+    /// Which of a run's states lie outside the convex hull of a bench log's training inputs
+    /// (where the nets fitted to it extrapolate), per joint: as the estimator and as the plant
+    /// see them.
+    Coverage(coverage_cmd::CoverageArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +65,7 @@ fn main() -> ExitCode {
         Command::Estimate(args) => estimate_cmd::run(args),
         Command::Sweep(args) => sweep_cmd::sweep(args),
         Command::SweepMerge(args) => sweep_cmd::merge(args),
+        Command::Coverage(args) => coverage_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
