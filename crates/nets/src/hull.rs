@@ -119,6 +119,21 @@ fn monotone_chain<'a>(
     chain
 }
 
+/// [`HullError::NotFinite`] for the first point with a coordinate that is NaN or infinite.
+fn all_finite(points: &[[f64; 2]]) -> Result<(), HullError> {
+    match points
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        Some(index) => Err(HullError::NotFinite {
+            index,
+            x: points[index][0],
+            y: points[index][1],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// The lower corner and the size of the points' bounding box.
 fn bounding_box(points: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
     let fold =
@@ -139,17 +154,7 @@ impl Hull {
     /// vertices. Refused: a point that is not finite, and points that span no area (fewer than
     /// three distinct points, or all on one line).
     pub fn from_points(points: &[[f64; 2]]) -> Result<Hull, HullError> {
-        if let Some((index, p)) = points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(HullError::NotFinite {
-                index,
-                x: p[0],
-                y: p[1],
-            });
-        }
+        all_finite(points)?;
         let mut sorted = points.to_vec();
         sorted.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
         sorted.dedup();
@@ -183,17 +188,7 @@ impl Hull {
                 vertices: vertices.len(),
             });
         }
-        if let Some((index, p)) = vertices
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(HullError::NotFinite {
-                index,
-                x: p[0],
-                y: p[1],
-            });
-        }
+        all_finite(vertices)?;
         Self::checked(vertices.to_vec())
     }
 
