@@ -5,6 +5,7 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use softleg_nets::{Activation, Hull, Layer, Net, OutOfBoxCount, OutsidePolicy, Signal};
@@ -12,10 +13,19 @@ use softleg_nets::{Activation, Hull, Layer, Net, OutOfBoxCount, OutsidePolicy, S
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted: only the measuring thread's, so that the
+    /// test harness's own threads, allocating now and then beside it, do not count.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
 // SAFETY: every call is forwarded unchanged to the system allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // A const-initialised Cell has no destructor: reading it never allocates.
+        if COUNTED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -53,6 +63,7 @@ fn forward_evaluation_does_not_allocate() {
     .unwrap();
     let mut y = [0.0; 2];
     let mut count = OutOfBoxCount::default();
+    COUNTED.set(true);
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let mut sum = 0.0;
     for k in 0..1000 {
@@ -68,6 +79,7 @@ fn forward_evaluation_does_not_allocate() {
         sum += y[0];
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTED.set(false);
     assert!(sum.is_finite());
     assert!(
         count.outside_hull > 1000 && count.outside_hull < 2000,
