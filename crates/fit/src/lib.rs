@@ -7,7 +7,10 @@
 //!   k-fold cross-validation.
 //! * [`evaluate`]: error metrics on any data set, and a monotonicity check of each fitted
 //!   function over the feasible part of the confidence box.
+//! * [`coverage`]: which states of a run lie outside the convex hull of a bench log's training
+//!   inputs (the hull each fitted 2-input net carries).
 
+pub mod coverage;
 pub mod evaluate;
 mod init;
 mod normal;
@@ -68,6 +71,15 @@ pub enum FitError {
     /// A training thread panicked.
     #[error("training: a training thread panicked")]
     ThreadPanicked,
+    /// The training inputs of a 2-input net span no area (fewer than three rows off one line):
+    /// they have no convex hull.
+    #[error("training data: the inputs {inputs:?} have no convex hull")]
+    Hull {
+        /// The inputs' names.
+        inputs: Vec<String>,
+        /// Why.
+        source: softleg_nets::HullError,
+    },
     /// A net could not be built or evaluated.
     #[error(transparent)]
     Net(#[from] softleg_nets::NetError),
