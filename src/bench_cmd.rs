@@ -148,6 +148,24 @@ fn generate(
         rows.len(),
         out.display()
     );
+    let sensors_path = out.with_extension("sensors.json");
+    std::fs::write(&sensors_path, run.sensors.to_json())
+        .with_context(|| format!("cannot write {}", sensors_path.display()))?;
+    println!(
+        "wrote the session's sensor errors to {}:",
+        sensors_path.display()
+    );
+    println!("sensor      gain %     offset  drift /s   tare   offset left");
+    for (column, e) in &run.sensors.sensors {
+        println!(
+            "{column:<11} {:>6.3} {:>10.5} {:>9.2e} {:>6.4} {:>13.5}",
+            100.0 * e.gain,
+            e.offset,
+            e.drift_per_s,
+            e.tare,
+            e.residual_offset()
+        );
+    }
     Ok(())
 }
 

@@ -1,13 +1,14 @@
 //! `softleg fit` and `softleg eval`: the paper's four nets, trained on a bench log and checked
 //! on any other.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 use softleg_bench::BenchLog;
+use softleg_bench::sensors::SessionSensors;
 use softleg_fit::evaluate::{Metrics, metrics};
 use softleg_fit::paper::{PAPER_NETS, Quantity, ReportRow, dataset};
 use softleg_fit::{FitAllConfig, fit_all};
@@ -114,6 +115,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
         let path = args.out.join(format!("{}.json", f.spec.name));
         f.to_file(&data_sha256, args.seed).save(&path)?;
     }
+    let sensors = copy_session_sensors(&args.data, &args.out)?;
     let rows: Vec<ReportRow> = fitted.iter().map(|f| f.report_row()).collect();
     let report = FitReport {
         data: args.data.display().to_string(),
@@ -133,8 +135,30 @@ pub fn fit(args: FitArgs) -> Result<()> {
             "trained and evaluated in {elapsed:.1} s; wrote {} and report.json",
             args.out.join("net_*.json").display()
         );
+        if let Some(path) = sensors {
+            println!(
+                "copied the bench session's sensor errors to {}",
+                path.display()
+            );
+        }
     }
     Ok(())
+}
+
+/// Copies the bench session's sensors file (`NAME.sensors.json` beside the log), checked, to
+/// `sensors.json` beside the nets: a run that reads the bench's own flow meter and gauge takes
+/// their gains from it. Returns where it went, or `None` for a log without one (a lab's).
+fn copy_session_sensors(data: &Path, out: &Path) -> Result<Option<PathBuf>> {
+    let from = data.with_extension("sensors.json");
+    if !from.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&from)
+        .with_context(|| format!("cannot read {}", from.display()))?;
+    SessionSensors::parse(&text, &from.display().to_string())?;
+    let to = out.join("sensors.json");
+    std::fs::write(&to, &text).with_context(|| format!("cannot write {}", to.display()))?;
+    Ok(Some(to))
 }
 
 /// `net_d=20x20` -> ("net_d", [20, 20]).

@@ -210,9 +210,17 @@ fn bad_input_is_refused_on_one_line() {
         &short,
         "short.csv: its training rows: training data: the inputs [\"mass_g\", \"pressure_kpa\"] have no convex hull: 2 points",
     );
-    // A cell that is not a number.
+    // A cell that is not a number: the first row's knee_mass_g.
     let garbled = dir.join("garbled.csv");
-    std::fs::write(&garbled, text.replacen("0.809417", "zero", 1)).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let column = lines[0]
+        .split(',')
+        .position(|c| c == "knee_mass_g")
+        .unwrap();
+    let mut cells: Vec<&str> = lines[1].split(',').collect();
+    cells[column] = "zero";
+    lines[1] = cells.join(",");
+    std::fs::write(&garbled, lines.join("\n") + "\n").unwrap();
     refuse(
         &garbled,
         &bench,

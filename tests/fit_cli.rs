@@ -36,6 +36,13 @@ fn the_shipped_data_and_nets_are_reproduced_by_the_documented_commands() {
         std::fs::read(&shipped_csv).unwrap(),
         "assets/bench/bench.csv"
     );
+    // The session's sensor errors travel with the log, and from there with the nets.
+    let sensors = std::fs::read(dir.join("bench.sensors.json")).unwrap();
+    assert_eq!(
+        sensors,
+        std::fs::read(repo().join("assets/bench/bench.sensors.json")).unwrap(),
+        "assets/bench/bench.sensors.json"
+    );
     // Cross-validation only adds to report.json; it does not change the nets.
     let nets = dir.join("nets");
     let out = softleg(&[
@@ -60,6 +67,16 @@ fn the_shipped_data_and_nets_are_reproduced_by_the_documented_commands() {
         );
         assert!(made == shipped, "{file} differs from the shipped one");
     }
+    assert_eq!(
+        std::fs::read(nets.join("sensors.json")).unwrap(),
+        sensors,
+        "softleg fit copies the log's sensors file beside the nets"
+    );
+    assert_eq!(
+        std::fs::read(repo().join("assets/nets/sensors.json")).unwrap(),
+        sensors,
+        "assets/nets/sensors.json"
+    );
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(nets.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["nets"].as_array().unwrap().len(), 4);

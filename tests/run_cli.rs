@@ -176,18 +176,18 @@ fn bad_scenarios_are_refused_with_the_field_named() {
         ),
         (
             base.replace("start_deg = 40.0", "start_deg = 240.0"),
-            "line 19: actuators[0].start_deg: must be a bending angle within 0..=180 deg, got 240",
+            "line 21: actuators[0].start_deg: must be a bending angle within 0..=180 deg, got 240",
         ),
         (
             base.replace(
                 "kd_dm3_min_s_per_deg = 0.1 }",
                 "kd_dm3_min_s_per_deg = -0.1 }",
             ),
-            "line 21: actuators[0].pid.kd_dm3_min_s_per_deg: must be >= 0, got -0.1",
+            "line 23: actuators[0].pid.kd_dm3_min_s_per_deg: must be >= 0, got -0.1",
         ),
         (
             base.replace("error_scale = 0.0", "error_scale = -1.0"),
-            "line 15: sensors.error_scale: must be >= 0, got -1",
+            "line 17: sensors.error_scale: must be >= 0, got -1",
         ),
         (
             base.replace(

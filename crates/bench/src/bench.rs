@@ -29,7 +29,9 @@ use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
 use crate::log::{BenchLog, BenchRow, COLUMNS};
 use crate::rng::SeededRng;
-use crate::sensors::{Sensor, SensorSet, SensorSpec, quantize};
+use crate::sensors::{
+    SESSION_SENSORS_VERSION, Sensor, SensorErrors, SensorSet, SensorSpec, SessionSensors, quantize,
+};
 
 /// How the air temperature follows the inflation: `dT/dt = heating * dP/dt - (T - T_amb) / tau`.
 ///
@@ -153,6 +155,8 @@ pub struct BenchRun {
     pub log: BenchLog,
     /// What really happened, sample by sample.
     pub truth: Vec<TrueSample>,
+    /// What the session drew for each sensor, and its tare, by log column.
+    pub sensors: SessionSensors,
 }
 
 impl BenchConfig {
@@ -245,7 +249,19 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
         let row = instruments.read(&sample, config.p_atm_kpa.get(), &mut rng);
         log.rows.push(with_integrated_mass(row, &mut integrator)?);
     }
-    Ok(BenchRun { log, truth })
+    Ok(BenchRun {
+        log,
+        truth,
+        sensors: SessionSensors {
+            format_version: SESSION_SENSORS_VERSION,
+            seed: config.seed,
+            sensors: instruments
+                .errors()
+                .into_iter()
+                .map(|(column, e)| (column.to_string(), e))
+                .collect(),
+        },
+    })
 }
 
 /// The free (zero-torque) air mass at each hold angle.
@@ -442,6 +458,18 @@ impl Instruments {
             tension,
             angle_meter,
         }
+    }
+
+    /// Each sensor's drawn errors and tare, by its log column.
+    fn errors(&self) -> Vec<(&'static str, SensorErrors)> {
+        vec![
+            ("flow_dm3_s", *self.flow_meter.errors()),
+            ("p_gauge_kpa", *self.pressure.errors()),
+            ("p_atm_kpa", *self.barometer.errors()),
+            ("temp_c", *self.thermistor.errors()),
+            ("torque_nm", *self.tension.errors()),
+            ("angle_deg", *self.angle_meter.errors()),
+        ]
     }
 
     /// The log row of one true sample, every sensor read once in a fixed order; the mass column

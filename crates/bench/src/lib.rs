@@ -80,6 +80,24 @@ pub enum BenchError {
     /// The air-mass integration rejected a sample.
     #[error(transparent)]
     Pneumatics(#[from] softleg_pneumatics::PneumaticsError),
+    /// A session's sensors file (`NAME.sensors.json`) that does not parse.
+    #[error("{path}: not a bench session's sensors file")]
+    SessionSensors {
+        /// File involved.
+        path: String,
+        /// What the JSON reader said.
+        source: serde_json::Error,
+    },
+    /// A session's sensors file of another layout version.
+    #[error("{path}: sensors file format_version {found}, this build reads {expected}")]
+    SessionSensorsVersion {
+        /// File involved.
+        path: String,
+        /// The file's version.
+        found: u32,
+        /// The version this build reads.
+        expected: u32,
+    },
     /// A protocol file that does not parse (the message names the field and the line).
     #[error(transparent)]
     Protocol(#[from] softleg_units::toml_file::TomlError),

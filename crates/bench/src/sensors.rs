@@ -106,16 +106,33 @@ pub const FLOW_METER: SensorSpec = SensorSpec::class(0.03, 0.0083, 1e-4, 0.005, 
 /// 0.005 kPa/s (both assumed).
 pub const GAUGE: SensorSpec = SensorSpec::class(0.025, 1.0, 0.005, 0.27, 1e-3);
 
+/// Where a run's flow meter and gauge get their gain errors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Gains {
+    /// They are the bench's own instruments (the paper's control box holds the flow meter and
+    /// gauge the data were taken with): the gains of the session the nets were fitted on, from
+    /// its [`SessionSensors`]. The nets learned the data through those gains. Offsets and drift
+    /// are drawn afresh for the run (another power-up) and the offsets tared.
+    #[default]
+    Bench,
+    /// Other instruments of the same classes: every error drawn from the run's seed.
+    Drawn,
+}
+
 /// The sensors on the air line, which both the bench and a run's controller read: the flow meter
 /// and the gauge, and the tare taken before use. A scenario's `[sensors]` table and a bench
-/// protocol's `[sensors]` table give them with the same fields.
+/// protocol's `[sensors]` table give them with the same fields (a run adds `gains`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LineSensors {
     /// Readings averaged against the known zero before use (0: no tare).
     pub tare_samples: usize,
-    /// Multiplies every bound and noise level below (0: exact sensors, as in the paper's
-    /// simulation; 1: the data-sheet classes). Values fixed in a spec are not scaled.
+    /// A run's: whether the gains are the bench session's or drawn.
+    pub gains: Gains,
+    /// Multiplies every bound and noise level below (0: no noise, offset or drift, as in the
+    /// paper's simulation; 1: the data-sheet classes). Values fixed in a spec, and the bench's
+    /// gains, are not scaled.
     pub error_scale: NonNegative,
     /// Flow meter, dm³/s.
     pub flow_dm3_s: SensorSpec,
@@ -127,6 +144,7 @@ impl Default for LineSensors {
     fn default() -> Self {
         LineSensors {
             tare_samples: DEFAULT_TARE_SAMPLES,
+            gains: Gains::Bench,
             error_scale: NonNegative::constant(1.0),
             flow_dm3_s: FLOW_METER,
             p_gauge_kpa: GAUGE,
@@ -220,7 +238,8 @@ impl SensorSet {
 }
 
 /// What one session drew for a sensor, and what its tare took off, in the reading's unit.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensorErrors {
     /// Relative gain error.
     pub gain: f64,
@@ -236,6 +255,55 @@ impl SensorErrors {
     /// The offset left at the start after the tare.
     pub fn residual_offset(&self) -> f64 {
         self.offset - self.tare
+    }
+}
+
+/// Version of [`SessionSensors`]'s file layout.
+pub const SESSION_SENSORS_VERSION: u32 = 1;
+
+/// What a bench session's sensors drew, by log column: the calibration a lab keeps beside its
+/// data. `softleg bench` writes it next to the log (`NAME.sensors.json`), `softleg fit` copies it
+/// beside the nets (`sensors.json`), and a run whose controller reads the bench's own flow meter
+/// and gauge (`[sensors] gains = "bench"`) takes their gain errors from it: the nets learned the
+/// data through those gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionSensors {
+    /// [`SESSION_SENSORS_VERSION`].
+    pub format_version: u32,
+    /// The session's seed.
+    pub seed: u64,
+    /// Each sensor's errors and tare, by the log column it fills.
+    pub sensors: std::collections::BTreeMap<String, SensorErrors>,
+}
+
+impl SessionSensors {
+    /// The errors of the sensor that fills `column`.
+    pub fn get(&self, column: &str) -> Option<&SensorErrors> {
+        self.sensors.get(column)
+    }
+
+    /// Pretty JSON, ending in a newline.
+    pub fn to_json(&self) -> String {
+        // A map of plain numbers cannot fail to serialize; NaN would become null.
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    }
+
+    /// Reads the file's text; `source` names it in the error.
+    pub fn parse(text: &str, source: &str) -> Result<SessionSensors, crate::BenchError> {
+        let parsed: SessionSensors =
+            serde_json::from_str(text).map_err(|e| crate::BenchError::SessionSensors {
+                path: source.to_string(),
+                source: e,
+            })?;
+        if parsed.format_version != SESSION_SENSORS_VERSION {
+            return Err(crate::BenchError::SessionSensorsVersion {
+                path: source.to_string(),
+                found: parsed.format_version,
+                expected: SESSION_SENSORS_VERSION,
+            });
+        }
+        Ok(parsed)
     }
 }
 

@@ -38,9 +38,26 @@ pub struct OutOfBoxCount {
     pub evaluations: u64,
     /// Of those, how many had an input outside the confidence box (the one the policy acts on).
     pub outside: u64,
-    /// Of those, how many had an input outside the net's hull of its training inputs; counted
-    /// only for nets that have a hull.
+    /// Of those, how many were of a net that has a hull of its training inputs.
+    pub hull_evaluations: u64,
+    /// Of those, how many had an input outside that hull.
     pub outside_hull: u64,
+}
+
+impl OutOfBoxCount {
+    /// The fraction of evaluations outside the box, percent (`None` with no evaluations).
+    pub fn outside_box_pct(&self) -> Option<f64> {
+        percent(self.outside, self.evaluations)
+    }
+
+    /// The fraction of hull-checked evaluations outside the hull, percent (`None` with none).
+    pub fn outside_hull_pct(&self) -> Option<f64> {
+        percent(self.outside_hull, self.hull_evaluations)
+    }
+}
+
+fn percent(part: u64, whole: u64) -> Option<f64> {
+    (whole > 0).then(|| 100.0 * part as f64 / whole as f64)
 }
 
 impl Net {
@@ -61,8 +78,9 @@ impl Net {
             });
         }
         count.evaluations += 1;
-        if self.hull().is_some_and(|h| !h.contains(input)) {
-            count.outside_hull += 1;
+        if let Some(hull) = self.hull() {
+            count.hull_evaluations += 1;
+            count.outside_hull += u64::from(!hull.contains(input));
         }
         let outside = self
             .inputs()

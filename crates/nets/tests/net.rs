@@ -79,6 +79,7 @@ fn the_guard_clamps_flags_or_refuses_and_counts() {
         OutOfBoxCount {
             evaluations: 1,
             outside: 0,
+            hull_evaluations: 0,
             outside_hull: 0,
         }
     );
@@ -101,6 +102,7 @@ fn the_guard_clamps_flags_or_refuses_and_counts() {
             evaluations: 4,
             outside: 3,
             // `small` has no hull: nothing is counted against one.
+            hull_evaluations: 0,
             outside_hull: 0,
         }
     );
@@ -243,6 +245,7 @@ fn the_hull_is_counted_beside_the_box_and_the_policy_acts_on_the_box_only() {
         OutOfBoxCount {
             evaluations: 4,
             outside: 1,
+            hull_evaluations: 4,
             outside_hull: 2,
         }
     );

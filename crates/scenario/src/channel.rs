@@ -5,6 +5,7 @@
 use softleg_actuator::{ActuatorEvent, AirLedger, Command, Controller, Estimator, SoftActuator};
 use softleg_leg::paper::Coupling;
 use softleg_leg::{JointId, ThetaMap};
+use softleg_nets::OutOfBoxCount;
 
 use crate::file::CouplingSource;
 
@@ -167,6 +168,8 @@ impl Channel {
             events: self.actuator.events(),
             end_mass_kg: self.actuator.mass_kg(),
             controller: self.controller.summary(),
+            plant_count: self.actuator.out_of_box(),
+            estimator_count: self.estimator.out_of_box(),
         }
     }
 }
@@ -183,6 +186,10 @@ pub(crate) struct ActuatorRecord<'a> {
     pub events: &'a [ActuatorEvent],
     pub end_mass_kg: f64,
     pub controller: Vec<(String, f64)>,
+    /// The plant's guarded net evaluations (none for the surrogate).
+    pub plant_count: OutOfBoxCount,
+    /// The estimator's (Net_C and Net_B, each sample).
+    pub estimator_count: OutOfBoxCount,
 }
 
 impl ActuatorRecord<'_> {

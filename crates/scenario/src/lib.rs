@@ -100,6 +100,9 @@ pub enum ScenarioError {
     /// A net's file is unusable (the net's error names the file).
     #[error(transparent)]
     Net(Box<softleg_nets::NetError>),
+    /// The nets' bench-session sensors file is unusable (the error names the file).
+    #[error(transparent)]
+    SessionSensors(Box<softleg_bench::BenchError>),
     /// An actuator (its plant or its estimator) failed partway through the run.
     #[error("at t = {time_s:.3} s: the {part} of the actuator on '{joint}'")]
     Actuator {
@@ -166,6 +169,12 @@ impl From<file::TomlError> for ScenarioError {
 impl From<softleg_leg::LegError> for ScenarioError {
     fn from(e: softleg_leg::LegError) -> Self {
         ScenarioError::Leg(Box::new(e))
+    }
+}
+
+impl From<softleg_bench::BenchError> for ScenarioError {
+    fn from(e: softleg_bench::BenchError) -> Self {
+        ScenarioError::SessionSensors(Box::new(e))
     }
 }
 

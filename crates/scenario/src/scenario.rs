@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use sha2::{Digest, Sha256};
+use softleg_bench::sensors::SessionSensors;
 use softleg_leg::LegDescription;
 use softleg_nets::{Net, NetFile};
 
@@ -155,9 +156,23 @@ impl Scenario {
                 sha256: sha256_hex(text.as_bytes()),
             })
         };
+        let bench_sensors = match &self.file.nets.dir {
+            Some(dir) => {
+                let p = self.resolve(dir).join("sensors.json");
+                match p.exists() {
+                    true => Some(SessionSensors::parse(&read(&p)?, &p.display().to_string())?),
+                    false => None,
+                }
+            }
+            None => Some(SessionSensors::parse(
+                shipped::SENSORS,
+                "assets/nets/sensors.json (shipped)",
+            )?),
+        };
         Ok(Assets {
             urdf_sha256: sha256_hex(urdf_text.as_bytes()),
             description,
+            bench_sensors,
             net_a: net("net_a.json", shipped::NET_A)?,
             net_b: net("net_b.json", shipped::NET_B)?,
             net_c: net("net_c.json", shipped::NET_C)?,
@@ -192,6 +207,9 @@ pub struct Assets {
     pub net_b: NetAsset,
     /// Net_C, (mass, pressure) -> angle: the estimator's angle.
     pub net_c: NetAsset,
+    /// The errors of the bench session's sensors the nets were fitted on (`sensors.json` beside
+    /// the nets), if the nets came with them.
+    pub bench_sensors: Option<SessionSensors>,
 }
 
 /// A net and the file it came from.

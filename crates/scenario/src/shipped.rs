@@ -1,4 +1,5 @@
-//! The assets built into the library, so a run needs no files: the leg, the four nets, and the
+//! The assets built into the library, so a run needs no files: the leg, the nets, their bench
+//! session's sensor errors, and the
 //! shipped scenarios (byte for byte the files under `assets/` and `scenarios/`).
 
 /// `assets/leg.urdf`.
@@ -9,6 +10,8 @@ pub const NET_A: &str = include_str!("../../../assets/nets/net_a.json");
 pub const NET_B: &str = include_str!("../../../assets/nets/net_b.json");
 /// `assets/nets/net_c.json`.
 pub const NET_C: &str = include_str!("../../../assets/nets/net_c.json");
+/// `assets/nets/sensors.json`: the errors the shipped bench session's sensors drew.
+pub const SENSORS: &str = include_str!("../../../assets/nets/sensors.json");
 
 /// The shipped scenarios: (name, file text).
 pub const SCENARIOS: [(&str, &str); 4] = [

@@ -168,6 +168,24 @@ actuator_metrics! {
     air_leaked_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.leaked_kg);
     /// How often the relief valve opened.
     relief_openings: usize, unit = "", table = false, |r| r.events.iter().filter(|e| matches!(e, ActuatorEvent::ReliefOpened { .. })).count();
+    /// The plant's guarded net evaluations (Net_A and Net_B each physics step and each sensor
+    /// reading; 0 for the surrogate, which has no nets).
+    plant_evals: u64, unit = "", table = false, |r| r.plant_count.evaluations;
+    /// Of those, how many had an input outside the nets' confidence box.
+    plant_outside_box_evals: u64, unit = "", table = false, |r| r.plant_count.outside;
+    /// Of those, the part outside the nets' confidence box, percent (`null` with none).
+    plant_outside_box_pct: Option<f64>, unit = "%", table = true, |r| r.plant_count.outside_box_pct();
+    /// Of those, the part outside the hull of the nets' training inputs, percent (`null` with
+    /// none, or nets without a hull).
+    plant_outside_hull_pct: Option<f64>, unit = "%", table = true, |r| r.plant_count.outside_hull_pct();
+    /// The estimator's guarded net evaluations (Net_C and Net_B each control sample).
+    estimator_evals: u64, unit = "", table = false, |r| r.estimator_count.evaluations;
+    /// Of those, how many had an input outside the nets' confidence box.
+    estimator_outside_box_evals: u64, unit = "", table = false, |r| r.estimator_count.outside;
+    /// Of those, the part outside the nets' confidence box, percent.
+    estimator_outside_box_pct: Option<f64>, unit = "%", table = true, |r| r.estimator_count.outside_box_pct();
+    /// Of those, the part outside the hull of the nets' training (mass, pressure), percent.
+    estimator_outside_hull_pct: Option<f64>, unit = "%", table = true, |r| r.estimator_count.outside_hull_pct();
 }
 
 /// The run's figures in the sweep table (after its `outcome` and `error` columns).
@@ -175,7 +193,7 @@ actuator_metrics! {
 pub const RUN_METRICS: &[Metric<Summary>] = &[
     Metric { name: "completed", unit: "", in_table: true, cell: |s| s.completed.cell() },
     Metric { name: "completed_at_s", unit: "s", in_table: true, cell: |s| s.completed_at_s.cell() },
-    Metric { name: "out_of_box_evals", unit: "", in_table: true, cell: |s| s.out_of_box_evals.cell() },
+    Metric { name: "out_of_box_evals", unit: "", in_table: true, cell: |s| s.out_of_box_evals().cell() },
     Metric { name: "wearer_work_j", unit: "J", in_table: true, cell: |s| s.wearer_work_j.cell() },
 ];
 
@@ -240,10 +258,6 @@ pub struct Summary {
     pub plant: PlantKind,
     /// Work the wearer's servos did (hip, and a coupled knee or ankle), J.
     pub wearer_work_j: f64,
-    /// Net evaluations whose input was outside the confidence box.
-    pub out_of_box_evals: u64,
-    /// All guarded net evaluations.
-    pub guarded_evals: u64,
     /// Physics steps.
     pub steps: u64,
     /// Physics time step, s.
@@ -261,6 +275,15 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// Net evaluations outside the confidence box, the plant's and the estimators' of every
+    /// actuator together (the sweep's "outside model range" outcome is any of them).
+    pub fn out_of_box_evals(&self) -> u64 {
+        self.actuators
+            .values()
+            .map(|a| a.plant_outside_box_evals + a.estimator_outside_box_evals)
+            .sum()
+    }
+
     /// Pretty JSON.
     pub fn to_json(&self) -> String {
         // Serializing plain structs of numbers and strings cannot fail; NaN becomes null.

@@ -18,8 +18,11 @@ fn the_surrogate_as_plant_still_reaches_the_ankle_target_on_estimated_feedback()
     let out = s.run().unwrap();
     let a = &out.summary.actuators["ankle"];
     assert!(out.summary.completed);
-    assert!((a.final_angle_deg - 86.0).abs() < 1.0, "{a:?}");
-    // The nets estimate a plant they were fitted to: the estimate stays within a degree.
+    // The loop holds the estimate on 86 deg; the true angle is off by Net_C's own error there
+    // (its held-out RMS is 1.2 deg, its worst 2.8 deg).
+    assert!((a.final_angle_deg - 86.0).abs() < 2.0, "{a:?}");
+    // The nets estimate a plant they were fitted to, read through the bench's own gauge and
+    // flow meter: over the run the estimate stays within a degree RMS.
     assert!(a.rms_estimate_error_deg < 1.0, "{a:?}");
 }
 

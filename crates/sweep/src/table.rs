@@ -110,7 +110,7 @@ impl Row {
     }
 
     fn metric_cells(s: &Summary, joints: &[String]) -> Vec<String> {
-        let outcome = if s.out_of_box_evals > 0 {
+        let outcome = if s.out_of_box_evals() > 0 {
             Outcome::OutsideModelRange
         } else if s.completed {
             Outcome::Completed

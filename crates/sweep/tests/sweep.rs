@@ -228,7 +228,8 @@ plant = ["bench"]
         "error",
         "at t = 1.500 s",
         "the estimator of the actuator on 'knee'",
-        "input pressure_kpa = 68.592 is outside the net's confidence box",
+        "input pressure_kpa = ",
+        "is outside the net's confidence box",
     ] {
         assert!(row.contains(part), "expected '{part}' in: {row}");
     }

@@ -148,11 +148,6 @@ impl Simulation<'_> {
             events.push(completion_event(t, f.completion.hold_s.get()));
         }
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-        let counts = self.channels.iter().map(|ch| {
-            let (a, e) = (ch.actuator.out_of_box(), ch.estimator.out_of_box());
-            (a.outside + e.outside, a.evaluations + e.evaluations)
-        });
-        let (outside, evaluations) = counts.fold((0, 0), |(o, n), (a, b)| (o + a, n + b));
         Summary {
             name: self.scenario.name.clone(),
             completed: completed_at.is_some(),
@@ -163,8 +158,6 @@ impl Simulation<'_> {
             feedback: f.feedback,
             plant: f.plant,
             wearer_work_j: self.wearer_work_j,
-            out_of_box_evals: outside,
-            guarded_evals: evaluations,
             steps,
             physics_dt_s: self.dt_s,
             control_period_s: f.control.period_s.get(),

@@ -7,6 +7,7 @@ use softleg_actuator::{
     Command, Controller, Estimator, PidController, PidGains, Plant, PlantModel, Prediction,
     SoftActuator, SoftActuatorConfig, Stops, ValveConfig,
 };
+use softleg_bench::sensors::{Gains, LineSensors};
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
@@ -57,10 +58,59 @@ struct Shared {
     policy: OutsidePolicy,
     prediction: Prediction,
     model: PlantModel,
+    /// The run's line sensors, with the bench's gains fixed in them where the file asks.
+    sensors: LineSensors,
+}
+
+/// The file's line sensors; with `gains = "bench"` the flow meter's and the gauge's gains are
+/// those of the bench session the nets were fitted on (a gain the file fixes wins). The neural
+/// plant already speaks in those sensors' terms (Net_A gives the pressure the bench's gauge
+/// logged), so through the same gauge it reads with no gain error; the surrogate is the true
+/// actuator, which the bench's instruments read with their gains.
+fn line_sensors(f: &ScenarioFile, assets: &Assets) -> Result<LineSensors, ScenarioError> {
+    let mut sensors = f.sensors;
+    if sensors.gains == Gains::Drawn {
+        return Ok(sensors);
+    }
+    if f.plant == PlantKind::Nn {
+        for spec in [&mut sensors.flow_dm3_s, &mut sensors.p_gauge_kpa] {
+            spec.gain = spec.gain.or(Some(Finite::ZERO));
+        }
+        return Ok(sensors);
+    }
+    let session = assets.bench_sensors.as_ref().ok_or_else(|| {
+        invalid(
+            "sensors.gains".into(),
+            "\"bench\" needs the bench session's sensors.json beside the nets (softleg fit \
+             copies it from NAME.sensors.json beside the log); give gains = \"drawn\" or fix \
+             each gain"
+                .into(),
+        )
+    })?;
+    for (spec, column) in [
+        (&mut sensors.flow_dm3_s, "flow_dm3_s"),
+        (&mut sensors.p_gauge_kpa, "p_gauge_kpa"),
+    ] {
+        let gain = session.get(column).map(|e| e.gain).ok_or_else(|| {
+            invalid(
+                "sensors.gains".into(),
+                format!("the nets' sensors.json has no '{column}'"),
+            )
+        })?;
+        let gain = Finite::new(gain).map_err(|e| {
+            invalid(
+                "sensors.gains".into(),
+                format!("the bench's {column} gain {e}"),
+            )
+        })?;
+        spec.gain = spec.gain.or(Some(gain));
+    }
+    Ok(sensors)
 }
 
 fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
     Ok(Shared {
+        sensors: line_sensors(f, assets)?,
         gas: GasConditions {
             temp_k: f.gas.temp_c.kelvin(),
             p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
@@ -180,7 +230,7 @@ fn channel(
         shared.policy,
     )
     .map_err(refused("nets".into()))?
-    .with_sensors(&f.sensors, f.seed.wrapping_add(i as u64));
+    .with_sensors(&shared.sensors, f.seed.wrapping_add(i as u64));
     let controller = controller(f.load, a, &field)?;
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
