@@ -295,8 +295,8 @@ fn multibody_squat_to_stand_completes_with_the_45_kg_payload() {
     assert_eq!(s["completed"], Value::Bool(true), "{s}");
     for (joint, target) in [("knee", 157.1), ("ankle", 82.01)] {
         let a = &s["actuators"][joint];
-        // Held within the 2 deg band at completion; by the end, the sensors' drawn errors
-        // (seed 0: the ankle's estimate reads 0.5 deg high) leave the ankle 2.1 deg under.
+        // Held within the 2 deg band at completion; by the end the sensors' drawn errors may
+        // have carried a joint a little further (over seeds 0-19 the ankle ends at 77.5 to 82.6 deg).
         assert!(
             (num(a, "final_angle_deg") - target).abs() <= 2.5,
             "{joint}: {a}"

@@ -11,6 +11,9 @@ use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
 use crate::ActuatorError;
 
+/// The random stream of a run's sensors, for every seed (a bench session uses stream 0).
+const SENSOR_STREAM: u64 = 1;
+
 /// The controller's flow meter and gauge for one run: their errors drawn and their tare taken
 /// (see [`softleg_bench::sensors`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,7 +108,8 @@ impl Estimator {
     /// their errors are drawn from `seed`, both are tared, and the noise of every later reading
     /// comes from the same stream.
     pub fn with_sensors(mut self, specs: &LineSensors, seed: u64) -> Estimator {
-        self.rng = SeededRng::new(seed);
+        // Their own stream of the seed: a bench session of the same seed draws other numbers.
+        self.rng = SeededRng::with_stream(seed, SENSOR_STREAM);
         self.instruments = Some(LineInstruments::draw(specs, &mut self.rng));
         self
     }

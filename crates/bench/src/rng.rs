@@ -15,6 +15,15 @@ impl SeededRng {
         SeededRng(ChaCha8Rng::seed_from_u64(seed))
     }
 
+    /// The stream of this seed numbered `stream`: streams of one seed are independent, so two
+    /// users of the same seed (a bench session and a run's sensors) do not draw the same numbers.
+    /// Stream 0 is [`SeededRng::new`]'s.
+    pub fn with_stream(seed: u64, stream: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        SeededRng(rng)
+    }
+
     /// Uniform on [0, 1), from the top 53 bits.
     pub fn uniform(&mut self) -> f64 {
         (self.0.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -53,5 +62,11 @@ mod tests {
                 .take(100)
                 .all(|&x| x.to_bits() == b.normal().to_bits())
         );
+        let mut zero = SeededRng::with_stream(7, 0);
+        assert_eq!(zero.uniform(), SeededRng::new(7).uniform());
+        let (mut one, mut again) = (SeededRng::with_stream(7, 1), SeededRng::with_stream(7, 1));
+        let first = one.uniform();
+        assert_ne!(first, SeededRng::new(7).uniform());
+        assert_eq!(first, again.uniform());
     }
 }

@@ -28,21 +28,40 @@ fn eval(c: &mut Criterion) {
             })
         });
     }
-    let net = shipped("net_c");
-    let mut count = OutOfBoxCount::default();
-    let mut y = [0.0];
-    c.bench_function("net_c eval_guarded (clamp)", |b| {
-        b.iter(|| {
-            net.eval_guarded(
-                black_box(&[2.1, 23.7]),
-                &mut y,
-                OutsidePolicy::Clamp,
-                &mut count,
-            )
-            .ok();
-            black_box(y[0])
-        })
-    });
+    // The same net with and without its hull of training inputs: what the coverage count costs.
+    let with_hull = shipped("net_c");
+    let without_hull = without_hull("net_c");
+    for (label, net) in [("", &with_hull), (", no hull", &without_hull)] {
+        let mut count = OutOfBoxCount::default();
+        let mut y = [0.0];
+        c.bench_function(&format!("net_c eval_guarded (clamp{label})"), |b| {
+            b.iter(|| {
+                net.eval_guarded(
+                    black_box(&[2.1, 23.7]),
+                    &mut y,
+                    OutsidePolicy::Clamp,
+                    &mut count,
+                )
+                .ok();
+                black_box(y[0])
+            })
+        });
+    }
+}
+
+/// A shipped net with its file's hull left out.
+fn without_hull(name: &str) -> softleg_nets::Net {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/nets")
+        .join(format!("{name}.json"));
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    match NetFile::parse(&text, name).and_then(|(mut file, _)| {
+        file.hull = None;
+        file.to_net()
+    }) {
+        Ok(net) => net,
+        Err(e) => panic!("benchmark needs the shipped nets: {e}"),
+    }
 }
 
 criterion_group!(benches, eval);

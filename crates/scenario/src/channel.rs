@@ -3,9 +3,11 @@
 //! and what the run records of it.
 
 use softleg_actuator::{ActuatorEvent, AirLedger, Command, Controller, Estimator, SoftActuator};
+use softleg_bench::sensors::SensorErrors;
 use softleg_leg::paper::Coupling;
 use softleg_leg::{JointId, ThetaMap};
 use softleg_nets::OutOfBoxCount;
+use std::collections::BTreeMap;
 
 use crate::file::CouplingSource;
 
@@ -170,6 +172,18 @@ impl Channel {
             controller: self.controller.summary(),
             plant_count: self.actuator.out_of_box(),
             estimator_count: self.estimator.out_of_box(),
+            sensors: self
+                .estimator
+                .instruments()
+                .map(|line| {
+                    [
+                        ("flow_dm3_s".to_string(), *line.flow.errors()),
+                        ("p_gauge_kpa".to_string(), *line.pressure.errors()),
+                    ]
+                    .into_iter()
+                    .collect()
+                })
+                .unwrap_or_default(),
         }
     }
 }
@@ -190,6 +204,8 @@ pub(crate) struct ActuatorRecord<'a> {
     pub plant_count: OutOfBoxCount,
     /// The estimator's (Net_C and Net_B, each sample).
     pub estimator_count: OutOfBoxCount,
+    /// The estimator's sensors' drawn errors, by column (empty: exact readings).
+    pub sensors: BTreeMap<String, SensorErrors>,
 }
 
 impl ActuatorRecord<'_> {

@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 use softleg_actuator::ActuatorEvent;
+use softleg_bench::sensors::SensorErrors;
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::channel::ActuatorRecord;
@@ -84,6 +85,11 @@ macro_rules! actuator_metrics {
             /// when empty).
             #[serde(skip_serializing_if = "BTreeMap::is_empty")]
             pub controller: BTreeMap<String, f64>,
+            /// What the estimator's flow meter (`flow_dm3_s`) and gauge (`p_gauge_kpa`) drew for
+            /// the run and what their tare took off, in their units (with `gains = "bench"`, the
+            /// gains are the bench session's).
+            #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+            pub sensors: BTreeMap<String, SensorErrors>,
         }
 
         /// Every figure of [`ActuatorSummary`], in its order.
@@ -102,6 +108,7 @@ macro_rules! actuator_metrics {
                 ActuatorSummary {
                     $( $name: { let $r = record; $e }, )*
                     controller: record.controller.iter().cloned().collect(),
+                    sensors: record.sensors.clone(),
                 }
             }
         }

@@ -51,21 +51,22 @@ fn the_backward_difference_form_changes_the_ankle_run_by_little() {
 }
 
 #[test]
-fn on_the_leg_the_surrogate_plant_stands_up_with_measured_feedback() {
-    // The harder test: the physical surrogate on the Rapier leg. With the true angle fed back
-    // the squat-to-stand completes; with the estimate it does not (see the README), because the
-    // leg drives the actuators into states the quasi-static bench data never had.
+fn on_the_leg_the_surrogate_plant_stands_up_with_either_feedback() {
+    // The harder test: the physical surrogate on the Rapier leg, the nets only estimating,
+    // through the bench's own flow meter and gauge (the default sensors, seed 0).
     let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
     s.edit(|f| f.plant = PlantKind::Bench).unwrap();
     s.edit(|f| f.feedback = Feedback::Measured).unwrap();
     let out = s.run().unwrap();
     assert!(out.summary.completed, "{:?}", out.summary.events);
+    // On the estimate too, with the estimator's states inside the nets' training hull for all
+    // but 5 % of its samples at each joint: the run's limits keep the valve inside the data.
     s.edit(|f| f.feedback = Feedback::Estimated).unwrap();
     let est = s.run().unwrap();
+    assert!(est.summary.completed, "{:?}", est.summary.events);
     for (joint, a) in &est.summary.actuators {
-        println!(
-            "estimated feedback, {joint}: completed {}, final {:.1} deg, estimate error RMS {:.2} deg",
-            est.summary.completed, a.final_angle_deg, a.rms_estimate_error_deg
-        );
+        let outside = a.estimator_outside_hull_pct.unwrap();
+        assert!(outside <= 5.0, "{joint}: {outside} % outside the hull");
+        assert!(a.rms_estimate_error_deg < 3.0, "{joint}: {a:?}");
     }
 }
