@@ -70,3 +70,31 @@ fn on_the_leg_the_surrogate_plant_stands_up_with_either_feedback() {
         assert!(a.rms_estimate_error_deg < 3.0, "{joint}: {a:?}");
     }
 }
+
+#[test]
+fn no_shipped_scenario_errors_with_either_plant_feedback_or_load() {
+    // Every shipped scenario in every combination runs to its end: the surrogate is held inside
+    // its domain at the joint stops (the knee once ran past 180 deg at 8.21 s on the bench
+    // plant), and the valve inside the nets' data.
+    for name in softleg_scenario::shipped::SCENARIOS.map(|s| s.0) {
+        for load in [LoadMode::Multibody, LoadMode::ClosedForm] {
+            for plant in [PlantKind::Nn, PlantKind::Bench] {
+                for feedback in [Feedback::Estimated, Feedback::Measured] {
+                    let mut s = Scenario::shipped(name).unwrap();
+                    s.edit(|f| {
+                        f.load = load;
+                        f.plant = plant;
+                        f.feedback = feedback;
+                    })
+                    .unwrap();
+                    if let Err(e) = s.run() {
+                        panic!(
+                            "{name} {load:?} {plant:?} {feedback:?}: {}",
+                            softleg_units::toml_file::one_line(&e)
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
