@@ -8,6 +8,7 @@
 //!   that takes one does not check it again ("parse, don't validate"). Through serde each is
 //!   read as a plain number and refused by the parser itself, so a TOML file's error names the
 //!   field and the line of a bad value.
+//! - [`format`]: numbers in text meant for people ("30 kPa", not "30.000000 kPa").
 //! - [`toml_file`]: reads a TOML document into a schema and reports the field's dotted path and
 //!   the line of what it gets wrong.
 //!
@@ -23,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod convert;
+pub mod format;
 mod quantity;
 pub mod toml_file;
 
