@@ -18,7 +18,9 @@ pub mod paper;
 mod problem;
 pub mod trainbr;
 
-pub use paper::{FitAllConfig, FittedNet, NetSpec, PAPER_NETS, fit_all};
+pub use paper::{
+    FitAllConfig, FitProgress, FittedNet, NetSpec, PAPER_NETS, fit_all, fit_all_observed,
+};
 pub use trainbr::{Dataset, Fit, Regularization, StopReason, TrainConfig, train};
 
 /// What can go wrong while fitting.

@@ -238,8 +238,43 @@ pub fn inputs_for(spec: &NetSpec, log: &BenchLog, threshold_k: f64) -> Vec<Quant
     inputs
 }
 
+/// How far [`fit_all_observed`] has come, reported as it goes (the library prints nothing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FitProgress<'a> {
+    /// A net's kept fit is trained (it is then evaluated and, if asked, cross-validated).
+    Trained {
+        /// The net's name (`net_a` ...).
+        net: &'a str,
+        /// Its place in [`PAPER_NETS`], from 0.
+        index: usize,
+        /// How many nets there are.
+        of: usize,
+        /// Levenberg-Marquardt epochs of the kept restart.
+        epochs: usize,
+    },
+    /// One fold of a net's cross-validation is trained.
+    Fold {
+        /// The net's name.
+        net: &'a str,
+        /// The fold, from 1.
+        fold: usize,
+        /// How many folds there are.
+        folds: usize,
+    },
+}
+
 /// Fits the four nets to a bench log, each on the same training rows, and evaluates them.
 pub fn fit_all(log: &BenchLog, config: &FitAllConfig) -> Result<Vec<FittedNet>, FitError> {
+    fit_all_observed(log, config, &mut |_| {})
+}
+
+/// [`fit_all`], telling `progress` as each net and each cross-validation fold is trained. The
+/// observer does not change what is computed.
+pub fn fit_all_observed(
+    log: &BenchLog,
+    config: &FitAllConfig,
+    progress: &mut dyn FnMut(FitProgress<'_>),
+) -> Result<Vec<FittedNet>, FitError> {
     if config.holdout_every < 2 {
         return Err(FitError::Holdout {
             holdout_every: config.holdout_every,
@@ -249,7 +284,8 @@ pub fn fit_all(log: &BenchLog, config: &FitAllConfig) -> Result<Vec<FittedNet>, 
     PAPER_NETS
         .iter()
         .zip(&config.hidden)
-        .map(|(spec, hidden)| {
+        .enumerate()
+        .map(|(index, (spec, hidden))| {
             let inputs = inputs_for(spec, log, config.temperature_input_above_k);
             let all = dataset(log, &inputs, spec.outputs);
             let train_set = all.select(|r| !held_out(r));
@@ -259,11 +295,28 @@ pub fn fit_all(log: &BenchLog, config: &FitAllConfig) -> Result<Vec<FittedNet>, 
                 ..config.train.clone()
             };
             let fit = train(&train_set, &train_config)?;
+            progress(FitProgress::Trained {
+                net: spec.name,
+                index,
+                of: PAPER_NETS.len(),
+                epochs: fit.kept.epochs,
+            });
             let training = metrics(&fit.net, &train_set)?;
             let held = metrics(&fit.net, &test_set)?;
             let cross_validation =
                 if config.folds >= 2 && (spec.name != "net_d" || config.cross_validate_net_d) {
-                    Some(cross_validate(&all, &train_config, config.folds)?)
+                    Some(cross_validate(
+                        &all,
+                        &train_config,
+                        config.folds,
+                        &mut |fold| {
+                            progress(FitProgress::Fold {
+                                net: spec.name,
+                                fold,
+                                folds: config.folds,
+                            });
+                        },
+                    )?)
                 } else {
                     None
                 };
@@ -286,10 +339,12 @@ fn cross_validate(
     all: &Dataset,
     config: &TrainConfig,
     folds: usize,
+    trained: &mut dyn FnMut(usize),
 ) -> Result<CrossValidation, FitError> {
     let (mut mse, mut r2) = (0.0, 0.0);
     for fold in 0..folds {
         let fit = train(&all.select(|r| r % folds != fold), config)?;
+        trained(fold + 1);
         let m = metrics(&fit.net, &all.select(|r| r % folds == fold))?;
         mse += m.mse / folds as f64;
         r2 += m.r2 / folds as f64;
