@@ -43,7 +43,7 @@ pub struct SweepFile {
     pub heatmaps: Vec<String>,
 }
 
-fn default_heatmaps() -> Vec<String> {
+pub(crate) fn default_heatmaps() -> Vec<String> {
     vec!["completed".into()]
 }
 

@@ -132,6 +132,11 @@ pub struct Key {
     pub points: usize,
     /// Axis names.
     pub axes: Vec<String>,
+    /// The sweep file's heat maps, so that a merge draws them all. A record written before
+    /// they were kept reads as the default (`["completed"]`). Implied by the sweep file's hash,
+    /// so [`Key::same_sweep`] leaves it out.
+    #[serde(default = "grid::default_heatmaps")]
+    pub heatmaps: Vec<String>,
 }
 
 impl Key {
@@ -154,7 +159,40 @@ impl Key {
             model_sha256: model,
             points: sweep.points.len(),
             axes: sweep.axes.clone(),
+            heatmaps: sweep.file.heatmaps.clone(),
         })
+    }
+
+    /// Reads `DIR/sweep.json`.
+    pub fn read(dir: &Path) -> Result<Key, SweepError> {
+        let path = dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+        Key::parse(&text, &path)
+    }
+
+    fn parse(text: &str, path: &Path) -> Result<Key, SweepError> {
+        serde_json::from_str(text).map_err(|source| SweepError::NotARecord {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Whether two records are of the same sweep and model. The heat maps are left out: the
+    /// sweep file's hash covers them, and a record from before they were kept has the default.
+    pub fn same_sweep(&self, other: &Key) -> bool {
+        let Key {
+            sweep_sha256,
+            softleg_version,
+            model_sha256,
+            points,
+            axes,
+            heatmaps: _,
+        } = self;
+        sweep_sha256 == &other.sweep_sha256
+            && softleg_version == &other.softleg_version
+            && model_sha256 == &other.model_sha256
+            && points == &other.points
+            && axes == &other.axes
     }
 }
 
@@ -171,12 +209,8 @@ pub fn claim_dir(dir: &Path, key: &Key) -> Result<(), SweepError> {
     let path = dir.join("sweep.json");
     match std::fs::read_to_string(&path) {
         Ok(text) => {
-            let old: Key =
-                serde_json::from_str(&text).map_err(|source| SweepError::NotARecord {
-                    path: path.display().to_string(),
-                    source,
-                })?;
-            if &old != key {
+            let old = Key::parse(&text, &path)?;
+            if !old.same_sweep(key) {
                 return Err(SweepError::Mismatch(format!(
                     "{} holds results of another sweep or model (sweep file {} against {}); \
                      use another --out",
@@ -270,20 +304,16 @@ pub fn run_sweep(
 }
 
 /// Merges shard directories into `out`: they must hold the same sweep and model, and together
-/// every grid point exactly once.
+/// every grid point exactly once. The merged record (`out/sweep.json`, see [`Key::read`]) names
+/// the sweep file's heat maps.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Table, SweepError> {
     let mut key: Option<Key> = None;
     let mut rows: Vec<Row> = Vec::new();
     let mut columns: Vec<String> = Vec::new();
     for dir in dirs {
-        let path = dir.join("sweep.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
-        let k: Key = serde_json::from_str(&text).map_err(|source| SweepError::NotARecord {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let k = Key::read(dir)?;
         if let Some(first) = &key
-            && first != &k
+            && !first.same_sweep(&k)
         {
             return Err(SweepError::Mismatch(format!(
                 "{} holds another sweep or model than {}",
