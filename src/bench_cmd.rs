@@ -143,28 +143,29 @@ fn generate(
     run.log.write_csv(out).context("writing the bench log")?;
     let rows = &run.log.rows;
     let last = rows.last().map_or(0.0, |r| r.time_s);
-    println!(
-        "wrote {} samples ({last:.2} s, seed {seed}) to {}",
-        rows.len(),
-        out.display()
-    );
     let sensors_path = out.with_extension("sensors.json");
     std::fs::write(&sensors_path, run.sensors.to_json())
         .with_context(|| format!("cannot write {}", sensors_path.display()))?;
-    println!(
+    // Printed once everything is written: a closed stdout stops the command at its first line.
+    outln!(
+        "wrote {} samples ({last:.2} s, seed {seed}) to {}",
+        rows.len(),
+        out.display()
+    )?;
+    outln!(
         "wrote the session's sensor errors to {}:",
         sensors_path.display()
-    );
-    println!("sensor      gain %     offset  drift /s   tare   offset left");
+    )?;
+    outln!("sensor      gain %     offset  drift /s   tare   offset left")?;
     for (column, e) in &run.sensors.sensors {
-        println!(
+        outln!(
             "{column:<11} {:>6.3} {:>10.5} {:>9.2e} {:>6.4} {:>13.5}",
             100.0 * e.gain,
             e.offset,
             e.drift_per_s,
             e.tare,
             e.residual_offset()
-        );
+        )?;
     }
     Ok(())
 }
@@ -192,11 +193,11 @@ fn point(angle_deg: f64, torque_nm: f64, temp_c: f64, p_atm_kpa: f64, json: bool
             "pressure_kpa": pressure_kpa,
             "volume_dm3": volume_dm3,
         });
-        println!("{value}");
+        outln!("{value}")?;
     } else {
-        println!(
+        outln!(
             "{angle_deg} deg, {torque_nm} N m: {mass_g:.3} g of air at {pressure_kpa:.2} kPa gauge ({volume_dm3:.3} dm3)"
-        );
+        )?;
     }
     Ok(())
 }
@@ -205,19 +206,19 @@ fn calibration(json: bool) -> Result<()> {
     let rows =
         calibration_table(&Actuator::default_calibrated()).context("evaluating the calibration")?;
     if json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&rows).context("serialising the table")?
-        );
+        )?;
         return Ok(());
     }
-    println!(
+    outln!(
         "| point | angle (deg) | torque (N m) | mass, paper (g) | mass, model (g) | pressure, paper (kPa) | pressure, model (kPa) | within tolerance |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
+    )?;
+    outln!("|---|---|---|---|---|---|---|---|")?;
     for r in rows {
         let p = r.point;
-        println!(
+        outln!(
             "| {} | {} | {} | {} | {:.3} ({:+.1} %) | {} | {:.2} ({:+.2}) | {} |",
             p.what,
             p.angle_deg,
@@ -229,7 +230,7 @@ fn calibration(json: bool) -> Result<()> {
             r.model_pressure_kpa,
             r.model_pressure_kpa - p.pressure_kpa,
             if r.passes() { "yes" } else { "NO" },
-        );
+        )?;
     }
     Ok(())
 }
@@ -242,19 +243,19 @@ fn check(path: &Path) -> Result<()> {
         let hi = rows.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
         format!("{lo:.3} .. {hi:.3}")
     };
-    println!(
+    outln!(
         "{}: {} samples, {} s",
         path.display(),
         rows.len(),
         range(|r| r.time_s)
-    );
-    println!("  flow_dm3_s   {}", range(|r| r.flow_dm3_s));
-    println!("  p_gauge_kpa  {}", range(|r| r.p_gauge_kpa));
-    println!("  p_atm_kpa    {}", range(|r| r.p_atm_kpa));
-    println!("  temp_c       {}", range(|r| r.temp_c));
-    println!("  angle_deg    {}", range(|r| r.angle_deg));
-    println!("  torque_nm    {}", range(|r| r.torque_nm));
-    println!("  mass_g       {}", range(|r| r.mass_g));
+    )?;
+    outln!("  flow_dm3_s   {}", range(|r| r.flow_dm3_s))?;
+    outln!("  p_gauge_kpa  {}", range(|r| r.p_gauge_kpa))?;
+    outln!("  p_atm_kpa    {}", range(|r| r.p_atm_kpa))?;
+    outln!("  temp_c       {}", range(|r| r.temp_c))?;
+    outln!("  angle_deg    {}", range(|r| r.angle_deg))?;
+    outln!("  torque_nm    {}", range(|r| r.torque_nm))?;
+    outln!("  mass_g       {}", range(|r| r.mass_g))?;
     // Does the mass column follow from the others by Eq. 5?
     let samples: Vec<FlowSample> = rows.iter().map(|r| r.flow_sample()).collect();
     let initial_kg = rows.first().map_or(0.0, |r| g_to_kg(r.mass_g));
@@ -270,6 +271,9 @@ fn check(path: &Path) -> Result<()> {
         .zip(&masses)
         .map(|(r, m)| (r.mass_g - kg_to_g(*m)).abs())
         .fold(0.0, f64::max);
-    println!("  mass_g against Eq. 5 of the other columns: largest difference {worst_g:.6} g");
+    outln!(
+        "  mass_g against Eq. 5 of the other columns: largest difference {} g",
+        softleg_units::format::plain(worst_g, 6)
+    )?;
     Ok(())
 }

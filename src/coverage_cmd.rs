@@ -70,9 +70,9 @@ pub fn run(args: CoverageArgs) -> Result<()> {
     };
     if args.json {
         let text = serde_json::to_string_pretty(&report).context("serialising the report")?;
-        println!("{text}");
+        outln!("{text}")?;
     } else {
-        print_table(&report);
+        print_table(&report)?;
     }
     Ok(())
 }
@@ -94,8 +94,8 @@ fn joint_states(series: &Series, path: &Path, joint: &str) -> Result<JointStates
     })
 }
 
-fn print_table(r: &CoverageReport) {
-    println!(
+fn print_table(r: &CoverageReport) -> Result<()> {
+    outln!(
         "{}: {} states; {}: {} training rows, hulls of {} (mass, pressure) and {} (mass, angle) vertices",
         r.run,
         r.states,
@@ -103,9 +103,9 @@ fn print_table(r: &CoverageReport) {
         r.training_rows,
         r.hull_vertices_mass_pressure,
         r.hull_vertices_mass_angle
-    );
-    println!("| joint | states of | against the hull of | outside | of | % | range outside |");
-    println!("|---|---|---|---|---|---|---|");
+    )?;
+    outln!("| joint | states of | against the hull of | outside | of | % | range outside |")?;
+    outln!("|---|---|---|---|---|---|---|")?;
     let mut skipped = 0;
     for j in &r.joints {
         for (what, c) in [
@@ -116,7 +116,7 @@ fn print_table(r: &CoverageReport) {
             ("plant: mass_g, angle_deg", &j.plant_mass_angle),
             ("plant: mass_g, pressure_kpa", &j.plant_mass_pressure),
         ] {
-            println!(
+            outln!(
                 "| {} | {what} | {} | {} | {} | {:.1} | {} |",
                 j.joint,
                 c.inputs.join(", "),
@@ -124,13 +124,14 @@ fn print_table(r: &CoverageReport) {
                 c.total,
                 c.percent_outside,
                 span_text(c)
-            );
+            )?;
             skipped += c.skipped;
         }
     }
     if skipped > 0 {
-        println!("{skipped} states with an empty cell (a value that does not apply) were left out");
+        outln!("{skipped} states with an empty cell (a value that does not apply) were left out")?;
     }
+    Ok(())
 }
 
 /// `mass_g 2.100..2.800, pressure_kpa 23.10..27.20`, or `-` when nothing is outside.

@@ -87,7 +87,7 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     let n = log.rows.len() as f64;
     let count = estimator.out_of_box();
-    println!(
+    outln!(
         "{} samples: angle error RMS {:.3} deg, torque error RMS {:.3} N m; {} of {} net evaluations outside the confidence box; wrote {}",
         log.rows.len(),
         (sq_angle / n).sqrt(),
@@ -95,6 +95,6 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         count.outside,
         count.evaluations,
         args.out.display()
-    );
+    )?;
     Ok(())
 }

@@ -11,7 +11,7 @@ use softleg_bench::BenchLog;
 use softleg_bench::sensors::SessionSensors;
 use softleg_fit::evaluate::{Metrics, metrics};
 use softleg_fit::paper::{PAPER_NETS, Quantity, ReportRow, dataset};
-use softleg_fit::{FitAllConfig, fit_all};
+use softleg_fit::{FitAllConfig, FitProgress, fit_all_observed};
 use softleg_nets::NetFile;
 use softleg_scenario::sha256_hex;
 
@@ -106,7 +106,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
         config.hidden[k] = sizes;
     }
     let started = Instant::now();
-    let fitted = fit_all(&log, &config)
+    let fitted = fit_all_observed(&log, &config, &mut progress_on_terminal(started))
         .with_context(|| format!("fitting the nets to {}", args.data.display()))?;
     let elapsed = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(&args.out)
@@ -128,21 +128,50 @@ pub fn fit(args: FitArgs) -> Result<()> {
     std::fs::write(&report_path, &text)
         .with_context(|| format!("cannot write {}", report_path.display()))?;
     if args.json {
-        print!("{text}");
+        out!("{text}")?;
     } else {
-        print_fit_table(&rows);
-        println!(
+        print_fit_table(&rows)?;
+        outln!(
             "trained and evaluated in {elapsed:.1} s; wrote {} and report.json",
             args.out.join("net_*.json").display()
-        );
+        )?;
         if let Some(path) = sensors {
-            println!(
+            outln!(
                 "copied the bench session's sensor errors to {}",
                 path.display()
-            );
+            )?;
         }
     }
     Ok(())
+}
+
+/// A line on stderr per net and per cross-validation fold as it is trained, when stderr is a
+/// terminal; nothing otherwise (a log file or a pipe gets only the report on stdout).
+fn progress_on_terminal(started: Instant) -> impl FnMut(FitProgress<'_>) {
+    use std::io::{IsTerminal, Write};
+    let terminal = std::io::stderr().is_terminal();
+    move |event| {
+        if !terminal {
+            return;
+        }
+        let at = softleg_units::format::plain(started.elapsed().as_secs_f64(), 1);
+        let line = match event {
+            FitProgress::Trained {
+                net,
+                index,
+                of,
+                epochs,
+            } => format!(
+                "{net} ({} of {of}): trained, {epochs} epochs, at {at} s",
+                index + 1
+            ),
+            FitProgress::Fold { net, fold, folds } => {
+                format!("{net}: cross-validation fold {fold} of {folds} trained, at {at} s")
+            }
+        };
+        // Progress is a courtesy: a failed write to stderr does not stop the fit.
+        let _ = writeln!(std::io::stderr(), "{line}");
+    }
 }
 
 /// Copies the bench session's sensors file (`NAME.sensors.json` beside the log), checked, to
@@ -187,11 +216,11 @@ struct FitReport<'a> {
     nets: &'a [ReportRow],
 }
 
-fn print_fit_table(rows: &[ReportRow]) {
-    println!(
+fn print_fit_table(rows: &[ReportRow]) -> Result<()> {
+    outln!(
         "| net | inputs -> outputs | hidden | params | gamma | epochs (paper) | train MSE (paper) | train R2 (paper) | held-out MSE | held-out R2 | held-out max err | CV MSE | CV R2 | monotonic |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    )?;
+    outln!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for r in rows {
         let names = |qs: &[Quantity]| {
             qs.iter()
@@ -207,7 +236,7 @@ fn print_fit_table(rows: &[ReportRow]) {
             });
         let violations: usize = r.monotonicity.trends.iter().map(|t| t.violations).sum();
         let checks: usize = r.monotonicity.trends.iter().map(|t| t.checked).sum();
-        println!(
+        outln!(
             "| {} | [{}] -> [{}] | {:?} | {} | {:.1} | {} ({}) | {:.4} ({}) | {:.5} ({}) | {:.4} | {:.5} | {:.3} | {} | {} | {} |",
             r.name,
             names(&r.inputs),
@@ -231,8 +260,9 @@ fn print_fit_table(rows: &[ReportRow]) {
             } else {
                 format!("NO: {violations} of {checks}")
             },
-        );
+        )?;
     }
+    Ok(())
 }
 
 #[derive(Serialize)]
@@ -273,19 +303,22 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         });
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&rows).context("serialising the evaluation")?
-        );
+        )?;
     } else {
-        println!("{} ({} samples)", args.data.display(), log.rows.len());
-        println!("| net | MSE | R2 | max abs error |");
-        println!("|---|---|---|---|");
+        outln!("{} ({} samples)", args.data.display(), log.rows.len())?;
+        outln!("| net | MSE | R2 | max abs error |")?;
+        outln!("|---|---|---|---|")?;
         for r in &rows {
-            println!(
+            outln!(
                 "| {} | {:.4} | {:.5} | {:.3} |",
-                r.name, r.metrics.mse, r.metrics.r2, r.metrics.max_abs_error
-            );
+                r.name,
+                r.metrics.mse,
+                r.metrics.r2,
+                r.metrics.max_abs_error
+            )?;
         }
     }
     Ok(())

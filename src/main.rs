@@ -1,11 +1,15 @@
 //! The `softleg` command line: one subcommand per stage of the data path.
 //!
 //! Errors are handled once, here: every command returns `anyhow::Result`, and `main` prints
-//! the chain on one line and exits non-zero.
+//! the chain on one line and exits non-zero. Output goes through [`out`]: a stdout closed by
+//! its reader (`softleg run | head -1`) ends the command quietly, with status 0.
 
 use std::process::ExitCode;
 
 use clap::Parser;
+
+#[macro_use]
+mod out;
 
 mod bench_cmd;
 mod coverage_cmd;
@@ -15,9 +19,17 @@ mod run_cmd;
 mod statics_cmd;
 mod sweep_cmd;
 
+/// `softleg --version`: the crate version and the git revision it was built from (build.rs).
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("SOFTLEG_GIT_REV"),
+    ")"
+);
+
 /// Simulator of a pneumatic soft knee/ankle actuator (Shi & Wijesundara 2026) on a leg.
 #[derive(Debug, Parser)]
-#[command(name = "softleg", version, about, long_about = None)]
+#[command(name = "softleg", version = VERSION, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -69,6 +81,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader has what it wanted: no error line.
+        Err(err) if out::is_closed(&err) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE
@@ -80,10 +94,13 @@ fn main() -> ExitCode {
 fn usage_error(err: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     match err.kind() {
-        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-            print!("{err}");
-            ExitCode::SUCCESS
-        }
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => match out!("{err}") {
+            Err(e) if !out::is_closed(&e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+            _ => ExitCode::SUCCESS,
+        },
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             eprint!("{err}");
             ExitCode::from(2)

@@ -74,14 +74,14 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut written = write_outputs(&args, &scenario, &out)?;
     closed?;
     if args.json {
-        println!("{}", out.summary.to_json());
+        outln!("{}", out.summary.to_json())?;
         return Ok(());
     }
     print_table(&out.summary)?;
     if !args.no_rrd && args.connect.is_none() {
         written.insert(2, rrd.display().to_string());
     }
-    println!("wrote {}", written.join(", "));
+    outln!("wrote {}", written.join(", "))?;
     Ok(())
 }
 
@@ -164,7 +164,7 @@ fn write_outputs(
 /// The short table: one line for the run, one per actuator.
 fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
     let [load, feedback, plant] = mode_names(s)?;
-    println!(
+    outln!(
         "{}: {load} load, {feedback} feedback, {plant} plant; {} steps of {} s in {:.1} ms; completed: {}{}",
         s.name,
         s.steps,
@@ -173,8 +173,8 @@ fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
         s.completed,
         s.completed_at_s
             .map_or(String::new(), |t| format!(" (at {t:.2} s)"))
-    );
-    println!(
+    )?;
+    outln!(
         "{:<6} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>9} {:>9}",
         "joint",
         "start",
@@ -187,9 +187,9 @@ fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
         "end g",
         "flow max",
         "flow min"
-    );
+    )?;
     for (joint, a) in &s.actuators {
-        println!(
+        outln!(
             "{:<6} {:>8.2} {:>8.2} {:>8.2} {:>8} {:>9.2} {:>8.2} {:>8.2} {:>8.3} {:>9.1} {:>9.1}",
             joint,
             a.start_deg,
@@ -202,7 +202,7 @@ fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
             a.final_mass_g,
             a.max_flow_dm3_min,
             a.min_flow_dm3_min
-        );
+        )?;
     }
     Ok(())
 }

@@ -96,9 +96,9 @@ pub fn run(args: StaticsArgs) -> Result<()> {
                 "hip": { "q_rad": q_hip, "tau_nm": tau[2], "closed_form_nm": null },
             },
         });
-        println!("{value}");
+        outln!("{value}")?;
     } else {
-        println!(
+        outln!(
             "knee {} deg, ankle {} deg, payload {payload} kg, {} segments; hip balanced at {:.2} deg",
             knee_deg,
             ankle_deg,
@@ -108,16 +108,16 @@ pub fn run(args: StaticsArgs) -> Result<()> {
                 "URDF"
             },
             q_hip.to_degrees()
-        );
-        println!("| joint | q (rad) | multibody (N m) | closed form (N m) |");
-        println!("|---|---|---|---|");
-        println!(
+        )?;
+        outln!("| joint | q (rad) | multibody (N m) | closed form (N m) |")?;
+        outln!("|---|---|---|---|")?;
+        outln!(
             "| ankle | {q_ankle:.4} | {:.3} | {ankle_closed:.3} |",
             tau[0]
-        );
-        println!("| knee | {q_knee:.4} | {:.3} | {knee_closed:.3} |", tau[1]);
-        println!("| hip | {q_hip:.4} | {:.3} | - |", tau[2]);
-        println!(
+        )?;
+        outln!("| knee | {q_knee:.4} | {:.3} | {knee_closed:.3} |", tau[1])?;
+        outln!("| hip | {q_hip:.4} | {:.3} | - |", tau[2])?;
+        outln!(
             "centre of pressure {:.1} mm in front of the ankle ({}; foot {:.0} to {:.0} mm)",
             m_to_mm(cop_m),
             if on_foot {
@@ -127,7 +127,7 @@ pub fn run(args: StaticsArgs) -> Result<()> {
             },
             m_to_mm(heel),
             m_to_mm(toe)
-        );
+        )?;
     }
     Ok(())
 }

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use softleg_sweep::{Shard, Sweep, Table, largest_payloads};
+use softleg_sweep::{Key, Shard, Sweep, Table, largest_payloads};
+use softleg_units::format::{plain, plain_cell};
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -62,8 +63,15 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     } else {
         0.0
     };
-    println!(
-        "{}: {} points{}; ran {} in {:.2} s ({:.1} runs/s), {} already done; wrote {}",
+    // Draw before printing: a closed stdout stops the command at its first line.
+    let complete = report.table.rows.len() == sweep.points.len();
+    let drawn = if complete {
+        draw_heatmaps(&report.table, &sweep.file.heatmaps, &args.out)?
+    } else {
+        Vec::new()
+    };
+    outln!(
+        "{}: {} points{}; ran {} in {} s ({} runs/s), {} already done; wrote {}",
         args.sweep.display(),
         sweep.points.len(),
         if shard.count > 1 {
@@ -72,31 +80,52 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
             String::new()
         },
         report.ran,
-        report.wall_s,
-        rate,
+        plain(report.wall_s, 2),
+        plain(rate, 1),
         report.skipped,
         args.out.join("results.csv").display()
-    );
-    if report.table.rows.len() == sweep.points.len() {
-        finish(&report.table, &sweep.file.heatmaps, &args.out)?;
+    )?;
+    if complete {
+        print_summary(&report.table, &drawn)?;
     }
     Ok(())
 }
 
 pub fn merge(args: MergeArgs) -> Result<()> {
     let table = softleg_sweep::merge(&args.dirs, &args.out)?;
-    println!(
+    // The shards' record names the sweep file's heat maps (the default for an older record).
+    let heatmaps = match args.dirs.first() {
+        Some(dir) => Key::read(dir)?.heatmaps,
+        None => Vec::new(),
+    };
+    let drawn = draw_heatmaps(&table, &heatmaps, &args.out)?;
+    outln!(
         "merged {} shard directories: {} points into {}",
         args.dirs.len(),
         table.rows.len(),
         args.out.join("results.csv").display()
-    );
-    // The heat maps of the sweep file are not known here; draw the success map.
-    finish(&table, &["completed".to_string()], &args.out)
+    )?;
+    print_summary(&table, &drawn)
 }
 
-/// The printed summary and the heat maps of a complete table.
-fn finish(table: &Table, heatmaps: &[String], out: &Path) -> Result<()> {
+/// Draws the heat maps of a complete table over its two main axes (none when it lacks one);
+/// returns their paths.
+fn draw_heatmaps(table: &Table, heatmaps: &[String], out: &Path) -> Result<Vec<PathBuf>> {
+    let c = &table.columns;
+    if !(c.iter().any(|x| x == "payload_kg") && c.iter().any(|x| x == "pressure_cap_kpa")) {
+        return Ok(Vec::new());
+    }
+    let mut drawn = Vec::new();
+    for metric in heatmaps {
+        let path = out.join(format!("heatmap_{metric}.png"));
+        draw_heatmap(table, metric, &path)?;
+        drawn.push(path);
+    }
+    Ok(drawn)
+}
+
+/// The printed summary of a complete table, and the heat maps drawn.
+fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
     let c = &table.columns;
     let count = |outcome: &str| {
         table
@@ -110,7 +139,7 @@ fn finish(table: &Table, heatmaps: &[String], out: &Path) -> Result<()> {
         .iter()
         .filter(|r| r.get(c, "completed") == Some("true"))
         .count();
-    println!(
+    outln!(
         "{} runs: {completed} completed ({} of them with every net inside its box), {} outside \
          the model range in all, {} not completed, {} errors",
         table.rows.len(),
@@ -118,24 +147,20 @@ fn finish(table: &Table, heatmaps: &[String], out: &Path) -> Result<()> {
         count("outside model range"),
         count("not completed"),
         count("error"),
-    );
+    )?;
     let caps = largest_payloads(table);
     if !caps.is_empty() {
-        println!("largest payload lifted (completed) at each pressure cap:");
+        outln!("largest payload lifted (completed) at each pressure cap:")?;
         for (cap, best) in &caps {
-            println!(
-                "  cap {cap} kPa: {}",
-                best.map_or("none".to_string(), |p| format!("{p} kg"))
-            );
+            outln!(
+                "  cap {} kPa: {}",
+                plain_cell(cap),
+                best.map_or("none".to_string(), |p| format!("{} kg", plain(p, 6)))
+            )?;
         }
     }
-    if !(c.iter().any(|x| x == "payload_kg") && c.iter().any(|x| x == "pressure_cap_kpa")) {
-        return Ok(());
-    }
-    for metric in heatmaps {
-        let path = out.join(format!("heatmap_{metric}.png"));
-        draw_heatmap(table, metric, &path)?;
-        println!("heat map: {}", path.display());
+    for path in drawn {
+        outln!("heat map: {}", path.display())?;
     }
     Ok(())
 }
@@ -183,7 +208,7 @@ fn draw_heatmap(table: &Table, metric: &str, path: &Path) -> Result<()> {
             cells[i][j] = value;
         }
     }
-    let short = |s: &String| s.trim_end_matches('0').trim_end_matches('.').to_string();
+    let short = |s: &String| plain_cell(s);
     softleg_record::figure::write_heatmap_png(
         path,
         &format!("{column} over payload and pressure cap"),

@@ -425,7 +425,7 @@ fn sweep_runs_a_small_grid_and_refuses_a_bad_file() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains("4 points; ran 4"), "{stdout}");
-    assert!(stdout.contains("cap 72.000000 kPa: 45 kg"), "{stdout}");
+    assert!(stdout.contains("cap 72 kPa: 45 kg"), "{stdout}");
     assert!(out.join("heatmap_completed.png").exists());
     let rows = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(rows.lines().count(), 5);

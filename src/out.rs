@@ -1,0 +1,56 @@
+//! Everything the commands print on stdout goes through here.
+//!
+//! `println!` panics when stdout is closed (`softleg run | head -1`); these write through a
+//! handle that returns the error instead. A closed stdout becomes [`Closed`], which `main`
+//! turns into a quiet exit with status 0: the reader has what it wanted.
+
+use std::io::Write;
+
+/// Stdout was closed by its reader (a broken pipe): stop quietly.
+#[derive(Debug)]
+pub struct Closed;
+
+impl std::fmt::Display for Closed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("stdout was closed")
+    }
+}
+
+impl std::error::Error for Closed {}
+
+/// Writes formatted text to stdout; a broken pipe becomes [`Closed`].
+pub fn write_fmt(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.flush())
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                anyhow::Error::new(Closed)
+            } else {
+                anyhow::Error::new(e).context("cannot write to stdout")
+            }
+        })
+}
+
+/// Whether an error is (or was caused by) a closed stdout.
+pub fn is_closed(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| e.is::<Closed>())
+}
+
+/// Like `print!`, but returns the error: `out!("...")?`.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::out::write_fmt(format_args!($($arg)*))
+    };
+}
+
+/// Like `println!`, but returns the error: `outln!("...")?`.
+macro_rules! outln {
+    () => {
+        $crate::out::write_fmt(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::out::write_fmt(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
