@@ -23,7 +23,9 @@
   The payload link lumps the paper's load on one leg, W = 45 kg (the paper's closed-form loads
   use W alone), with its centre of mass 0.45 m above the hip along the link: the wearer leans it
   to put the whole centre of mass over the paper's line of gravity, x1 = 0.048 m in front of the
-  ankle. Shapes are primitives; the dynamics tags are explicit (no damping, no friction).
+  ankle. Shapes are URDF's own primitives only (box, cylinder, sphere: `capsule` is not URDF, and
+  urdfdom and yourdfpy refuse it), so every URDF reader loads the file; they are drawn, not
+  simulated (no collision shapes). The dynamics tags are explicit (no damping, no friction).
 -->
 <robot name="softleg_leg">
   <link name="foot">
@@ -46,9 +48,18 @@
       <!-- 3.4875 kg x (0.302 x 0.344 m)^2; long axis: m r^2 / 2, r = 0.045 m -->
       <inertia ixx="0.037628" ixy="0" ixz="0" iyy="0.037628" iyz="0" izz="0.003531"/>
     </inertial>
+    <!-- a rod from the ankle to the knee with rounded ends: a cylinder between two spheres -->
     <visual>
       <origin xyz="0 0 0.172" rpy="0 0 0"/>
-      <geometry><capsule radius="0.045" length="0.254"/></geometry>
+      <geometry><cylinder radius="0.045" length="0.254"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.045" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.299" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
     </visual>
   </link>
 
@@ -60,9 +71,18 @@
       <!-- 7.5 kg x (0.323 x 0.42875 m)^2; long axis: m r^2 / 2, r = 0.07 m -->
       <inertia ixx="0.143834" ixy="0" ixz="0" iyy="0.143834" iyz="0" izz="0.018375"/>
     </inertial>
+    <!-- a rod from the knee to the hip with rounded ends: a cylinder between two spheres -->
     <visual>
       <origin xyz="0 0 0.214375" rpy="0 0 0"/>
-      <geometry><capsule radius="0.07" length="0.28875"/></geometry>
+      <geometry><cylinder radius="0.07" length="0.28875"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.07" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.35875" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
     </visual>
   </link>
 
