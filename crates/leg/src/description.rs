@@ -14,13 +14,6 @@ pub enum Shape {
         /// Side lengths along x, y, z, m.
         size: [f64; 3],
     },
-    /// Capsule along z: cylinder `length` plus two hemispheres.
-    Capsule {
-        /// Radius, m.
-        radius: f64,
-        /// Length of the cylindrical part, m.
-        length: f64,
-    },
     /// Cylinder along z.
     Cylinder {
         /// Radius, m.
@@ -159,6 +152,7 @@ pub fn parse_urdf(text: &str, source_name: &str) -> Result<LegDescription, LegEr
     if robot.links.is_empty() {
         return Err(fail("no links".into()));
     }
+    refuse_non_urdf_geometry(&robot, source_name)?;
     for (k, link) in robot.links.iter().enumerate() {
         if robot.links[..k].iter().any(|l| l.name == link.name) {
             return Err(fail(format!("link '{}' is defined twice", link.name)));
@@ -227,6 +221,26 @@ pub fn parse_urdf(text: &str, source_name: &str) -> Result<LegDescription, LegEr
         links,
         joints,
     })
+}
+
+/// Refuses the shapes urdf-rs reads that URDF does not have (`<capsule>`, which urdfdom and
+/// yourdfpy reject), in any link's visual or collision, so the shipped file stays portable.
+fn refuse_non_urdf_geometry(robot: &urdf_rs::Robot, source_name: &str) -> Result<(), LegError> {
+    for link in &robot.links {
+        let visual = link.visual.iter().map(|v| ("visual", &v.geometry));
+        let collision = link.collision.iter().map(|c| ("collision", &c.geometry));
+        for (element, geometry) in visual.chain(collision) {
+            if let urdf_rs::Geometry::Capsule { .. } = geometry {
+                return Err(LegError::NotUrdfGeometry {
+                    source_name: source_name.to_string(),
+                    link: link.name.clone(),
+                    element,
+                    tag: "capsule",
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn joint_spec(j: &urdf_rs::Joint) -> Result<JointSpec, String> {
@@ -329,16 +343,13 @@ fn link_spec(l: &urdf_rs::Link) -> Result<LinkSpec, String> {
         .filter_map(|v| {
             let shape = match &v.geometry {
                 urdf_rs::Geometry::Box { size } => Shape::Box { size: size.0 },
-                urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                    radius: *radius,
-                    length: *length,
-                },
                 urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
                     radius: *radius,
                     length: *length,
                 },
                 urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                urdf_rs::Geometry::Mesh { .. } => return None,
+                // Refused before this by `refuse_non_urdf_geometry`.
+                urdf_rs::Geometry::Mesh { .. } | urdf_rs::Geometry::Capsule { .. } => return None,
             };
             Some(Visual {
                 xyz: v.origin.xyz.0,

@@ -46,6 +46,20 @@ pub enum LegError {
         /// What is wrong, naming the link or joint.
         message: String,
     },
+    /// A shape that is not in the URDF format (urdf-rs reads `<capsule>`; URDF readers refuse it).
+    #[error(
+        "{source_name}: link '{link}': <{tag}> in its <{element}> is not URDF geometry (URDF has box, cylinder, sphere and mesh)"
+    )]
+    NotUrdfGeometry {
+        /// File (or other source) name.
+        source_name: String,
+        /// The link.
+        link: String,
+        /// "visual" or "collision".
+        element: &'static str,
+        /// The tag, without brackets.
+        tag: &'static str,
+    },
     /// A joint or link name that the model does not have.
     #[error("no {kind} named '{name}' (the model has: {known})")]
     UnknownName {

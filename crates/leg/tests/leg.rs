@@ -8,7 +8,7 @@ use softleg_units::{Finite, Positive};
 use std::path::PathBuf;
 
 use softleg_leg::wearer::Balance;
-use softleg_leg::{JointId, Leg, LegConfig, ThetaMap, paper, parse_urdf, statics};
+use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap, paper, parse_urdf, statics};
 
 fn urdf_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/leg.urdf")
@@ -387,6 +387,43 @@ fn bad_urdfs_and_names_are_refused_by_name() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("'wrist'"), "{err}");
+}
+
+#[test]
+fn a_capsule_is_refused_naming_the_tag_and_the_link() {
+    // urdf-rs reads `<capsule>`; urdfdom and yourdfpy refuse it, so the loader does too.
+    let good = urdf_text();
+    assert!(parse_urdf(&good, "leg.urdf").is_ok());
+    let capsule = "<geometry><capsule radius=\"0.07\" length=\"0.28875\"/></geometry>";
+    let femur_shaft = "<geometry><cylinder radius=\"0.07\" length=\"0.28875\"/></geometry>";
+    assert_eq!(good.matches(femur_shaft).count(), 1);
+    let in_visual = good.replace(femur_shaft, capsule);
+    let in_collision = good.replace(
+        "<link name=\"femur\">",
+        &format!("<link name=\"femur\">\n    <collision>{capsule}</collision>"),
+    );
+    for (text, element) in [(in_visual, "visual"), (in_collision, "collision")] {
+        let err = parse_urdf(&text, "bad.urdf").unwrap_err();
+        let message = err.to_string();
+        match err {
+            LegError::NotUrdfGeometry {
+                source_name,
+                link,
+                element: e,
+                tag,
+            } => assert_eq!(
+                (source_name.as_str(), link.as_str(), e, tag),
+                ("bad.urdf", "femur", element, "capsule")
+            ),
+            other => panic!("expected NotUrdfGeometry, got {other:?}"),
+        }
+        assert_eq!(
+            message,
+            format!(
+                "bad.urdf: link 'femur': <capsule> in its <{element}> is not URDF geometry (URDF has box, cylinder, sphere and mesh)"
+            )
+        );
+    }
 }
 
 #[test]

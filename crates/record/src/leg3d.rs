@@ -108,13 +108,6 @@ impl Leg3d {
                     &rerun::Boxes3D::from_half_sizes([v32(size.map(|s| s / 2.0))])
                         .with_colors([color]),
                 )?,
-                Shape::Capsule { radius, length } => rec.log_static(
-                    path.as_str(),
-                    // Rerun's capsule starts at its origin and runs along +z.
-                    &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                        .with_translations([[0.0, 0.0, -(*length as f32) / 2.0]])
-                        .with_colors([color]),
-                )?,
                 Shape::Cylinder { radius, length } => rec.log_static(
                     path.as_str(),
                     &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
