@@ -223,18 +223,7 @@ impl Hull {
         if turning > 3.0 * std::f64::consts::PI {
             return Err(HullError::Winding);
         }
-        let fold = |k: usize, f: fn(f64, f64) -> f64, start: f64| {
-            vertices.iter().map(|p| p[k]).fold(start, f)
-        };
-        let origin = [
-            fold(0, f64::min, f64::INFINITY),
-            fold(1, f64::min, f64::INFINITY),
-        ];
-        let upper = [
-            fold(0, f64::max, f64::NEG_INFINITY),
-            fold(1, f64::max, f64::NEG_INFINITY),
-        ];
-        let span = [upper[0] - origin[0], upper[1] - origin[1]];
+        let (origin, span) = bounding_box(&vertices);
         let unit = |p: [f64; 2]| [(p[0] - origin[0]) / span[0], (p[1] - origin[1]) / span[1]];
         let edges = (0..n)
             .map(|k| {
