@@ -130,6 +130,58 @@ impl LegDescription {
     pub fn joint(&self, name: &str) -> Option<&JointSpec> {
         self.joints.iter().find(|j| j.name == name)
     }
+
+    /// Straps a point mass to a link at `point_m` (in the link's frame): the link's mass grows,
+    /// its centre of mass moves toward the point, and its inertia about the new centre of mass
+    /// gains both shifts (parallel axes). Refused for a link it does not have, or a mass that
+    /// is negative or not finite.
+    pub fn add_point_mass(
+        &mut self,
+        link: &str,
+        mass_kg: f64,
+        point_m: [f64; 3],
+    ) -> Result<(), LegError> {
+        let known = self
+            .links
+            .iter()
+            .map(|l| l.name.clone())
+            .collect::<Vec<_>>();
+        let Some(l) = self.links.iter_mut().find(|l| l.name == link) else {
+            return Err(LegError::UnknownName {
+                kind: "link",
+                name: link.to_string(),
+                known: known.join(", "),
+            });
+        };
+        if !(mass_kg.is_finite() && mass_kg >= 0.0) || point_m.iter().any(|v| !v.is_finite()) {
+            return Err(LegError::Urdf {
+                source_name: self.name.clone(),
+                message: format!(
+                    "link '{link}': a point mass of {mass_kg} kg at {point_m:?} m is not physical"
+                ),
+            });
+        }
+        let total = l.mass_kg + mass_kg;
+        let com: [f64; 3] =
+            std::array::from_fn(|a| (l.mass_kg * l.com_m[a] + mass_kg * point_m[a]) / total);
+        let shift = |m: f64, from: [f64; 3], inertia: &mut [[f64; 3]; 3]| {
+            let d: [f64; 3] = std::array::from_fn(|a| from[a] - com[a]);
+            let d2 = d.iter().map(|v| v * v).sum::<f64>();
+            for (r, row) in inertia.iter_mut().enumerate() {
+                for (c, cell) in row.iter_mut().enumerate() {
+                    let delta = if r == c { 1.0 } else { 0.0 };
+                    *cell += m * (d2 * delta - d[r] * d[c]);
+                }
+            }
+        };
+        let mut inertia = l.inertia;
+        shift(l.mass_kg, l.com_m, &mut inertia);
+        shift(mass_kg, point_m, &mut inertia);
+        l.mass_kg = total;
+        l.com_m = com;
+        l.inertia = inertia;
+        Ok(())
+    }
 }
 
 /// Reads and checks a URDF file.

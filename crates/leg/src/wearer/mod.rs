@@ -18,9 +18,13 @@
 
 mod balance;
 mod cooperative;
+mod human;
+pub mod margin;
+pub mod strength;
 
 pub use balance::{Balance, HipTarget};
 pub use cooperative::{Cooperative, CooperativeConfig, CouplingServo};
+pub use human::{FeedbackGains, Human, HumanConfig, HumanJoint, Intrinsic, Movement};
 
 use crate::{JointId, Leg};
 
@@ -48,6 +52,29 @@ pub trait Wearer {
     fn shortfall(&self) -> Option<&str> {
         None
     }
+
+    /// Its muscles' part of the torque on `joint` at the last step and the strength it had
+    /// then, for a wearer with a strength model.
+    fn effort(&self, _joint: JointId) -> Option<Effort> {
+        None
+    }
+
+    /// The joint coordinate it means `joint` to have now, rad, for a wearer with a movement of
+    /// its own.
+    fn intent_q(&self, _joint: JointId) -> Option<f64> {
+        None
+    }
+}
+
+/// A wearer's muscle torque on one joint at one step, against its strength.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Effort {
+    /// The active (muscle) torque, N m, in the joint coordinate's sense.
+    pub active_nm: f64,
+    /// The strength in that torque's sense, N m (>= 0).
+    pub limit_nm: f64,
+    /// Whether the torque it wanted was cut to the strength.
+    pub saturated: bool,
 }
 
 /// A PD servo's gains: stiffness toward its target and damping. The cooperative wearer's servos

@@ -1,0 +1,374 @@
+//! A human wearer: torque generators of limited strength at the ankle, knee and hip, driven by
+//! an internal model's feed-forward and a delayed feedback, on top of undelayed intrinsic
+//! stiffness and damping.
+//!
+//! Each physics step, on each of its joints:
+//!
+//! ```text
+//! active  = clamp(ff + M (kp e(t - d) + kd e'(t - d) + ki integral of e(t - d)),  strength)
+//! tissue  = -k_i (q - q_intent(t)) - c_i q'          (Rapier's implicit joint drive)
+//! wearer  = active + tissue
+//! ```
+//!
+//! - `e = q_intent - q` is the tracking error, felt `d` seconds late (the sensorimotor delay,
+//!   default 0.1 s). It feels the device only this way: the actuator's torque changes the
+//!   state, and the state reaches it late. It never reads the device's torque.
+//! - `ff` is the internal model's torque for the intended movement: the inverse dynamics from
+//!   rest (gravity plus the mass matrix times the intended acceleration) of a copy of the leg
+//!   whose payload is off by [`HumanConfig::payload_estimate_factor`], evaluated once per
+//!   [`HumanConfig::model_period_s`] at the middle of the period. It leaves out the velocity
+//!   terms; the feedback takes them up.
+//! - The strength is [`super::strength`]'s, at the current angle and speed (a muscle's
+//!   force-length-velocity is not delayed). The integral stops while the torque is at the limit.
+//! - The intended movement ([`Movement`]) is minimum-jerk at the knee; the ankle follows it
+//!   through the paper's coupling; the hip keeps the internal model's centre of mass over the
+//!   paper's line of gravity ([`Balance`]) at the intended knee and ankle.
+
+use std::collections::VecDeque;
+
+use super::strength::{BodyJoint, JointStrength, Limits, Subject};
+use super::{Balance, Effort, Wearer};
+use crate::paper::{COUPLING_S, Coupling};
+use crate::statics::inverse_dynamics_at_rest;
+use crate::{JointId, Leg, LegError};
+
+/// The delayed feedback's gains on one joint, as accelerations: the feedback asks each joint
+/// for `kp e + kd e' + ki integral of e` (rad/s^2) and the internal model's mass matrix at the
+/// intended posture turns the three into torques. The gains so follow the load, as a person's
+/// stiffen with it, and one set keeps the loop's margins over the whole squat, where the
+/// knee's inertia goes from 4 to 34 kg m^2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeedbackGains {
+    /// On the delayed angle error, 1/s^2 (N m/rad per kg m^2).
+    pub kp_per_s2: f64,
+    /// On the delayed rate error, 1/s.
+    pub kd_per_s: f64,
+    /// On the integral of the delayed angle error, 1/s^3.
+    pub ki_per_s3: f64,
+}
+
+/// Undelayed joint stiffness and damping of muscle and tissue on one joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intrinsic {
+    /// Stiffness toward the intended angle, N m/rad.
+    pub stiffness_nm_per_rad: f64,
+    /// Viscous damping, N m s/rad.
+    pub damping_nm_s_per_rad: f64,
+}
+
+/// One joint's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HumanJoint {
+    /// Its delayed feedback.
+    pub feedback: FeedbackGains,
+    /// Its tissue.
+    pub intrinsic: Intrinsic,
+}
+
+/// The intended movement: the knee from one joint coordinate to another by a minimum-jerk path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Movement {
+    /// The knee's coordinate at the start, rad.
+    pub knee_from_q_rad: f64,
+    /// The knee's coordinate at the end, rad.
+    pub knee_to_q_rad: f64,
+    /// When it starts, s.
+    pub start_s: f64,
+    /// How long it takes, s (> 0).
+    pub duration_s: f64,
+}
+
+impl Movement {
+    /// The knee's intended coordinate, rate and acceleration at `t` (rad, rad/s, rad/s^2).
+    pub fn knee(&self, time_s: f64) -> (f64, f64, f64) {
+        let d = self.knee_to_q_rad - self.knee_from_q_rad;
+        let tau = self.duration_s.max(f64::MIN_POSITIVE);
+        let s = ((time_s - self.start_s) / tau).clamp(0.0, 1.0);
+        let inside = time_s > self.start_s && time_s < self.start_s + tau;
+        let (s2, s3) = (s * s, s * s * s);
+        let pos = 10.0 * s3 - 15.0 * s3 * s + 6.0 * s3 * s2;
+        let (vel, acc) = if inside {
+            (
+                (30.0 * s2 - 60.0 * s3 + 30.0 * s2 * s2) / tau,
+                (60.0 * s - 180.0 * s2 + 120.0 * s3) / (tau * tau),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        (self.knee_from_q_rad + d * pos, d * vel, d * acc)
+    }
+
+    /// The ankle's intended coordinate, rate and acceleration (the paper's coupling).
+    pub fn ankle(&self, time_s: f64) -> (f64, f64, f64) {
+        let (q, qd, qdd) = self.knee(time_s);
+        // beta = S (alpha - 40 deg) + 60 deg with q_knee = alpha - 180 deg and
+        // q_ankle = 90 deg - beta: d q_ankle / d q_knee = -S.
+        (
+            Coupling::AnkleFollowsKnee.follower_q(q),
+            -COUPLING_S * qd,
+            -COUPLING_S * qdd,
+        )
+    }
+
+    /// When it ends, s.
+    pub fn end_s(&self) -> f64 {
+        self.start_s + self.duration_s
+    }
+}
+
+/// How the human wearer is set up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HumanConfig {
+    /// Size and strength.
+    pub subject: Subject,
+    /// The sensorimotor delay on everything it feels, s.
+    pub delay_s: f64,
+    /// The ankle's, knee's and hip's settings.
+    pub ankle: HumanJoint,
+    /// The knee's.
+    pub knee: HumanJoint,
+    /// The hip's.
+    pub hip: HumanJoint,
+    /// Its internal model's payload over the true one (default 0.9: 10 % light).
+    pub payload_estimate_factor: f64,
+    /// How often the internal model is evaluated, s (the run's control period).
+    pub model_period_s: f64,
+    /// What it means to do.
+    pub movement: Movement,
+}
+
+/// One driven joint's state between steps.
+#[derive(Debug, Clone)]
+struct Driven {
+    id: JointId,
+    settings: HumanJoint,
+    strength: JointStrength,
+    /// (angle error, rate error) of past steps, oldest first: the delay line.
+    felt: VecDeque<(f64, f64)>,
+    integral: f64,
+    /// The internal model's torque for this period, N m.
+    ff_nm: f64,
+    /// This step's feedback acceleration, `kp e + kd e' + ki integral of e`, rad/s^2.
+    feedback_rad_s2: f64,
+    /// The intent now (rad, rad/s).
+    intent: (f64, f64),
+    /// The last step's active torque and its limits.
+    active_nm: f64,
+    limits: Limits,
+    /// Whether the last step's torque was cut to the strength.
+    saturated: bool,
+}
+
+/// The human wearer on the shipped leg's joint names (`ankle`, `knee`, `hip`; balance links
+/// `payload` and `tibia`).
+pub struct Human {
+    config: HumanConfig,
+    driven: Vec<Driven>,
+    joints: Vec<JointId>,
+    /// The internal model: a copy of the leg (no joint limits) with the estimated payload.
+    model: Leg,
+    balance: Balance,
+    delay_steps: usize,
+    next_model_s: f64,
+    /// The hip's intent at the last two model updates (rad) and when the later was for.
+    hip_plan: (f64, f64, f64),
+    /// The internal model's mass matrix at the intended posture (ankle, knee, hip), kg m^2.
+    mass_matrix: nalgebra::DMatrix<f64>,
+    explicit: Vec<(JointId, f64)>,
+    shortfall: Option<String>,
+}
+
+impl std::fmt::Debug for Human {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Human")
+            .field("config", &self.config)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Human {
+    /// The wearer of `leg`, with `model` its internal model (a leg built without joint limits,
+    /// with the payload it believes it carries); sets its tissue damping on `leg`.
+    pub fn new(leg: &mut Leg, model: Leg, config: HumanConfig) -> Result<Human, LegError> {
+        let balance = Balance::for_leg(&model)?;
+        let mut driven = Vec::with_capacity(3);
+        for (name, settings) in [
+            ("ankle", config.ankle),
+            ("knee", config.knee),
+            ("hip", config.hip),
+        ] {
+            let id = leg.joint(name)?;
+            let joint = BodyJoint::from_name(name).unwrap_or(BodyJoint::Knee);
+            leg.set_joint_damping(id, settings.intrinsic.damping_nm_s_per_rad);
+            driven.push(Driven {
+                id,
+                settings,
+                strength: JointStrength::of(joint, &config.subject),
+                felt: VecDeque::new(),
+                integral: 0.0,
+                ff_nm: 0.0,
+                feedback_rad_s2: 0.0,
+                intent: (leg.q(id), 0.0),
+                active_nm: 0.0,
+                limits: Limits {
+                    min_nm: 0.0,
+                    max_nm: 0.0,
+                },
+                saturated: false,
+            });
+        }
+        let delay_steps = (config.delay_s / leg.dt_s()).round().max(0.0) as usize;
+        let hip = leg.q(balance.hip);
+        Ok(Human {
+            joints: driven.iter().map(|d| d.id).collect(),
+            driven,
+            model,
+            balance,
+            delay_steps,
+            next_model_s: 0.0,
+            hip_plan: (hip, hip, 0.0),
+            mass_matrix: nalgebra::DMatrix::zeros(3, 3),
+            explicit: Vec::with_capacity(3),
+            shortfall: None,
+            config,
+        })
+    }
+
+    /// Its settings.
+    pub fn config(&self) -> &HumanConfig {
+        &self.config
+    }
+
+    /// The hip angle that balances the internal model at the intended knee and ankle of `t`.
+    fn planned_hip_q(&mut self, time_s: f64) -> Result<f64, LegError> {
+        let m = &self.config.movement;
+        let (knee, ankle) = (self.driven[1].id, self.driven[0].id);
+        self.model
+            .set_posture(&[(knee, m.knee(time_s).0), (ankle, m.ankle(time_s).0)])?;
+        let target = self.balance.hip_target(&self.model);
+        self.shortfall = target.shortfall;
+        Ok(target.q_rad)
+    }
+
+    /// The internal model's update at `t`: the hip's plan for the coming period and every
+    /// joint's feed-forward for its middle.
+    fn update_model(&mut self, time_s: f64) -> Result<(), LegError> {
+        let period = self.config.model_period_s;
+        let next_hip = self.planned_hip_q(time_s + period)?;
+        let (_, prev_hip, _) = self.hip_plan;
+        let rate_before = (prev_hip - self.hip_plan.0) / period;
+        self.hip_plan = (prev_hip, next_hip, time_s);
+        let rate = (next_hip - prev_hip) / period;
+        let mid = time_s + 0.5 * period;
+        let m = self.config.movement;
+        let (ka, kn) = (m.ankle(mid), m.knee(mid));
+        let posture = [
+            (self.driven[0].id, ka.0),
+            (self.driven[1].id, kn.0),
+            (self.driven[2].id, 0.5 * (prev_hip + next_hip)),
+        ];
+        let qdd = [ka.2, kn.2, (rate - rate_before) / period];
+        let rest = inverse_dynamics_at_rest(&mut self.model, &posture, &qdd)?;
+        for (d, t) in self.driven.iter_mut().zip(rest.torques_nm) {
+            d.ff_nm = t;
+        }
+        self.mass_matrix = rest.mass_matrix;
+        Ok(())
+    }
+
+    /// Every joint's intent at `t` (the hip between its planned ends).
+    fn intents(&mut self, time_s: f64) {
+        let m = self.config.movement;
+        let (a, k) = (m.ankle(time_s), m.knee(time_s));
+        self.driven[0].intent = (a.0, a.1);
+        self.driven[1].intent = (k.0, k.1);
+        let (from, to, at) = self.hip_plan;
+        let period = self.config.model_period_s;
+        let s = ((time_s - at) / period).clamp(0.0, 1.0);
+        self.driven[2].intent = (from + (to - from) * s, (to - from) / period);
+    }
+}
+
+impl Wearer for Human {
+    fn joints(&self) -> &[JointId] {
+        &self.joints
+    }
+
+    fn prepare(
+        &mut self,
+        leg: &mut Leg,
+        _intents_q: &[(JointId, f64)],
+        dt_s: f64,
+    ) -> &[(JointId, f64)] {
+        let t = leg.time_s();
+        if t >= self.next_model_s - 1e-9 {
+            if let Err(e) = self.update_model(t) {
+                self.shortfall = Some(format!("the internal model failed: {e}"));
+            }
+            self.next_model_s += self.config.model_period_s;
+        }
+        self.intents(t);
+        self.explicit.clear();
+        for d in &mut self.driven {
+            let (q, qdot) = (leg.q(d.id), leg.qdot(d.id));
+            d.felt.push_back((d.intent.0 - q, d.intent.1 - qdot));
+            while d.felt.len() > self.delay_steps + 1 {
+                d.felt.pop_front();
+            }
+            // Before the delay line fills, it feels the first state it had.
+            let (e, edot) = d.felt.front().copied().unwrap_or((0.0, 0.0));
+            let g = d.settings.feedback;
+            d.feedback_rad_s2 = g.kp_per_s2 * e + g.kd_per_s * edot + g.ki_per_s3 * d.integral;
+        }
+        // The feedback asks for accelerations; the internal model's mass matrix turns them
+        // into torques, so a joint's correction does not throw the others.
+        let n = self.driven.len();
+        for k in 0..n {
+            let coupled: f64 = (0..n)
+                .map(|c| self.mass_matrix[(k, c)] * self.driven[c].feedback_rad_s2)
+                .sum();
+            let d = &mut self.driven[k];
+            let (q, qdot) = (leg.q(d.id), leg.qdot(d.id));
+            let wanted = d.ff_nm + coupled;
+            d.limits = d.strength.limits(q, qdot);
+            d.active_nm = wanted.clamp(d.limits.min_nm, d.limits.max_nm);
+            d.saturated = d.active_nm != wanted;
+            if !d.saturated {
+                d.integral += d.felt.front().map_or(0.0, |f| f.0) * dt_s;
+            }
+            let k_tissue = d.settings.intrinsic.stiffness_nm_per_rad;
+            leg.set_joint_spring(d.id, k_tissue, d.intent.0);
+            self.explicit.push((d.id, d.active_nm));
+        }
+        &self.explicit
+    }
+
+    fn torque_nm(&self, leg: &Leg, joint: JointId) -> f64 {
+        let active = self
+            .driven
+            .iter()
+            .find(|d| d.id == joint)
+            .map_or(0.0, |d| d.active_nm);
+        active + leg.spring_damper_torque_nm(joint)
+    }
+
+    fn shortfall(&self) -> Option<&str> {
+        self.shortfall.as_deref()
+    }
+
+    fn effort(&self, joint: JointId) -> Option<Effort> {
+        let d = self.driven.iter().find(|d| d.id == joint)?;
+        Some(Effort {
+            active_nm: d.active_nm,
+            limit_nm: d.limits.toward(d.active_nm),
+            saturated: d.saturated,
+        })
+    }
+
+    fn intent_q(&self, joint: JointId) -> Option<f64> {
+        self.driven
+            .iter()
+            .find(|d| d.id == joint)
+            .map(|d| d.intent.0)
+    }
+}
