@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use softleg_record::{RecordConfig, RrdRecorder};
-use softleg_scenario::{Feedback, LoadMode, PlantKind, Scenario, shipped};
+use softleg_scenario::{Condition, Feedback, LoadMode, PlantKind, Scenario, shipped};
 use softleg_units::convert::{ms_to_s, s_to_ms};
 use softleg_units::{Positive, Quantity};
 
@@ -29,6 +29,10 @@ pub struct RunArgs {
     /// the file.
     #[arg(long)]
     seed: Option<u64>,
+    /// The protocol's conditions to run, in order (for example no-exo,zero-torque,assist);
+    /// overrides the file's [protocol]. No-exo and zero-torque need the human wearer.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    conditions: Option<Vec<Condition>>,
     /// Output directory for NAME.csv and NAME.summary.json.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -63,21 +67,31 @@ pub fn run(args: RunArgs) -> Result<()> {
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let rrd = args.out.join(format!("{}.rrd", scenario.name));
     let mut recorder = recorder(&args, &rrd)?;
-    let out = match recorder.as_mut() {
-        Some(r) => scenario.run_observed(r),
-        None => scenario.run(),
+    let protocol = match recorder.as_mut() {
+        Some(r) => scenario.run_protocol(r),
+        None => scenario.run_protocol(&mut softleg_scenario::Unobserved),
     };
     // The recording is closed (its footer written, or the viewer given its bounded wait)
     // whether or not the run failed.
     let closed = recorder.map_or(Ok(()), RrdRecorder::close);
-    let out = out.with_context(|| format!("scenario {}", scenario.name))?;
-    let mut written = write_outputs(&args, &scenario, &out)?;
+    let protocol = protocol.with_context(|| format!("scenario {}", scenario.name))?;
+    let out = protocol.main();
+    let mut written = write_outputs(&args, &scenario, out)?;
+    for (k, (c, run)) in protocol.runs.iter().enumerate() {
+        if k != protocol.main {
+            let csv = args.out.join(format!("{}.{}.csv", scenario.name, c.key()));
+            std::fs::write(&csv, run.series.to_csv())
+                .with_context(|| format!("cannot write {}", csv.display()))?;
+            written.push(csv.display().to_string());
+        }
+    }
     closed?;
     if args.json {
         outln!("{}", out.summary.to_json())?;
         return Ok(());
     }
     print_table(&out.summary)?;
+    print_conditions(&out.summary)?;
     if !args.no_rrd && args.connect.is_none() {
         written.insert(2, rrd.display().to_string());
     }
@@ -94,8 +108,11 @@ fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
             f.plant = args.plant.unwrap_or(f.plant);
             f.physics.dt_s = args.dt_s.unwrap_or(f.physics.dt_s);
             f.seed = args.seed.unwrap_or(f.seed);
+            if let Some(c) = &args.conditions {
+                f.protocol.conditions = c.clone();
+            }
         })
-        .context("--dt-s")
+        .context("the command line's overrides")
 }
 
 /// The recorder the flags ask for: a file, a stream to a viewer, or none.
@@ -202,6 +219,58 @@ fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
             a.final_mass_g,
             a.max_flow_dm3_min,
             a.min_flow_dm3_min
+        )?;
+    }
+    Ok(())
+}
+
+/// The protocol's table: per condition and wearer joint, the wearer's peak extension moment,
+/// positive work, strength margin and tracking error; then the reductions.
+fn print_conditions(s: &softleg_scenario::Summary) -> Result<()> {
+    if s.conditions.is_empty() {
+        return Ok(());
+    }
+    outln!(
+        "{:<12} {:<6} {:>9} {:>10} {:>9} {:>9} {:>8} {:>9} {:>8}",
+        "condition",
+        "joint",
+        "completed",
+        "peak ext",
+        "peak flex",
+        "pos work",
+        "margin",
+        "saturated",
+        "rms err"
+    )?;
+    for (c, cs) in &s.conditions {
+        for (j, e) in &cs.joints {
+            let err = cs.rms_tracking_error_deg.get(j).copied().flatten();
+            outln!(
+                "{:<12} {:<6} {:>9} {:>8.1}Nm {:>7.1}Nm {:>8.1}J {:>8} {:>8.2}s {:>6}deg",
+                c,
+                j,
+                cs.completed,
+                e.peak_extension_nm,
+                e.peak_flexion_nm,
+                e.positive_work_j,
+                e.strength_margin.map_or("-".into(), |m| format!("{m:.2}")),
+                e.saturated_s,
+                err.map_or("-".into(), |v| format!("{v:.2}"))
+            )?;
+        }
+        outln!(
+            "{:<12} limiting joint: {}",
+            c,
+            cs.limiting_joint.as_deref().unwrap_or("-")
+        )?;
+    }
+    for (j, r) in &s.reductions {
+        let pct = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1} %"));
+        outln!(
+            "reduction {:<6} peak extension {}, positive work {}",
+            j,
+            pct(r.peak_extension_pct),
+            pct(r.positive_work_pct)
         )?;
     }
     Ok(())

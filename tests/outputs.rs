@@ -92,16 +92,19 @@ fn every_shipped_scenario_gives_todays_outputs() {
         ] {
             for variant in ["as-shipped", "plant-bench", "feedback-measured"] {
                 let mut scenario = Scenario::shipped(name).unwrap();
-                scenario
-                    .edit(|f| {
-                        f.load = load;
-                        match variant {
-                            "plant-bench" => f.plant = PlantKind::Bench,
-                            "feedback-measured" => f.feedback = Feedback::Measured,
-                            _ => {}
-                        }
-                    })
-                    .unwrap();
+                let edited = scenario.edit(|f| {
+                    f.load = load;
+                    match variant {
+                        "plant-bench" => f.plant = PlantKind::Bench,
+                        "feedback-measured" => f.feedback = Feedback::Measured,
+                        _ => {}
+                    }
+                });
+                // The human wearer lives on the leg: it has no closed-form variant.
+                if load == LoadMode::ClosedForm && edited.is_err() {
+                    continue;
+                }
+                edited.unwrap();
                 let (record, csv) = run_record(&scenario);
                 let file = format!("{name}.{load_tag}.{variant}.json");
                 mismatches.extend(check(&file, &record, csv.as_deref()));

@@ -2,7 +2,8 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use softleg_scenario::{LoadMode, Scenario};
+use softleg_scenario::{Condition, LoadMode, Scenario};
+use softleg_units::Positive;
 
 fn run(c: &mut Criterion) {
     let mut group = c.benchmark_group("scenario_16s");
@@ -16,6 +17,24 @@ fn run(c: &mut Criterion) {
         scenario.edit(|f| f.load = load).unwrap();
         let label = format!("{name}/{load:?}");
         group.bench_function(label, |b| b.iter(|| scenario.run().unwrap()));
+    }
+    // The human wearer, each condition of the protocol on its own, 16 s.
+    for condition in [Condition::NoExo, Condition::ZeroTorque, Condition::Assist] {
+        let mut scenario = Scenario::shipped("squat_human_45kg").unwrap();
+        scenario
+            .edit(|f| {
+                f.duration_s = Positive::constant(16.0);
+                f.protocol.conditions = vec![condition];
+            })
+            .unwrap();
+        let label = format!("squat_human_45kg/{}", condition.key());
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                scenario
+                    .run_protocol(&mut softleg_scenario::Unobserved)
+                    .unwrap()
+            })
+        });
     }
     group.finish();
 }

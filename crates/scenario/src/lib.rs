@@ -26,14 +26,16 @@ mod channel;
 pub mod file;
 pub mod mechanics;
 pub mod observe;
+pub mod protocol;
 mod run;
 mod scenario;
 pub mod series;
 pub mod shipped;
 pub mod summary;
 
-pub use file::{Feedback, LoadMode, PlantKind, ScenarioFile};
+pub use file::{Condition, Feedback, LoadMode, PlantKind, ScenarioFile};
 pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
+pub use protocol::{ConditionSummary, JointEffort, ProtocolOutput, Reduction};
 pub use run::Simulation;
 pub use scenario::{Assets, NetAsset, RunOutput, Scenario, sha256_hex};
 pub use series::{Series, SeriesError};

@@ -201,8 +201,13 @@ pub const WEARER_SERIES: &[WearerQuantity] = &[WearerQuantity {
     color: [44, 160, 44],
 }];
 
-/// The CSV columns of a run with these actuated joints and wearer joints.
-pub fn columns(actuated: &[String], wearer_joints: &[String]) -> Vec<String> {
+/// The per-joint columns of a run on the leg, for every joint: its coordinate in the URDF's
+/// convention, the wearer's torque and the device's torque on it (the URDF's signs).
+pub const JOINT_COLUMNS: [&str; 3] = ["q_rad", "wearer_torque_nm", "device_torque_nm"];
+
+/// The CSV columns of a run with these actuated joints and these leg joints (each gets
+/// [`JOINT_COLUMNS`]).
+pub fn columns(actuated: &[String], leg_joints: &[String]) -> Vec<String> {
     let mut c = vec!["time_s".to_string()];
     for joint in actuated {
         c.extend(
@@ -212,15 +217,15 @@ pub fn columns(actuated: &[String], wearer_joints: &[String]) -> Vec<String> {
                 .map(|q| format!("{joint}_{}", q.name)),
         );
     }
-    for joint in wearer_joints {
-        c.extend(WEARER_SERIES.iter().map(|q| format!("{joint}_{}", q.name)));
+    for joint in leg_joints {
+        c.extend(JOINT_COLUMNS.iter().map(|q| format!("{joint}_{q}")));
     }
     c
 }
 
-/// One CSV row from the state at `time_s`: the actuators' frames and the wearer's torques, in
-/// the order of [`columns`].
-pub fn row(time_s: f64, actuators: &[ActuatorFrame], wearer_nm: &[f64], row: &mut Vec<f64>) {
+/// One CSV row from the state at `time_s`: the actuators' frames and the leg joints' values
+/// (joint after joint, [`JOINT_COLUMNS`] each), in the order of [`columns`].
+pub fn row(time_s: f64, actuators: &[ActuatorFrame], joints: &[f64], row: &mut Vec<f64>) {
     row.clear();
     row.push(time_s);
     for frame in actuators {
@@ -231,7 +236,7 @@ pub fn row(time_s: f64, actuators: &[ActuatorFrame], wearer_nm: &[f64], row: &mu
                 .map(|q| (q.read)(frame)),
         );
     }
-    row.extend_from_slice(wearer_nm);
+    row.extend_from_slice(joints);
 }
 
 /// Columns and rows of numbers.
@@ -449,12 +454,14 @@ mod tests {
         let columns = columns(&joints, &["hip".to_string()]);
         let mut series = Series::new(columns.clone());
         let mut r = Vec::new();
-        row(0.25, &frames, &[7.0], &mut r);
+        row(0.25, &frames, &[0.5, 7.0, 0.0], &mut r);
         series.push(&r).unwrap();
         assert_eq!(series.column("time_s"), Some(vec![0.25]));
         assert_eq!(series.column("knee_angle_deg"), Some(vec![1.5]));
         assert_eq!(series.column("ankle_angle_deg"), Some(vec![2.5]));
+        assert_eq!(series.column("hip_q_rad"), Some(vec![0.5]));
         assert_eq!(series.column("hip_wearer_torque_nm"), Some(vec![7.0]));
+        assert_eq!(series.column("hip_device_torque_nm"), Some(vec![0.0]));
         assert_eq!(series.push(&r[1..]), Err(columns.len() - 1));
     }
 }

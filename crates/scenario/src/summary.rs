@@ -15,6 +15,7 @@ use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::channel::ActuatorRecord;
 use crate::file::{Feedback, LoadMode, PlantKind};
+use crate::protocol::{ConditionSummary, Reduction};
 
 /// A summary figure as the sweep table shows it: its name (with its unit) and how its cell is
 /// written from the summary.
@@ -279,6 +280,15 @@ pub struct Summary {
     pub events: Vec<Event>,
     /// Versions and hashes.
     pub provenance: Provenance,
+    /// This run's own protocol figures (on the leg); the JSON carries them in `conditions`.
+    #[serde(skip)]
+    pub condition: Option<ConditionSummary>,
+    /// Each condition's figures, keyed `no_exo`, `zero_torque`, `assist` (the conditions run).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub conditions: BTreeMap<String, ConditionSummary>,
+    /// Per wearer joint, what the device took off: assist against no-exo (both run).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub reductions: BTreeMap<String, Reduction>,
 }
 
 impl Summary {

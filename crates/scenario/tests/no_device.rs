@@ -15,15 +15,27 @@ fn without_actuators_the_wearer_holds_the_squat_and_the_run_reports_it() {
     assert!(s.file().actuators.is_empty());
     let out = s.run().unwrap();
     let columns = out.series.columns();
-    // Time and the wearer's torque on each joint it moves: no actuator columns.
+    // Time and, per joint, its angle, the wearer's torque and the device's: no actuator
+    // columns.
     assert_eq!(
         columns,
         [
             "time_s",
-            "knee_wearer_torque_nm",
+            "ankle_q_rad",
             "ankle_wearer_torque_nm",
-            "hip_wearer_torque_nm"
+            "ankle_device_torque_nm",
+            "knee_q_rad",
+            "knee_wearer_torque_nm",
+            "knee_device_torque_nm",
+            "hip_q_rad",
+            "hip_wearer_torque_nm",
+            "hip_device_torque_nm"
         ]
+    );
+    let device = out.series.column("knee_device_torque_nm").unwrap();
+    assert!(
+        device.iter().all(|t| *t == 0.0),
+        "no device, no device torque"
     );
     assert_eq!(out.series.rows().len(), 41);
     assert!(out.summary.actuators.is_empty());

@@ -81,12 +81,16 @@ fn no_shipped_scenario_errors_with_either_plant_feedback_or_load() {
             for plant in [PlantKind::Nn, PlantKind::Bench] {
                 for feedback in [Feedback::Estimated, Feedback::Measured] {
                     let mut s = Scenario::shipped(name).unwrap();
-                    s.edit(|f| {
+                    let edited = s.edit(|f| {
                         f.load = load;
                         f.plant = plant;
                         f.feedback = feedback;
-                    })
-                    .unwrap();
+                    });
+                    // The human wearer lives on the leg: no closed-form variant.
+                    if load == LoadMode::ClosedForm && edited.is_err() {
+                        continue;
+                    }
+                    edited.unwrap();
                     if let Err(e) = s.run() {
                         panic!(
                             "{name} {load:?} {plant:?} {feedback:?}: {}",

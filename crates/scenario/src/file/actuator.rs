@@ -40,6 +40,16 @@ pub struct ActuatorSpec {
     /// Closed-form (paper-mode) mechanics of this joint.
     #[serde(default)]
     pub closed_form: ClosedFormSpec,
+    /// The actuator's mass when worn, kg, half on each segment it spans, 0.08 m from the
+    /// joint (multibody). Default 0.35: six 140 x 130 mm airbags of TPU-coated fabric, two
+    /// faces each at about 0.25 kg/m^2 (55 g), two strap plates and straps (about 250 g) and
+    /// fittings (about 50 g); an estimate, not a weighed device.
+    #[serde(default = "default_worn_mass_kg")]
+    pub mass_kg: NonNegative,
+}
+
+fn default_worn_mass_kg() -> NonNegative {
+    NonNegative::constant(0.35)
 }
 
 fn default_relief_kpa() -> Positive {

@@ -122,6 +122,51 @@ pub struct ScenarioFile {
     /// The actuators, one per joint; none is a run without the device.
     #[serde(default)]
     pub actuators: Vec<ActuatorSpec>,
+    /// Which of the protocol's conditions to run (`[protocol]`; default: the device assisting).
+    #[serde(default)]
+    pub protocol: Protocol,
+}
+
+/// One condition of the exoskeleton field's protocol: the same intended movement without the
+/// device, with it worn but passive, and with it assisting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Condition {
+    /// No device: no actuators, and their mass taken off.
+    NoExo,
+    /// The device worn and vented: its mass, and each bag's elastic torque at zero gauge
+    /// pressure; no air, no controller.
+    ZeroTorque,
+    /// The device on: the scenario's actuators and controllers.
+    Assist,
+}
+
+impl Condition {
+    /// Its key in the summary and in file names (`no_exo`, `zero_torque`, `assist`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Condition::NoExo => "no_exo",
+            Condition::ZeroTorque => "zero_torque",
+            Condition::Assist => "assist",
+        }
+    }
+}
+
+/// `[protocol]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Protocol {
+    /// The conditions, each run once on the same movement and seed, in this order.
+    pub conditions: Vec<Condition>,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            conditions: vec![Condition::Assist],
+        }
+    }
 }
 
 /// `[physics]`.
@@ -208,6 +253,11 @@ pub enum WearerKind {
     /// joints toward its intent with the assist PD below.
     #[default]
     Cooperative,
+    /// A person (`softleg_leg::wearer::Human`): torque generators of limited strength at the
+    /// ankle, knee and hip, a sensorimotor delay, tissue stiffness and damping, and an
+    /// internal model that misjudges the payload; it moves along its own intended movement
+    /// (`[wearer.human]`).
+    Human,
 }
 
 /// `[wearer]`: the servos on the joints no actuator drives, and the hip's balance servo.
@@ -240,6 +290,77 @@ pub struct Wearer {
     /// What a coupled wearer servo follows on the actuated joint: the wearer's intent
     /// (`command`, default: the command, smoothed as above) or its angle (`feedback`).
     pub coupling_follows: CouplingSource,
+    /// The human wearer's settings (`kind = "human"`).
+    pub human: HumanSpec,
+}
+
+/// `[wearer.human]`: the person. See the README's "The human wearer" for the sources.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanSpec {
+    /// Body mass, kg (the strength curves scale with body weight times height).
+    pub body_mass_kg: Positive,
+    /// Height, m.
+    pub height_m: Positive,
+    /// Factor on every strength curve (1: Anderson et al.'s mean young man).
+    pub strength_scale: NonNegative,
+    /// Sensorimotor delay on everything it feels, s.
+    pub delay_s: NonNegative,
+    /// Its internal model's payload over the true payload (0.9: it believes the load 10 %
+    /// lighter than it is).
+    pub payload_estimate_factor: NonNegative,
+    /// When its movement from the squat starts, s (it lasts `wearer.movement_s`).
+    pub movement_start_s: NonNegative,
+    /// Ankle: feedback gains and tissue.
+    pub ankle: HumanJointSpec,
+    /// Knee.
+    pub knee: HumanJointSpec,
+    /// Hip.
+    pub hip: HumanJointSpec,
+}
+
+/// One joint of the human wearer: its delayed feedback and its undelayed tissue.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanJointSpec {
+    /// Delayed feedback on the angle error per unit of the joint's inertia, 1/s^2.
+    pub kp_per_s2: NonNegative,
+    /// Delayed feedback on the rate error per unit of inertia, 1/s.
+    pub kd_per_s: NonNegative,
+    /// Delayed feedback on the integral of the angle error per unit of inertia, 1/s^3.
+    pub ki_per_s3: NonNegative,
+    /// Tissue stiffness toward the intended angle, N m/rad (undelayed).
+    pub stiffness_nm_per_rad: NonNegative,
+    /// Tissue damping, N m s/rad (undelayed).
+    pub damping_nm_s_per_rad: NonNegative,
+}
+
+impl HumanJointSpec {
+    const fn new(kp: f64, kd: f64, ki: f64, k: f64, c: f64) -> HumanJointSpec {
+        HumanJointSpec {
+            kp_per_s2: NonNegative::constant(kp),
+            kd_per_s: NonNegative::constant(kd),
+            ki_per_s3: NonNegative::constant(ki),
+            stiffness_nm_per_rad: NonNegative::constant(k),
+            damping_nm_s_per_rad: NonNegative::constant(c),
+        }
+    }
+}
+
+impl Default for HumanSpec {
+    fn default() -> Self {
+        HumanSpec {
+            body_mass_kg: Positive::constant(75.0),
+            height_m: Positive::constant(1.75),
+            strength_scale: NonNegative::constant(1.0),
+            delay_s: NonNegative::constant(0.1),
+            payload_estimate_factor: NonNegative::constant(0.9),
+            movement_start_s: NonNegative::constant(0.5),
+            ankle: HumanJointSpec::new(22.0, 5.0, 11.0, 300.0, 5.0),
+            knee: HumanJointSpec::new(22.0, 5.0, 11.0, 150.0, 3.0),
+            hip: HumanJointSpec::new(22.0, 5.0, 11.0, 150.0, 3.0),
+        }
+    }
 }
 
 impl Default for Wearer {
@@ -255,6 +376,7 @@ impl Default for Wearer {
             assist_kd_nm_s_per_rad: NonNegative::constant(600.0),
             movement_s: Positive::constant(3.0),
             coupling_follows: CouplingSource::Command,
+            human: HumanSpec::default(),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! dotted path of the field. A value's own rule (a sign, a range) is its type's
 //! (`softleg_units`), checked by the parser.
 
-use super::{ActuatorSpec, CommandSpec, ScenarioFile};
+use super::{ActuatorSpec, CommandSpec, Condition, LoadMode, ScenarioFile, WearerKind};
 use crate::ScenarioError;
 
 fn bad(field: String, message: String) -> Result<(), ScenarioError> {
@@ -42,6 +42,40 @@ impl ScenarioFile {
                 );
             }
             check_control_given_once(a, &field)?;
+        }
+        self.check_protocol()
+    }
+
+    /// The protocol's conditions: at least one, none twice; without the device (no-exo,
+    /// zero-torque) only on the leg with the human wearer, who moves by itself.
+    fn check_protocol(&self) -> Result<(), ScenarioError> {
+        let c = &self.protocol.conditions;
+        if c.is_empty() {
+            return bad(
+                "protocol.conditions".into(),
+                "no condition to run (give some of \"no-exo\", \"zero-torque\", \"assist\")".into(),
+            );
+        }
+        if let Some(k) = (1..c.len()).find(|&k| c[..k].contains(&c[k])) {
+            return bad(
+                format!("protocol.conditions[{k}]"),
+                format!("\"{}\" is listed twice", c[k].key().replace('_', "-")),
+            );
+        }
+        let passive = c.iter().any(|c| *c != Condition::Assist);
+        if passive && (self.wearer.kind != WearerKind::Human || self.load != LoadMode::Multibody) {
+            return bad(
+                "protocol.conditions".into(),
+                "no-exo and zero-torque need the leg (load = \"multibody\") and a wearer who \
+                 moves by itself ([wearer] kind = \"human\")"
+                    .into(),
+            );
+        }
+        if self.wearer.kind == WearerKind::Human && self.load != LoadMode::Multibody {
+            return bad(
+                "wearer.kind".into(),
+                "the human wearer needs the leg (load = \"multibody\")".into(),
+            );
         }
         Ok(())
     }

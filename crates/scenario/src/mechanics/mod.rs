@@ -3,9 +3,12 @@
 //! once per physics step for their torque at their joint's state.
 
 mod closed_form;
+mod effort;
+mod human;
 mod multibody;
 
 pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
+pub(crate) use effort::EffortStats;
 pub(crate) use multibody::Multibody;
 
 use softleg_actuator::Statics;
@@ -65,6 +68,27 @@ impl Mechanics {
                     .iter()
                     .map(|j| names[j.0].to_string())
                     .collect()
+            }
+        }
+    }
+
+    /// Every joint of the leg (multibody; none in closed-form mode), in tree order.
+    pub fn joint_names(&self) -> Vec<String> {
+        match self {
+            Mechanics::ClosedForm(_) => Vec::new(),
+            Mechanics::Multibody(m) => m.leg.joint_names().iter().map(|n| n.to_string()).collect(),
+        }
+    }
+
+    /// Each joint's coordinate, the wearer's torque and the device's torque now, joint after
+    /// joint in [`Mechanics::joint_names`]' order (N m, the URDF's signs).
+    pub fn joint_row(&self, out: &mut Vec<f64>) {
+        out.clear();
+        if let Mechanics::Multibody(m) = self {
+            for j in &m.all_joints {
+                out.push(m.leg.q(*j));
+                out.push(m.wearer.torque_nm(&m.leg, *j));
+                out.push(m.device_nm[j.0]);
             }
         }
     }

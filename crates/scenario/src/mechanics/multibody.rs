@@ -3,17 +3,94 @@
 use std::cell::RefCell;
 
 use softleg_actuator::{ActuatorError, Statics};
+use softleg_bench::Actuator;
 use softleg_leg::paper::Coupling;
+use softleg_leg::wearer::strength::BodyJoint;
 use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Servo, Wearer};
-use softleg_leg::{JointId, Leg, LegConfig, LegError, ThetaMap};
+use softleg_leg::{JointId, Leg, LegConfig, LegDescription, LegError, ThetaMap};
 use softleg_plugin::JointTorque;
 
 use softleg_units::{NonNegative, Positive};
 
+use super::effort::EffortStats;
+use super::human;
 use crate::ScenarioError;
 use crate::channel::Channel;
-use crate::file::{CouplingSource, ScenarioFile, Segments, WearerKind};
+use crate::file::{Condition, CouplingSource, ScenarioFile, Segments, WearerKind};
 use crate::scenario::Assets;
+
+/// A worn, vented bag: the surrogate's elastic torque at zero gauge pressure, which resists
+/// opening (the Zero-Torque condition).
+pub(crate) struct VentedBag {
+    joint: JointId,
+    map: ThetaMap,
+    surrogate: Actuator,
+}
+
+impl VentedBag {
+    /// Its torque on the joint at coordinate `q`, N m (joint sense).
+    fn torque_nm(&self, q_rad: f64) -> f64 {
+        let theta = self.map.theta(q_rad).clamp(0.0, std::f64::consts::PI);
+        self.map.sign * -self.surrogate.elastic_torque_nm(theta)
+    }
+}
+
+/// The vented bag of each of the file's actuators on `leg`.
+fn vented_bags(f: &ScenarioFile, leg: &Leg) -> Vec<VentedBag> {
+    f.actuators
+        .iter()
+        .filter_map(|a| {
+            Some(VentedBag {
+                joint: leg.joint(&a.joint).ok()?,
+                map: crate::theta_map(&a.joint)?,
+                surrogate: Actuator::default_calibrated(),
+            })
+        })
+        .collect()
+}
+
+/// Empty statistics for every joint of `leg`, each knowing its extension sense.
+fn effort_stats(leg: &Leg) -> Vec<EffortStats> {
+    leg.joint_names()
+        .iter()
+        .map(|name| {
+            EffortStats::new(BodyJoint::from_name(name).map_or(1.0, BodyJoint::extension_sign))
+        })
+        .collect()
+}
+
+/// Distance from the joint along each segment at which a worn actuator's halves sit, m.
+const STRAP_OFFSET_M: f64 = 0.08;
+
+/// The description with each worn actuator's mass strapped on, half on each segment its joint
+/// joins (on the root, the foot, it changes nothing that moves).
+fn worn_description(
+    f: &ScenarioFile,
+    description: &LegDescription,
+) -> Result<LegDescription, ScenarioError> {
+    let mut worn = description.clone();
+    for (i, a) in f.actuators.iter().enumerate() {
+        let m = a.mass_kg.get();
+        let Some(j) = description.joint(&a.joint) else {
+            continue;
+        };
+        let (parent, child) = (j.parent.clone(), j.child.clone());
+        // The joint sits at `xyz` in the parent's frame and at the child's origin.
+        let below = [j.xyz[0], j.xyz[1], j.xyz[2] - STRAP_OFFSET_M];
+        let field = || format!("actuators[{i}].mass_kg");
+        worn.add_point_mass(&parent, 0.5 * m, below)
+            .map_err(|e| ScenarioError::Invalid {
+                field: field(),
+                message: e.to_string(),
+            })?;
+        worn.add_point_mass(&child, 0.5 * m, [0.0, 0.0, STRAP_OFFSET_M])
+            .map_err(|e| ScenarioError::Invalid {
+                field: field(),
+                message: e.to_string(),
+            })?;
+    }
+    Ok(worn)
+}
 
 /// The leg, its wearer, and the buffers of one step.
 pub(crate) struct Multibody {
@@ -37,6 +114,16 @@ pub(crate) struct Multibody {
     /// A second leg for the statics model, built when first asked.
     probe: RefCell<Option<Leg>>,
     probe_config: LegConfig,
+    /// The vented bags of the Zero-Torque condition.
+    vented: Vec<VentedBag>,
+    /// The human wearer's intended movement.
+    pub movement: Option<softleg_leg::wearer::Movement>,
+    /// Every joint of the leg, in tree order, and what the wearer and the device did on each
+    /// (multibody): the figures of the protocol.
+    pub all_joints: Vec<JointId>,
+    pub effort: Vec<EffortStats>,
+    /// The device's torque on each joint at the last step, N m.
+    pub device_nm: Vec<f64>,
 }
 
 impl std::fmt::Debug for Multibody {
@@ -81,7 +168,16 @@ impl Multibody {
         f: &ScenarioFile,
         assets: &Assets,
         channels: &mut [Channel],
+        condition: Condition,
     ) -> Result<Multibody, ScenarioError> {
+        let description = match condition {
+            Condition::NoExo => assets.description.clone(),
+            Condition::ZeroTorque | Condition::Assist => worn_description(f, &assets.description)?,
+        };
+        let movement = match f.wearer.kind {
+            WearerKind::Human => Some(human::movement(f)?),
+            WearerKind::Cooperative => None,
+        };
         let mut config = LegConfig {
             // Rapier needs mass on every link: a 1 g payload stands in for none (a payload
             // beyond f64's range is refused by the file's type before this).
@@ -93,12 +189,18 @@ impl Multibody {
         if f.physics.segments == Segments::NearMassless {
             config.segment_mass_fraction_of_payload = Some(Positive::constant(1e-3));
         }
-        let (knee_deg, ankle_deg) = start_posture_deg(channels);
+        let (knee_deg, ankle_deg) = match &movement {
+            Some(m) => {
+                let knee = ThetaMap::KNEE.theta(m.knee_from_q_rad).to_degrees();
+                (knee, Coupling::AnkleFollowsKnee.follower_deg(knee))
+            }
+            None => start_posture_deg(channels),
+        };
         config.initial_q = vec![
             ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
             ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
         ];
-        let mut leg = Leg::new(assets.description.clone(), &config)?;
+        let mut leg = Leg::new(description.clone(), &config)?;
         let balance = Balance::for_leg(&leg)?;
         let hip_q = balance.hip_target(&leg).q_rad;
         leg.set_posture(&[(balance.hip, hip_q)])?;
@@ -107,8 +209,11 @@ impl Multibody {
         }
         let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
         let w = &f.wearer;
-        let wearer: Box<dyn Wearer> = match w.kind {
-            WearerKind::Cooperative => Box::new(Cooperative::new(
+        let wearer: Box<dyn Wearer> = match (w.kind, movement) {
+            (WearerKind::Human, Some(m)) => {
+                Box::new(human::wearer(f, &description, &config, &mut leg, m)?)
+            }
+            _ => Box::new(Cooperative::new(
                 &mut leg,
                 &actuated,
                 CooperativeConfig {
@@ -120,6 +225,12 @@ impl Multibody {
                 },
             )?),
         };
+        let vented = match condition {
+            Condition::ZeroTorque => vented_bags(f, &leg),
+            Condition::NoExo | Condition::Assist => Vec::new(),
+        };
+        let all_joints: Vec<JointId> = (0..leg.joint_names().len()).map(JointId).collect();
+        let effort = effort_stats(&leg);
         let wearer_only: Vec<JointId> = wearer
             .joints()
             .iter()
@@ -142,6 +253,11 @@ impl Multibody {
                 .collect(),
             probe: RefCell::new(None),
             probe_config: config,
+            vented,
+            movement,
+            device_nm: vec![0.0; all_joints.len()],
+            effort,
+            all_joints,
         })
     }
 
@@ -205,13 +321,41 @@ impl Multibody {
         for (q0, j) in self.wearer_q_before.iter_mut().zip(self.wearer.joints()) {
             *q0 = self.leg.q(*j);
         }
+        let all_q_before: Vec<f64> = self.all_joints.iter().map(|j| self.leg.q(*j)).collect();
         let explicit = self.wearer.prepare(&mut self.leg, &self.intents_q, dt_s);
+        let mut extra = explicit.to_vec();
+        let intent_before: Vec<Option<f64>> = self
+            .all_joints
+            .iter()
+            .map(|j| self.wearer.intent_q(*j))
+            .collect();
+        self.device_nm.fill(0.0);
+        for bag in &self.vented {
+            let tau = bag.torque_nm(self.leg.q(bag.joint));
+            self.device_nm[bag.joint.0] += tau;
+            extra.push((bag.joint, tau));
+        }
         let plugins = channels.iter_mut().filter_map(|ch| {
             let id = ch.spec.joint_id?;
             Some((id, &mut ch.actuator as &mut dyn JointTorque))
         });
         self.leg
-            .step_with_plugins(time_s, plugins, explicit, &mut self.applied);
+            .step_with_plugins(time_s, plugins, &extra, &mut self.applied);
+        let actuated = channels.iter().filter_map(|c| c.spec.joint_id);
+        for (j, tau) in actuated.zip(&self.applied) {
+            self.device_nm[j.0] += tau;
+        }
+        for (k, j) in self.all_joints.iter().enumerate() {
+            let wearer = self.wearer.torque_nm(&self.leg, *j);
+            let dq = self.leg.q(*j) - all_q_before[k];
+            self.effort[k].add(
+                wearer,
+                dq,
+                dt_s,
+                self.wearer.effort(*j),
+                intent_before[k].map(|i| all_q_before[k] - i),
+            );
+        }
         let with_joint = channels.iter_mut().filter(|c| c.spec.joint_id.is_some());
         for ((ch, tau), q0) in with_joint.zip(&self.applied).zip(&self.q_before) {
             let Some(j) = ch.spec.joint_id else { continue };

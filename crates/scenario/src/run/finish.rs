@@ -5,9 +5,13 @@ use std::collections::BTreeMap;
 
 use softleg_actuator::ActuatorEvent;
 
+use softleg_leg::wearer::Movement;
+
 use super::Simulation;
 use crate::ScenarioError;
+use crate::mechanics::Mechanics;
 use crate::observe::Observer;
+use crate::protocol::ConditionSummary;
 use crate::summary::{ActuatorSummary, Event, Level, Provenance, Summary};
 
 /// The event of a completed run: the targets reached at `time_s` and held.
@@ -128,11 +132,54 @@ impl Simulation<'_> {
         None
     }
 
+    /// With the human wearer: when the knee and the ankle were first within the band of the
+    /// movement's final posture (the knee also past it on its extension stop, when that
+    /// counts) for `hold_s` without a break, from the movement's end.
+    fn movement_completed_at_s(&self, m: &Movement) -> Option<f64> {
+        let c = &self.scenario.file.completion;
+        let tol = deg_to_rad(c.tolerance_deg.get());
+        let (knee_to, ankle_to) = (m.knee_to_q_rad, m.ankle(m.end_s()).0);
+        let leg = self.mechanics.leg()?;
+        let (knee, ankle) = (leg.joint("knee").ok()?, leg.joint("ankle").ok()?);
+        let stop = leg.limits(knee).map_or(f64::INFINITY, |[_, hi]| hi);
+        let mut window_start: Option<f64> = None;
+        for (t, q) in &self.leg_ticks {
+            let kq = q[knee.0];
+            let knee_ok = (kq - knee_to).abs() <= tol
+                || (c.extension_stop_counts && kq > knee_to && kq >= stop - 1f64.to_radians());
+            let ok = *t >= m.end_s() - 1e-9 && knee_ok && (q[ankle.0] - ankle_to).abs() <= tol;
+            if ok {
+                let start = *window_start.get_or_insert(*t);
+                if t - start >= c.hold_s.get() - 1e-9 {
+                    return Some(start);
+                }
+            } else {
+                window_start = None;
+            }
+        }
+        None
+    }
+
     /// The run's summary after `steps` physics steps in `wall_s` of wall time.
     pub(super) fn summarize(&self, steps: u64, wall_s: f64) -> Summary {
         let f = &self.scenario.file;
         let tol = deg_to_rad(f.completion.tolerance_deg.get());
-        let completed_at = self.completed_at_s();
+        let movement = match &self.mechanics {
+            Mechanics::Multibody(m) => m.movement,
+            Mechanics::ClosedForm(_) => None,
+        };
+        let completed_at = match &movement {
+            Some(m) => self.movement_completed_at_s(m),
+            None => self.completed_at_s(),
+        };
+        let condition = match &self.mechanics {
+            Mechanics::Multibody(m) => Some(ConditionSummary::of(
+                &self.mechanics.joint_names(),
+                &m.effort,
+                completed_at,
+            )),
+            Mechanics::ClosedForm(_) => None,
+        };
         let mut events = self.events.clone();
         let mut actuators = BTreeMap::new();
         for ch in &self.channels {
@@ -165,6 +212,9 @@ impl Simulation<'_> {
             actuators,
             events,
             provenance: self.provenance(),
+            condition,
+            conditions: BTreeMap::new(),
+            reductions: BTreeMap::new(),
         }
     }
 }

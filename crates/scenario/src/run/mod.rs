@@ -18,7 +18,7 @@ use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::ScenarioError;
 use crate::channel::Channel;
-use crate::file::LoadMode;
+use crate::file::{Condition, LoadMode};
 use crate::mechanics::{ClosedForm, Mechanics, Multibody};
 use crate::observe::{ActuatorFrame, Frame, Observer, Start};
 use crate::scenario::{Assets, RunOutput, Scenario};
@@ -43,6 +43,9 @@ pub struct Simulation<'a> {
     emitted_per_channel: Vec<usize>,
     /// This period's signals of every actuator (kept to spare an allocation per period).
     signals: Vec<ActuatorSignals>,
+    /// Every joint's coordinate at each control sample (multibody), for the human wearer's
+    /// completion.
+    leg_ticks: Vec<(f64, Vec<f64>)>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -70,14 +73,31 @@ impl<'a> Simulation<'a> {
         scenario: &'a Scenario,
         assets: &'a Assets,
     ) -> Result<Simulation<'a>, ScenarioError> {
+        Simulation::for_condition(scenario, assets, Condition::Assist)
+    }
+
+    /// Builds the run of one of the protocol's conditions: with the device assisting (what
+    /// [`Simulation::new`] builds), worn and vented, or taken off. The wearer's intended
+    /// movement and the seed are the same in each.
+    pub fn for_condition(
+        scenario: &'a Scenario,
+        assets: &'a Assets,
+        condition: Condition,
+    ) -> Result<Simulation<'a>, ScenarioError> {
         // A `Scenario` holds a checked file: nothing to check again here.
         let f = &scenario.file;
-        let mut channels = setup::channels(f, assets)?;
+        let mut channels = match condition {
+            Condition::Assist => setup::channels(f, assets)?,
+            Condition::NoExo | Condition::ZeroTorque => Vec::new(),
+        };
         let mechanics = match f.load {
             LoadMode::ClosedForm => Mechanics::ClosedForm(ClosedForm::new(f, &channels)?),
-            LoadMode::Multibody => {
-                Mechanics::Multibody(Box::new(Multibody::new(f, assets, &mut channels)?))
-            }
+            LoadMode::Multibody => Mechanics::Multibody(Box::new(Multibody::new(
+                f,
+                assets,
+                &mut channels,
+                condition,
+            )?)),
         };
         let n = channels.len();
         Ok(Simulation {
@@ -93,6 +113,7 @@ impl<'a> Simulation<'a> {
             emitted: 0,
             emitted_per_channel: vec![0; n],
             signals: vec![ActuatorSignals::default(); n],
+            leg_ticks: Vec::new(),
         })
     }
 
@@ -134,7 +155,8 @@ impl<'a> Simulation<'a> {
         let ticks = (f.duration_s.get() / period).round() as usize;
         let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.joint.clone()).collect();
         let wearer_joints = self.mechanics.wearer_only_names();
-        let mut series = Series::new(series::columns(&actuated, &wearer_joints));
+        let leg_joints = self.mechanics.joint_names();
+        let mut series = Series::new(series::columns(&actuated, &leg_joints));
         let mut row = Vec::with_capacity(series.columns().len());
         let mut steps: u64 = 0;
         let provenance = self.provenance();
@@ -152,11 +174,19 @@ impl<'a> Simulation<'a> {
         let mut next_frame_s = 0.0;
         let mut frames = vec![ActuatorFrame::default(); self.channels.len()];
         let mut wearer = Vec::new();
+        let mut leg_row = Vec::new();
         for k in 0..=ticks {
             let t = k as f64 * period;
             self.control(t)?;
             self.frames(&mut frames, &mut wearer);
-            series::row(t, &frames, &wearer, &mut row);
+            self.mechanics.joint_row(&mut leg_row);
+            if let Some(leg) = self.mechanics.leg() {
+                let q = (0..leg_joints.len())
+                    .map(|j| leg.q(softleg_leg::JointId(j)))
+                    .collect();
+                self.leg_ticks.push((t, q));
+            }
+            series::row(t, &frames, &leg_row, &mut row);
             series.push(&row).map_err(|len| ScenarioError::Diverged {
                 time_s: t,
                 message: format!(

@@ -1,0 +1,186 @@
+//! The exoskeleton field's protocol: the same intended movement without the device (No-Exo),
+//! with it worn and vented (Zero-Torque) and with it assisting, and the wearer's effort in
+//! each, per joint; the device judged by the reduction.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::file::Condition;
+use crate::mechanics::EffortStats;
+use crate::scenario::{Assets, RunOutput, Scenario};
+use crate::{ScenarioError, Simulation, observe::Observer};
+
+/// The wearer's effort on one joint over one condition's run. Torques are the wearer's own
+/// (muscle plus tissue), in N m; extension and flexion as the README's table of signs defines
+/// them per joint (at the ankle: plantarflexion and dorsiflexion).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointEffort {
+    /// Largest extension moment, N m (>= 0).
+    pub peak_extension_nm: f64,
+    /// Largest flexion moment, N m (>= 0).
+    pub peak_flexion_nm: f64,
+    /// RMS of the moment over the run, N m.
+    pub rms_torque_nm: f64,
+    /// Work done while the joint moved with the moment, J (>= 0).
+    pub positive_work_j: f64,
+    /// Work done while it moved against it, J (<= 0).
+    pub negative_work_j: f64,
+    /// Time the muscles were at their strength, s.
+    pub saturated_s: f64,
+    /// The smallest ratio of strength to muscle torque along the run (`null` for a wearer
+    /// without a strength model); under 1 means the wearer was at its limit.
+    pub strength_margin: Option<f64>,
+}
+
+impl JointEffort {
+    pub(crate) fn of(s: &EffortStats) -> JointEffort {
+        JointEffort {
+            peak_extension_nm: s.peak_extension_nm,
+            peak_flexion_nm: s.peak_flexion_nm,
+            rms_torque_nm: s.rms_torque_nm(),
+            positive_work_j: s.positive_work_j,
+            negative_work_j: s.negative_work_j,
+            saturated_s: s.saturated_s,
+            strength_margin: s.strength_margin,
+        }
+    }
+}
+
+/// One condition's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConditionSummary {
+    /// Whether the movement was completed (the run's completion rule).
+    pub completed: bool,
+    /// When the held band was entered, s.
+    pub completed_at_s: Option<f64>,
+    /// RMS of the joint angle minus the wearer's intent over every physics step, deg, per joint.
+    pub rms_tracking_error_deg: BTreeMap<String, Option<f64>>,
+    /// The wearer's effort per joint.
+    pub joints: BTreeMap<String, JointEffort>,
+    /// The joint with the smallest strength margin (`null` without a strength model).
+    pub limiting_joint: Option<String>,
+}
+
+impl ConditionSummary {
+    pub(crate) fn of(
+        names: &[String],
+        stats: &[EffortStats],
+        completed_at_s: Option<f64>,
+    ) -> ConditionSummary {
+        let joints: BTreeMap<String, JointEffort> = names
+            .iter()
+            .zip(stats)
+            .map(|(n, s)| (n.clone(), JointEffort::of(s)))
+            .collect();
+        let limiting_joint = joints
+            .iter()
+            .filter_map(|(n, j)| j.strength_margin.map(|m| (n, m)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(n, _)| n.clone());
+        ConditionSummary {
+            completed: completed_at_s.is_some(),
+            completed_at_s,
+            rms_tracking_error_deg: names
+                .iter()
+                .zip(stats)
+                .map(|(n, s)| (n.clone(), s.rms_tracking_error_deg()))
+                .collect(),
+            joints,
+            limiting_joint,
+        }
+    }
+}
+
+/// What the device took off the wearer on one joint: assist against no-exo, percent of the
+/// no-exo figure (positive: less effort with the device).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reduction {
+    /// Of the peak extension moment, percent.
+    pub peak_extension_pct: Option<f64>,
+    /// Of the positive work, percent.
+    pub positive_work_pct: Option<f64>,
+}
+
+/// The reductions, joint by joint, of `assist` against `no_exo`.
+pub fn reductions(
+    no_exo: &ConditionSummary,
+    assist: &ConditionSummary,
+) -> BTreeMap<String, Reduction> {
+    let pct = |base: f64, with: f64| (base > 0.0).then(|| 100.0 * (base - with) / base);
+    no_exo
+        .joints
+        .iter()
+        .filter_map(|(name, base)| {
+            let with = assist.joints.get(name)?;
+            Some((
+                name.clone(),
+                Reduction {
+                    peak_extension_pct: pct(base.peak_extension_nm, with.peak_extension_nm),
+                    positive_work_pct: pct(base.positive_work_j, with.positive_work_j),
+                },
+            ))
+        })
+        .collect()
+}
+
+/// Every condition's run, in the file's order, and the summary of the last assisting run (or
+/// the last run) with every condition's figures and the reductions in it.
+#[derive(Debug, Clone)]
+pub struct ProtocolOutput {
+    /// Each condition and its run.
+    pub runs: Vec<(Condition, RunOutput)>,
+    /// Index into `runs` of the main run (the assisting one, if it was run).
+    pub main: usize,
+}
+
+impl ProtocolOutput {
+    /// The main run.
+    pub fn main(&self) -> &RunOutput {
+        &self.runs[self.main].1
+    }
+}
+
+impl Scenario {
+    /// Runs each of the file's `[protocol]` conditions on the same movement and seed; the
+    /// observer watches the main (assisting) run only.
+    pub fn run_protocol<O: Observer + ?Sized>(
+        &self,
+        observer: &mut O,
+    ) -> Result<ProtocolOutput, ScenarioError> {
+        let assets: Assets = self.assets()?;
+        let conditions = self.file.protocol.conditions.clone();
+        let main = conditions
+            .iter()
+            .position(|c| *c == Condition::Assist)
+            .unwrap_or(conditions.len().saturating_sub(1));
+        let mut runs = Vec::with_capacity(conditions.len());
+        for (k, c) in conditions.iter().enumerate() {
+            let sim = Simulation::for_condition(self, &assets, *c)?;
+            let out = if k == main {
+                sim.run(observer)?
+            } else {
+                sim.run(&mut crate::Unobserved)?
+            };
+            runs.push((*c, out));
+        }
+        let figures: BTreeMap<String, ConditionSummary> = runs
+            .iter()
+            .filter_map(|(c, o)| {
+                o.summary
+                    .condition
+                    .clone()
+                    .map(|s| (c.key().to_string(), s))
+            })
+            .collect();
+        let reductions = match (figures.get("no_exo"), figures.get("assist")) {
+            (Some(n), Some(a)) => reductions(n, a),
+            _ => BTreeMap::new(),
+        };
+        if let Some((_, out)) = runs.get_mut(main) {
+            out.summary.conditions = figures;
+            out.summary.reductions = reductions;
+        }
+        Ok(ProtocolOutput { runs, main })
+    }
+}
