@@ -124,6 +124,17 @@ pub(crate) struct Multibody {
     pub effort: Vec<EffortStats>,
     /// The device's torque on each joint at the last step, N m.
     pub device_nm: Vec<f64>,
+    /// Per-step scratch (kept to spare allocations per step).
+    buffers: StepBuffers,
+}
+
+/// One step's scratch: every joint's angle before it and the wearer's intent, and the torques
+/// applied besides the plugins'.
+#[derive(Debug, Default)]
+struct StepBuffers {
+    q_before: Vec<f64>,
+    intents: Vec<Option<f64>>,
+    extra: Vec<(JointId, f64)>,
 }
 
 impl std::fmt::Debug for Multibody {
@@ -256,6 +267,7 @@ impl Multibody {
             vented,
             movement,
             device_nm: vec![0.0; all_joints.len()],
+            buffers: StepBuffers::default(),
             effort,
             all_joints,
         })
@@ -321,14 +333,20 @@ impl Multibody {
         for (q0, j) in self.wearer_q_before.iter_mut().zip(self.wearer.joints()) {
             *q0 = self.leg.q(*j);
         }
-        let all_q_before: Vec<f64> = self.all_joints.iter().map(|j| self.leg.q(*j)).collect();
+        let mut buffers = std::mem::take(&mut self.buffers);
+        buffers.q_before.clear();
+        buffers
+            .q_before
+            .extend(self.all_joints.iter().map(|j| self.leg.q(*j)));
         let explicit = self.wearer.prepare(&mut self.leg, &self.intents_q, dt_s);
-        let mut extra = explicit.to_vec();
-        let intent_before: Vec<Option<f64>> = self
-            .all_joints
-            .iter()
-            .map(|j| self.wearer.intent_q(*j))
-            .collect();
+        buffers.extra.clear();
+        buffers.extra.extend_from_slice(explicit);
+        buffers.intents.clear();
+        buffers
+            .intents
+            .extend(self.all_joints.iter().map(|j| self.wearer.intent_q(*j)));
+        let (all_q_before, intent_before, extra) =
+            (&buffers.q_before, &buffers.intents, &mut buffers.extra);
         self.device_nm.fill(0.0);
         for bag in &self.vented {
             let tau = bag.torque_nm(self.leg.q(bag.joint));
@@ -340,7 +358,7 @@ impl Multibody {
             Some((id, &mut ch.actuator as &mut dyn JointTorque))
         });
         self.leg
-            .step_with_plugins(time_s, plugins, &extra, &mut self.applied);
+            .step_with_plugins(time_s, plugins, extra, &mut self.applied);
         let actuated = channels.iter().filter_map(|c| c.spec.joint_id);
         for (j, tau) in actuated.zip(&self.applied) {
             self.device_nm[j.0] += tau;
@@ -356,6 +374,7 @@ impl Multibody {
                 intent_before[k].map(|i| all_q_before[k] - i),
             );
         }
+        self.buffers = buffers;
         let with_joint = channels.iter_mut().filter(|c| c.spec.joint_id.is_some());
         for ((ch, tau), q0) in with_joint.zip(&self.applied).zip(&self.q_before) {
             let Some(j) = ch.spec.joint_id else { continue };
