@@ -16,8 +16,9 @@
 //! - `ff` is the internal model's torque for the intended movement: the inverse dynamics from
 //!   rest (gravity plus the mass matrix times the intended acceleration) of a copy of the leg
 //!   whose payload is off by [`HumanConfig::payload_estimate_factor`], evaluated once per
-//!   [`HumanConfig::model_period_s`] at the middle of the period. It leaves out the velocity
-//!   terms; the feedback takes them up.
+//!   [`HumanConfig::model_period_s`] at the middle of the period (its gravity torques every
+//!   period, its mass matrix every fourth). It leaves out the velocity terms; the feedback
+//!   takes them up.
 //! - The strength is [`super::strength`]'s, at the current angle and speed (a muscle's
 //!   force-length-velocity is not delayed). The integral stops while the torque is at the limit.
 //! - The intended movement ([`Movement`]) is minimum-jerk at the knee; the ankle follows it
@@ -31,6 +32,10 @@ use super::{Balance, Effort, Wearer};
 use crate::paper::{COUPLING_S, Coupling};
 use crate::statics::inverse_dynamics_at_rest;
 use crate::{JointId, Leg, LegError};
+
+/// The internal model's mass matrix is taken afresh every this many model updates (0.2 s at the
+/// paper's 0.05 s period); its gravity torques every update.
+const MASS_MATRIX_EVERY: u64 = 4;
 
 /// The delayed feedback's gains on one joint, as accelerations: the feedback asks each joint
 /// for `kp e + kd e' + ki integral of e` (rad/s^2) and the internal model's mass matrix at the
@@ -174,6 +179,8 @@ pub struct Human {
     hip_plan: (f64, f64, f64),
     /// The internal model's mass matrix at the intended posture (ankle, knee, hip), kg m^2.
     mass_matrix: nalgebra::DMatrix<f64>,
+    /// Model updates so far.
+    updates: u64,
     explicit: Vec<(JointId, f64)>,
     shortfall: Option<String>,
 }
@@ -228,6 +235,7 @@ impl Human {
             next_model_s: 0.0,
             hip_plan: (hip, hip, 0.0),
             mass_matrix: nalgebra::DMatrix::zeros(3, 3),
+            updates: 0,
             explicit: Vec::with_capacity(3),
             shortfall: None,
             config,
@@ -268,11 +276,20 @@ impl Human {
             (self.driven[2].id, 0.5 * (prev_hip + next_hip)),
         ];
         let qdd = [ka.2, kn.2, (rate - rate_before) / period];
-        let rest = inverse_dynamics_at_rest(&mut self.model, &posture, &qdd)?;
-        for (d, t) in self.driven.iter_mut().zip(rest.torques_nm) {
-            d.ff_nm = t;
+        if self.updates.is_multiple_of(MASS_MATRIX_EVERY) {
+            // The mass matrix changes slowly along the movement: Rapier's response to probe
+            // torques (4 steps of the copy) gives it every few periods.
+            self.mass_matrix =
+                inverse_dynamics_at_rest(&mut self.model, &posture, &[0.0; 3])?.mass_matrix;
+        } else {
+            self.model.set_posture(&posture)?;
         }
-        self.mass_matrix = rest.mass_matrix;
+        self.updates += 1;
+        // Holding a serial chain at rest takes minus gravity's torque beyond each joint.
+        for (k, d) in self.driven.iter_mut().enumerate() {
+            let inertial: f64 = (0..3).map(|c| self.mass_matrix[(k, c)] * qdd[c]).sum();
+            d.ff_nm = -self.model.gravity_torque_nm(d.id) + inertial;
+        }
         Ok(())
     }
 
