@@ -71,12 +71,21 @@ pub fn run(args: RunArgs) -> Result<()> {
         Some(r) => scenario.run_protocol(r),
         None => scenario.run_protocol(&mut softleg_scenario::Unobserved),
     };
+    // With more than one condition, the recording carries each one's wearer torques.
+    let logged = match (&protocol, recorder.as_mut()) {
+        (Ok(p), Some(r)) if p.runs.len() > 1 => p
+            .runs
+            .iter()
+            .try_for_each(|(c, run)| r.log_condition(c.key(), &run.series)),
+        _ => Ok(()),
+    };
     // The recording is closed (its footer written, or the viewer given its bounded wait)
     // whether or not the run failed.
     let closed = recorder.map_or(Ok(()), RrdRecorder::close);
     let protocol = protocol.with_context(|| format!("scenario {}", scenario.name))?;
+    logged.context("the recording of the conditions")?;
     let out = protocol.main();
-    let mut written = write_outputs(&args, &scenario, out)?;
+    let mut written = write_outputs(&args, &scenario, &protocol)?;
     for (k, (c, run)) in protocol.runs.iter().enumerate() {
         if k != protocol.main {
             let csv = args.out.join(format!("{}.{}.csv", scenario.name, c.key()));
@@ -149,8 +158,9 @@ fn mode_names(s: &softleg_scenario::Summary) -> Result<[String; 3]> {
 fn write_outputs(
     args: &RunArgs,
     scenario: &Scenario,
-    out: &softleg_scenario::RunOutput,
+    protocol: &softleg_scenario::ProtocolOutput,
 ) -> Result<Vec<String>> {
+    let out = protocol.main();
     let csv = args.out.join(format!("{}.csv", scenario.name));
     std::fs::write(&csv, out.series.to_csv())
         .with_context(|| format!("cannot write {}", csv.display()))?;
@@ -172,7 +182,24 @@ fn write_outputs(
             .iter()
             .map(|a| a.joint.clone())
             .collect();
-        softleg_record::figure::write_run_png(&png, &title, &out.series, &joints)?;
+        if protocol.runs.len() > 1 {
+            let conditions: Vec<(&str, &softleg_scenario::Series)> = protocol
+                .runs
+                .iter()
+                .map(|(c, run)| (c.key(), &run.series))
+                .collect();
+            let leg_joints = ["ankle", "knee", "hip"].map(String::from);
+            softleg_record::figure::write_run_png_with_conditions(
+                &png,
+                &title,
+                &out.series,
+                &joints,
+                &conditions,
+                &leg_joints,
+            )?;
+        } else {
+            softleg_record::figure::write_run_png(&png, &title, &out.series, &joints)?;
+        }
         written.push(png.display().to_string());
     }
     Ok(written)

@@ -209,6 +209,70 @@ pub fn write_run_png(
     write_panels_png(path, title, series, &run_panels(actuated), (1200, 1100))
 }
 
+/// The protocol's conditions side by side: one series with the main run's columns plus each
+/// condition's wearer torques (`KEY_JOINT_wearer_torque_nm`), and one panel per joint with a
+/// line per condition. All the runs share the main run's time column (same duration and
+/// period).
+pub fn with_conditions(
+    main: &Series,
+    conditions: &[(&str, &Series)],
+    joints: &[String],
+) -> (Series, Vec<Panel>) {
+    let mut columns = main.columns().to_vec();
+    let mut picked = Vec::new();
+    for (key, s) in conditions {
+        for joint in joints {
+            let name = format!("{joint}_wearer_torque_nm");
+            if let Some(values) = s.column(&name) {
+                columns.push(format!("{key}_{name}"));
+                picked.push(values);
+            }
+        }
+    }
+    let mut merged = Series::new(columns);
+    for (k, row) in main.rows().iter().enumerate() {
+        let mut r = row.clone();
+        r.extend(picked.iter().map(|c| c.get(k).copied().unwrap_or(f64::NAN)));
+        // The row is built from the columns just declared: its length matches.
+        let _ = merged.push(&r);
+    }
+    let panels = joints
+        .iter()
+        .map(|joint| Panel {
+            title: format!("Wearer torque at the {joint}, by condition"),
+            y_label: "torque (N m)".into(),
+            lines: conditions
+                .iter()
+                .enumerate()
+                .map(|(k, (key, _))| Line {
+                    column: format!("{key}_{joint}_wearer_torque_nm"),
+                    label: key.replace('_', "-"),
+                    color: COLORS[k % COLORS.len()],
+                    thin: false,
+                })
+                .collect(),
+        })
+        .collect();
+    (merged, panels)
+}
+
+/// The run's figure with the protocol's conditions: the paper's panels for its actuators, then
+/// the wearer's torque at each joint in each condition.
+pub fn write_run_png_with_conditions(
+    path: &Path,
+    title: &str,
+    main: &Series,
+    actuated: &[String],
+    conditions: &[(&str, &Series)],
+    joints: &[String],
+) -> Result<(), RecordError> {
+    let (series, extra) = with_conditions(main, conditions, joints);
+    let mut panels = run_panels(actuated);
+    panels.extend(extra);
+    let height = 1100 + 220 * joints.len() as u32;
+    write_panels_png(path, title, &series, &panels, (1200, height))
+}
+
 /// A heat map: `cells[row][column]` over `x_values` (columns) and `y_values` (rows); a `None`
 /// cell is drawn grey. Each cell carries its value as text.
 #[allow(clippy::too_many_arguments)]

@@ -25,7 +25,7 @@ mod series;
 use std::path::{Path, PathBuf};
 
 use rerun::RecordingStream;
-use softleg_scenario::{Event, Frame, Level, Observer, Start, Summary};
+use softleg_scenario::{Event, Frame, Level, Observer, Series, Start, Summary};
 use softleg_units::Positive;
 
 pub use crate::decode::Contents;
@@ -255,6 +255,42 @@ impl RrdRecorder {
             timeout,
             source: Box::new(e),
         })
+    }
+
+    /// Logs one protocol condition's wearer torques from its run's series (its
+    /// `JOINT_wearer_torque_nm` columns) at `conditions/KEY/JOINT/wearer_torque` on the
+    /// `sim_time` timeline, so that the conditions can be put side by side.
+    pub fn log_condition(&mut self, key: &str, series: &Series) -> Result<(), RecordError> {
+        let path = self.path.clone();
+        let fail = |e: rerun::RecordingStreamError| rerun_error(&path, e);
+        let rec = self.rec()?;
+        let Some(time) = series.column("time_s") else {
+            return Err(RecordError::MissingColumn { column: "time_s" });
+        };
+        let times = rerun::TimeColumn::new_duration_secs("sim_time", time.iter().copied());
+        for column in series.columns() {
+            let Some(joint) = column.strip_suffix("_wearer_torque_nm") else {
+                continue;
+            };
+            let entity = format!("conditions/{key}/{joint}/wearer_torque");
+            rec.log_static(
+                entity.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_names([format!("{joint}, {key} (N m)")])
+                    .with_widths([1.5]),
+            )
+            .map_err(fail)?;
+            let values = series.column(column).unwrap_or_default();
+            rec.send_columns(
+                entity.as_str(),
+                [times.clone()],
+                rerun::Scalars::new(values)
+                    .columns_of_unit_batches()
+                    .map_err(|e| rerun_error(&path, e))?,
+            )
+            .map_err(fail)?;
+        }
+        Ok(())
     }
 
     fn rec(&self) -> Result<&RecordingStream, RecordError> {

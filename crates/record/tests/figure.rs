@@ -44,3 +44,44 @@ fn every_panel_of_the_figure_has_its_lines_and_the_same_run_draws_the_same_png()
         .count();
     assert!(dark > 50, "{dark} dark pixels in the title");
 }
+
+#[test]
+fn the_conditions_panel_carries_each_conditions_wearer_torque() {
+    let mut scenario = softleg_scenario::Scenario::shipped("squat_human_45kg").unwrap();
+    scenario
+        .edit(|f| f.duration_s = softleg_units::Positive::constant(1.0))
+        .unwrap();
+    let protocol = scenario
+        .run_protocol(&mut softleg_scenario::Unobserved)
+        .unwrap();
+    let conditions: Vec<(&str, &softleg_scenario::Series)> = protocol
+        .runs
+        .iter()
+        .map(|(c, r)| (c.key(), &r.series))
+        .collect();
+    let joints = ["ankle", "knee", "hip"].map(String::from);
+    let (merged, panels) =
+        softleg_record::figure::with_conditions(&protocol.main().series, &conditions, &joints);
+    assert_eq!(panels.len(), 3);
+    assert_eq!(panels[1].lines.len(), 3, "one line per condition");
+    let no_exo = merged.column("no_exo_knee_wearer_torque_nm").unwrap();
+    let own = protocol.runs[0]
+        .1
+        .series
+        .column("knee_wearer_torque_nm")
+        .unwrap();
+    assert_eq!(no_exo, own);
+    let dir = std::env::temp_dir().join(format!("softleg-fig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("conditions.png");
+    softleg_record::figure::write_run_png_with_conditions(
+        &png,
+        "conditions",
+        &protocol.main().series,
+        &["knee".to_string(), "ankle".to_string()],
+        &conditions,
+        &joints,
+    )
+    .unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+}

@@ -157,3 +157,37 @@ fn a_file_cut_short_still_reads_up_to_the_cut() {
     std::fs::write(&junk, b"not a recording").unwrap();
     assert!(Contents::read(&junk).is_err());
 }
+
+#[test]
+fn the_protocols_conditions_travel_with_the_recording() {
+    let path = scratch("conditions");
+    let mut scenario = Scenario::shipped("squat_human_45kg").unwrap();
+    scenario
+        .edit(|f| f.duration_s = softleg_units::Positive::constant(2.0))
+        .unwrap();
+    let mut recorder = RrdRecorder::to_file(&path, RecordConfig::default()).unwrap();
+    let protocol = scenario.run_protocol(&mut recorder).unwrap();
+    for (c, run) in &protocol.runs {
+        recorder.log_condition(c.key(), &run.series).unwrap();
+    }
+    recorder.close().unwrap();
+    let contents = Contents::read(&path).unwrap();
+    for (c, run) in &protocol.runs {
+        for joint in ["ankle", "knee", "hip"] {
+            let entity = format!("conditions/{}/{joint}/wearer_torque", c.key());
+            let logged = contents
+                .scalars
+                .get(&entity)
+                .unwrap_or_else(|| panic!("{entity}"));
+            let column = run
+                .series
+                .column(&format!("{joint}_wearer_torque_nm"))
+                .unwrap();
+            assert_eq!(logged.len(), column.len(), "{entity}");
+            let last = logged.last().unwrap();
+            assert!(
+                (last.0 - 2.0).abs() < 1e-9 && (last.1 - column[column.len() - 1]).abs() < 1e-9
+            );
+        }
+    }
+}
