@@ -11,7 +11,8 @@ use crate::mechanics::EffortStats;
 use crate::scenario::{Assets, RunOutput, Scenario};
 use crate::{ScenarioError, Simulation, observe::Observer};
 
-/// The wearer's effort on one joint over one condition's run. Torques are the wearer's own
+/// The wearer's effort on one joint over one condition's movement (from when the human wearer
+/// starts it; the whole run for the cooperative wearer). Torques are the wearer's own
 /// (muscle plus tissue), in N m; extension and flexion as the README's table of signs defines
 /// them per joint (at the ankle: plantarflexion and dorsiflexion).
 #[derive(Debug, Clone, PartialEq, Serialize)]
