@@ -28,6 +28,9 @@ pub struct ActuatorSignals {
     /// as mass at the measured pressure, kg: `estimate.mass_kg + in_flight_kg` is the mass the
     /// bag will hold once it has arrived.
     pub in_flight_kg: f64,
+    /// The estimated angle's rate, rad/s: its change over the control period, low-passed
+    /// (0.1 s), so a controller can project the posture over the valve's dead time.
+    pub estimate_rate_rad_s: f64,
     /// The lowest flow the actuator can take now (0 when the bag is empty, else unbounded).
     pub flow_min_m3_s: f64,
     /// The highest flow the actuator can take now: 0 when the bag is full, and no more than
@@ -236,6 +239,7 @@ mod tests {
                 ..Estimate::default()
             },
             in_flight_kg: 0.0,
+            estimate_rate_rad_s: 0.0,
             flow_min_m3_s: f64::NEG_INFINITY,
             flow_max_m3_s: f64::INFINITY,
         }

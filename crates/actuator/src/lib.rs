@@ -20,6 +20,7 @@
 //! [`Plant`] and [`Estimator`].
 #![warn(missing_docs)]
 
+pub mod assist;
 mod command;
 pub mod control;
 mod estimator;
@@ -28,6 +29,7 @@ mod plant;
 mod soft;
 mod valve;
 
+pub use assist::{TorqueAssist, TorqueAssistConfig};
 pub use command::{Command, WaypointError, Waypoints};
 pub use control::{ActuatorSignals, ControlContext, Controller, PidController, Statics};
 pub use estimator::{Estimate, Estimator, LineInstruments};

@@ -251,3 +251,68 @@ fn the_run_tares_its_gauge_before_use_and_keeps_its_gain_error() {
     assert!((reading_kpa(0) - 32.6).abs() < 1e-9, "{}", reading_kpa(0));
     assert!((reading_kpa(20) - 30.6).abs() < 1e-9, "{}", reading_kpa(20));
 }
+
+#[allow(clippy::unwrap_used)]
+mod torque_assist {
+    use super::*;
+    use softleg_actuator::{
+        ActuatorError, ActuatorSignals, ControlContext, Controller, Estimate, Statics,
+        TorqueAssist, TorqueAssistConfig,
+    };
+    use std::cell::Cell;
+
+    fn shipped(name: &str) -> Arc<Net> {
+        let path = format!("{}/../../assets/nets/{name}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        Arc::new(softleg_nets::NetFile::parse(&text, &path).unwrap().1)
+    }
+
+    /// A load of 40 N m on every joint, counting its evaluations.
+    struct Flat(Cell<usize>);
+    impl Statics for Flat {
+        fn gravity_load_nm(&self, _: &[f64], load: &mut [f64]) -> Result<(), ActuatorError> {
+            self.0.set(self.0.get() + 1);
+            load.fill(40.0);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn it_inflates_toward_its_command_asks_the_statics_once_and_stops_at_its_mark() {
+        let gas = GasConditions {
+            temp_k: 298.15,
+            p_atm_pa: 101_325.0,
+        };
+        let config = TorqueAssistConfig {
+            assist_ratio: 0.5,
+            gain_m3_s_per_nm: 10.0 / 60_000.0,
+            horizon_s: 0.2,
+        };
+        let (a, b) = (shipped("net_a.json"), shipped("net_b.json"));
+        let mut knee = TorqueAssist::new(config, a.clone(), b.clone(), gas).unwrap();
+        let mut ankle = TorqueAssist::new(config, a, b, gas).unwrap();
+        let at = |mass_g: f64| ActuatorSignals {
+            estimate: Estimate {
+                mass_kg: mass_g * 1e-3,
+                theta_rad: 60f64.to_radians(),
+                ..Estimate::default()
+            },
+            flow_min_m3_s: f64::NEG_INFINITY,
+            flow_max_m3_s: f64::INFINITY,
+            ..ActuatorSignals::default()
+        };
+        let statics = Flat(Cell::new(0));
+        // An empty-ish bag under a 20 N m command inflates; both controllers share one posture.
+        let signals = [at(1.0), at(1.0)];
+        let ctx = ControlContext::new(0.0, 0.05, &signals, &statics);
+        assert!(knee.update(&ctx, 0).unwrap() > 0.0);
+        assert!(ankle.update(&ctx, 1).unwrap() > 0.0);
+        assert_eq!(statics.0.get(), 1, "one statics evaluation per period");
+        // At the nets' top the command (20 N m) is exceeded: it draws air out.
+        let signals = [at(3.9), at(3.9)];
+        let ctx = ControlContext::new(0.05, 0.05, &signals, &statics);
+        assert!(knee.update(&ctx, 0).unwrap() < 0.0);
+        let summary: std::collections::BTreeMap<String, f64> = knee.summary().into_iter().collect();
+        assert_eq!(summary["peak_command_nm"], 20.0);
+    }
+}

@@ -67,9 +67,23 @@ pub(crate) struct LoopState {
     pub outside_active: bool,
     /// The delivered flow's mean over the last period, m^3/s.
     pub mean_flow_m3_s: f64,
+    /// The estimated angle of the last period (rad) and its low-passed rate (rad/s).
+    pub last_estimate_rad: Option<f64>,
+    pub estimate_rate_rad_s: f64,
 }
 
 impl LoopState {
+    /// Takes this period's estimated angle: its change since the last, low-passed with time
+    /// constant `filter_s`, is the rate handed to controllers.
+    pub fn note_estimate(&mut self, theta_rad: f64, period_s: f64, filter_s: f64) {
+        if let Some(last) = self.last_estimate_rad {
+            let raw = (theta_rad - last) / period_s;
+            let a = period_s / (filter_s + period_s);
+            self.estimate_rate_rad_s += a * (raw - self.estimate_rate_rad_s);
+        }
+        self.last_estimate_rad = Some(theta_rad);
+    }
+
     pub fn at_rest(start_rad: f64) -> LoopState {
         LoopState {
             setpoint_rad: start_rad,
@@ -79,6 +93,8 @@ impl LoopState {
             outside_before: 0,
             outside_active: false,
             mean_flow_m3_s: 0.0,
+            last_estimate_rad: None,
+            estimate_rate_rad_s: 0.0,
         }
     }
 }

@@ -112,6 +112,31 @@ pub enum CouplingSource {
 pub enum ControlSpec {
     /// The paper's PID on the angle error (`kind = "pid"`).
     Pid(PidControlSpec),
+    /// Sensorless torque assistance (`kind = "torque-assist"`): a fraction of the gravity load
+    /// at the estimated posture, through a predictor of the valve's dead time.
+    TorqueAssist(TorqueAssistSpec),
+}
+
+/// `[actuators.control]` with `kind = "torque-assist"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TorqueAssistSpec {
+    /// The fraction of the joint's gravity load the bag carries.
+    pub assist_ratio: NonNegative,
+    /// Flow per N m of torque error, dm^3/min per N m.
+    pub gain_dm3_min_per_nm: NonNegative,
+    /// How far ahead the posture and the bag's mass are predicted, s (the valve's dead time).
+    pub horizon_s: NonNegative,
+}
+
+impl Default for TorqueAssistSpec {
+    fn default() -> Self {
+        TorqueAssistSpec {
+            assist_ratio: NonNegative::constant(0.8),
+            gain_dm3_min_per_nm: NonNegative::constant(10.0),
+            horizon_s: NonNegative::constant(0.2),
+        }
+    }
 }
 
 /// `[actuators.control]` with `kind = "pid"`: the gains, and other gains for multibody mode if

@@ -20,7 +20,7 @@ mod validate;
 
 pub use actuator::{
     ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, PidControlSpec,
-    PidSpec, ValveSpec,
+    PidSpec, TorqueAssistSpec, ValveSpec,
 };
 
 /// Where the actuator's load comes from.

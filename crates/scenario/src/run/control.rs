@@ -135,6 +135,8 @@ impl Simulation<'_> {
         };
         ch.state.feedback_rad = measured;
         let period_s = self.scenario.file.control.period_s.get();
+        ch.state
+            .note_estimate(est.theta_rad, period_s, RATE_FILTER_S);
         let limits = DataLimits::of(ch, &est, t, period_s)?;
         let (in_flight_kg, at_top) = (limits.in_flight_kg, limits.at_top());
         if at_top && !ch.state.at_mass_limit {
@@ -176,6 +178,7 @@ impl Simulation<'_> {
             feedback_rad: measured,
             estimate: est,
             in_flight_kg,
+            estimate_rate_rad_s: ch.state.estimate_rate_rad_s,
             flow_min_m3_s: if ch.actuator.is_empty() || limits.at_floor {
                 0.0
             } else {
@@ -191,6 +194,9 @@ impl Simulation<'_> {
         })
     }
 }
+
+/// The low-pass time constant of the estimated angle's rate handed to controllers, s.
+const RATE_FILTER_S: f64 = 0.1;
 
 /// The limits the nets' data puts on the valve at one control sample: what the estimator has
 /// seen is all it can be trusted on.

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use softleg_actuator::{
     Command, Controller, Estimator, PidController, PidGains, Plant, PlantModel, Prediction,
-    SoftActuator, SoftActuatorConfig, Stops, ValveConfig,
+    SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig, ValveConfig,
 };
 use softleg_bench::sensors::{Gains, LineSensors};
 use softleg_bench::{Actuator, GasConditions};
@@ -231,7 +231,7 @@ fn channel(
     )
     .map_err(refused("nets".into()))?
     .with_sensors(&shared.sensors, f.seed.wrapping_add(i as u64));
-    let controller = controller(f.load, a, &field)?;
+    let controller = controller(f.load, a, assets, shared.gas, &field)?;
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
             Command::ramp(
@@ -411,9 +411,24 @@ fn actuator(
 fn controller(
     load: LoadMode,
     a: &ActuatorSpec,
+    assets: &Assets,
+    gas: GasConditions,
     field: &dyn Fn(&str) -> String,
 ) -> Result<Box<dyn Controller>, ScenarioError> {
     match a.control() {
+        ControlSpec::TorqueAssist(spec) => Ok(Box::new(
+            TorqueAssist::new(
+                TorqueAssistConfig {
+                    assist_ratio: spec.assist_ratio.get(),
+                    gain_m3_s_per_nm: dm3_min_to_m3_s(spec.gain_dm3_min_per_nm.get()),
+                    horizon_s: spec.horizon_s.get(),
+                },
+                Arc::clone(&assets.net_a.net),
+                Arc::clone(&assets.net_b.net),
+                gas,
+            )
+            .map_err(refused(field("control")))?,
+        )),
         ControlSpec::Pid(spec) => {
             let gains = spec.gains(load);
             // Gains per degree and dm^3/min become SI: (m^3/s) per rad.

@@ -1,0 +1,179 @@
+//! Sensorless torque assistance: the bag supplies a fraction of the joint's gravity load at the
+//! estimated posture, and the wearer the rest.
+//!
+//! Each control period, for its actuator:
+//!
+//! 1. **Command.** The posture is projected `horizon_s` ahead (each estimated angle plus the
+//!    horizon times its filtered rate, [`ActuatorSignals::estimate_rate_rad_s`]); the torque
+//!    command is `assist_ratio` times the gravity load there (one statics evaluation per period,
+//!    shared by every controller), never below zero: a bag only pushes.
+//! 2. **Prediction.** The valve's dead time hides the air already commanded; the mass the bag
+//!    will hold once it has arrived is the estimate plus that air
+//!    ([`ActuatorSignals::in_flight_kg`]). The torque predicted there, at the projected angle,
+//!    comes from the nets (`Net_B(M, Net_A(M, theta))`): the controller's model of its own bag,
+//!    as on a real controller (with the surrogate as the plant, the nets are only this model).
+//! 3. **Flow.** `gain (command - predicted) + feed-forward`, the feed-forward the change of the
+//!    holding mass (the mass at which the nets give the command at the projected angle) over
+//!    the period, as volume at the measured pressure. Before the rise the command is the load on
+//!    the stop, so the bag pre-loads there; there is no integrator to wind up.
+//!
+//! The run keeps the flow within what the bag can take (its top, counting the air in flight;
+//! the data's pressure floor) and the valve within its limits; the relief valve caps the
+//! pressure. The controller reports how long its command was out of reach.
+
+use std::sync::Arc;
+
+use softleg_bench::GasConditions;
+use softleg_bench::solve::{self, Ends, Method};
+use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
+use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL, GAS_CONSTANT_J_PER_MOL_K};
+
+use crate::control::{ActuatorSignals, ControlContext, Controller};
+use crate::{ActuatorError, Plant, PlantModel, Prediction};
+
+/// The torque-assist controller's settings, SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueAssistConfig {
+    /// The fraction of the gravity load the bag is to carry.
+    pub assist_ratio: f64,
+    /// Flow per N m of torque error, m^3/s per N m.
+    pub gain_m3_s_per_nm: f64,
+    /// How far ahead the posture and the mass are predicted, s (the valve's dead time).
+    pub horizon_s: f64,
+}
+
+/// The controller; see the module docs.
+#[derive(Debug, Clone)]
+pub struct TorqueAssist {
+    config: TorqueAssistConfig,
+    /// The nets as the controller's model of its bag.
+    model: Plant,
+    gas: GasConditions,
+    count: OutOfBoxCount,
+    /// The holding mass of the last period, kg.
+    last_holding_kg: Option<f64>,
+    /// Sum of squared (command - estimated torque), N^2 m^2, and samples.
+    square_error: f64,
+    samples: u64,
+    /// Control periods the command was above what the model gives at the bag's top, s.
+    out_of_reach_s: f64,
+    /// Largest command, N m.
+    peak_command_nm: f64,
+    /// The mass range the nets know, kg.
+    mass_range_kg: [f64; 2],
+}
+
+const HOLD_SOLVE: Method = Method::bisection(40);
+
+impl TorqueAssist {
+    /// The controller with the nets `net_a` (mass, angle -> pressure) and `net_b` (mass,
+    /// pressure -> torque) as its model of the bag.
+    pub fn new(
+        config: TorqueAssistConfig,
+        net_a: Arc<Net>,
+        net_b: Arc<Net>,
+        gas: GasConditions,
+    ) -> Result<TorqueAssist, ActuatorError> {
+        let m = &net_a.inputs()[0];
+        let mass_range_kg = [m.min * 1e-3, m.max * 1e-3];
+        let model = Plant::new(
+            PlantModel::Nets { net_a, net_b },
+            gas,
+            OutsidePolicy::Clamp,
+            Prediction::Direct,
+        )?;
+        Ok(TorqueAssist {
+            config,
+            model,
+            gas,
+            count: OutOfBoxCount::default(),
+            last_holding_kg: None,
+            square_error: 0.0,
+            samples: 0,
+            out_of_reach_s: 0.0,
+            peak_command_nm: 0.0,
+            mass_range_kg,
+        })
+    }
+
+    /// Its settings.
+    pub fn config(&self) -> &TorqueAssistConfig {
+        &self.config
+    }
+
+    fn torque_nm(&mut self, mass_kg: f64, theta_rad: f64) -> Result<f64, ActuatorError> {
+        Ok(self.model.evaluate(mass_kg, theta_rad, &mut self.count)?.1)
+    }
+
+    /// The mass at which the model gives `torque_nm` at `theta_rad`, within the nets' range.
+    fn holding_mass_kg(&mut self, torque_nm: f64, theta_rad: f64) -> Result<f64, ActuatorError> {
+        let model = &self.model;
+        let mut count = OutOfBoxCount::default();
+        let excess = |m_kg: f64| -> Result<f64, ActuatorError> {
+            Ok(model.evaluate(m_kg, theta_rad, &mut count)?.1 - torque_nm)
+        };
+        Ok(solve::increasing_root(
+            excess,
+            self.mass_range_kg,
+            Ends::Clamp,
+            HOLD_SOLVE,
+        )?)
+    }
+
+    /// Air density at a gauge pressure (isothermal), kg/m^3.
+    fn density_kg_m3(&self, p_gauge_pa: f64) -> f64 {
+        let p_abs = (p_gauge_pa + self.gas.p_atm_pa).max(1.0);
+        p_abs * AIR_MOLAR_MASS_KG_PER_MOL / (GAS_CONSTANT_J_PER_MOL_K * self.gas.temp_k)
+    }
+}
+
+/// Each actuator's estimated angle, projected `horizon_s` ahead.
+fn projected(actuators: &[ActuatorSignals], horizon_s: f64) -> Vec<f64> {
+    actuators
+        .iter()
+        .map(|a| a.estimate.theta_rad + horizon_s * a.estimate_rate_rad_s)
+        .collect()
+}
+
+impl Controller for TorqueAssist {
+    fn kind(&self) -> &str {
+        "torque-assist"
+    }
+
+    fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
+        let a = *ctx.signals(index)?;
+        let posture = projected(ctx.actuators, self.config.horizon_s);
+        let load = ctx.gravity_load_nm(&posture)?;
+        let command = (self.config.assist_ratio * load[index]).max(0.0);
+        let theta = posture[index];
+        let predicted = self.torque_nm(a.estimate.mass_kg + a.in_flight_kg, theta)?;
+        let holding = self.holding_mass_kg(command, theta)?;
+        let top = self.torque_nm(self.mass_range_kg[1], theta)?;
+        if command > top {
+            self.out_of_reach_s += ctx.period_s;
+        }
+        let feed_forward_kg = holding - self.last_holding_kg.unwrap_or(holding);
+        self.last_holding_kg = Some(holding);
+        let per_kg = 1.0 / (self.density_kg_m3(a.estimate.p_gauge_pa) * ctx.period_s);
+        let flow = self.config.gain_m3_s_per_nm * (command - predicted) + feed_forward_kg * per_kg;
+        let e = command - a.estimate.torque_nm;
+        self.square_error += e * e;
+        self.samples += 1;
+        self.peak_command_nm = self.peak_command_nm.max(command);
+        Ok(flow.clamp(a.flow_min_m3_s, a.flow_max_m3_s))
+    }
+
+    fn summary(&self) -> Vec<(String, f64)> {
+        let rms = if self.samples > 0 {
+            (self.square_error / self.samples as f64).sqrt()
+        } else {
+            0.0
+        };
+        vec![
+            ("assist_ratio".into(), self.config.assist_ratio),
+            ("peak_command_nm".into(), self.peak_command_nm),
+            ("rms_command_minus_estimate_nm".into(), rms),
+            ("command_out_of_reach_s".into(), self.out_of_reach_s),
+        ]
+    }
+}
