@@ -241,6 +241,62 @@ fn bad_scenarios_are_refused_with_the_field_named() {
 }
 
 #[test]
+fn the_protocols_conditions_are_refused_with_the_field_named() {
+    let dir = scratch("bad-protocol");
+    // The protocol: a condition twice, none, or one without the device for a wearer who does
+    // not move by itself.
+    let human = std::fs::read_to_string("scenarios/squat_human_45kg.toml").unwrap();
+    for (k, (text, expected)) in [
+        (
+            human.replace(
+                "conditions = [\"no-exo\", \"zero-torque\", \"assist\"]",
+                "conditions = [\"no-exo\", \"no-exo\"]",
+            ),
+            "protocol.conditions[1]: \"no-exo\" is listed twice",
+        ),
+        (
+            human.replace(
+                "conditions = [\"no-exo\", \"zero-torque\", \"assist\"]",
+                "conditions = []",
+            ),
+            "protocol.conditions: no condition to run",
+        ),
+        (
+            human.replace("kind = \"human\"", "kind = \"cooperative\""),
+            "protocol.conditions: no-exo and zero-torque need the leg",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = dir.join(format!("protocol{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        assert_refused(
+            &[
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+            ],
+            expected,
+        );
+    }
+    assert_refused(
+        &[
+            "run",
+            "scenarios/squat_to_stand_45kg.toml",
+            "--conditions",
+            "no-exo",
+        ],
+        "no-exo and zero-torque need the leg",
+    );
+    assert_refused(
+        &["run", "--conditions", "fast"],
+        "invalid value 'fast' for '--conditions <CONDITIONS>'",
+    );
+}
+
+#[test]
 fn estimate_replays_a_bench_log_through_the_estimator() {
     let dir = scratch("estimate");
     let out = dir.join("est.csv");
