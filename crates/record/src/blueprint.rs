@@ -9,7 +9,11 @@ use rerun::{RecordingStream, RecordingStreamResult};
 use softleg_scenario::series::{ACTUATOR_SERIES, Panel};
 
 /// Sends the blueprint, embedded in the recording.
-pub fn send(rec: &RecordingStream, actuated: &[String]) -> RecordingStreamResult<()> {
+pub fn send(
+    rec: &RecordingStream,
+    actuated: &[String],
+    conditions: bool,
+) -> RecordingStreamResult<()> {
     // One view per panel of the declaration that has recorded quantities, titled with its unit
     // and what it shows.
     let mut views: Vec<ContainerLike> = Vec::new();
@@ -33,6 +37,14 @@ pub fn send(rec: &RecordingStream, actuated: &[String]) -> RecordingStreamResult
             TimeSeriesView::new(title)
                 .with_origin("plots")
                 .with_contents(actuated.iter().map(|j| format!("plots/{j}/{key}/**")))
+                .into(),
+        );
+    }
+    if conditions {
+        // The protocol's conditions, each joint's wearer torque (logged after the runs).
+        views.push(
+            TimeSeriesView::new("Wearer torque by condition (N m): no-exo, zero-torque, assist")
+                .with_origin("conditions")
                 .into(),
         );
     }

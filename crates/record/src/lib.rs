@@ -273,10 +273,17 @@ impl RrdRecorder {
                 continue;
             };
             let entity = format!("conditions/{key}/{joint}/wearer_torque");
+            // The run figure's colours: no-exo blue, zero-torque orange, assist green.
+            let color = match key {
+                "no_exo" => [31, 119, 180],
+                "zero_torque" => [255, 127, 14],
+                _ => [44, 160, 44],
+            };
             rec.log_static(
                 entity.as_str(),
                 &rerun::SeriesLines::new()
-                    .with_names([format!("{joint}, {key} (N m)")])
+                    .with_names([format!("{joint}, {} (N m)", key.replace('_', "-"))])
+                    .with_colors([color])
                     .with_widths([1.5]),
             )
             .map_err(fail)?;
@@ -349,7 +356,8 @@ impl Observer for RrdRecorder {
             .map_err(fail)?;
         self.series.log_styles(rec).map_err(fail)?;
         leg.log_static(rec).map_err(fail)?;
-        blueprint::send(rec, &start.actuated).map_err(fail)?;
+        let conditions = start.scenario.protocol.conditions.len() > 1;
+        blueprint::send(rec, &start.actuated, conditions).map_err(fail)?;
         self.leg = Some(leg);
         Ok(())
     }
