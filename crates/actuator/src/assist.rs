@@ -74,14 +74,20 @@ impl TorqueAssist {
         net_b: Arc<Net>,
         gas: GasConditions,
     ) -> Result<TorqueAssist, ActuatorError> {
-        let m = &net_a.inputs()[0];
-        let mass_range_kg = [m.min * 1e-3, m.max * 1e-3];
+        // The plant checks the nets' shapes first: Net_A then has its mass input.
         let model = Plant::new(
-            PlantModel::Nets { net_a, net_b },
+            PlantModel::Nets {
+                net_a: Arc::clone(&net_a),
+                net_b,
+            },
             gas,
             OutsidePolicy::Clamp,
             Prediction::Direct,
         )?;
+        let mass_range_kg = net_a
+            .inputs()
+            .first()
+            .map_or([0.0, 0.0], |m| [m.min * 1e-3, m.max * 1e-3]);
         Ok(TorqueAssist {
             config,
             model,

@@ -37,9 +37,10 @@ pub fn inverse_dynamics_at_rest(
 ) -> Result<RestDynamics, LegError> {
     let n = posture.len();
     if n != leg.joint_names().len() || qdd_rad_s2.len() != n {
+        let joints = leg.joint_names().len();
         return Err(LegError::PostureSize {
-            given: n.min(qdd_rad_s2.len()),
-            joints: leg.joint_names().len(),
+            given: if n == joints { qdd_rad_s2.len() } else { n },
+            joints,
         });
     }
     if posture.iter().any(|(j, _)| leg.limits(*j).is_some()) {

@@ -21,7 +21,7 @@ pub struct JointEffort {
     pub peak_extension_nm: f64,
     /// Largest flexion moment, N m (>= 0).
     pub peak_flexion_nm: f64,
-    /// RMS of the moment over the run, N m.
+    /// RMS of the moment over the movement, N m.
     pub rms_torque_nm: f64,
     /// Work done while the joint moved with the moment, J (>= 0).
     pub positive_work_j: f64,
@@ -29,8 +29,9 @@ pub struct JointEffort {
     pub negative_work_j: f64,
     /// Time the muscles were at their strength, s.
     pub saturated_s: f64,
-    /// The smallest ratio of strength to muscle torque along the run (`null` for a wearer
-    /// without a strength model); under 1 means the wearer was at its limit.
+    /// The smallest ratio of strength to the muscle torque the wearer wanted along the movement
+    /// (`null` for a wearer without a strength model); under 1 means it wanted more than it
+    /// had, and got its strength.
     pub strength_margin: Option<f64>,
 }
 
@@ -55,7 +56,8 @@ pub struct ConditionSummary {
     pub completed: bool,
     /// When the held band was entered, s.
     pub completed_at_s: Option<f64>,
-    /// RMS of the joint angle minus the wearer's intent over every physics step, deg, per joint.
+    /// RMS of the joint angle minus the wearer's intent over the physics steps of the movement
+    /// (from the wearer's `movement_start_s`), deg, per joint.
     pub rms_tracking_error_deg: BTreeMap<String, Option<f64>>,
     /// The wearer's effort per joint.
     pub joints: BTreeMap<String, JointEffort>,

@@ -159,6 +159,8 @@ struct Driven {
     intent: (f64, f64),
     /// The last step's active torque and its limits.
     active_nm: f64,
+    /// The torque it wanted before the strength cut it, N m.
+    wanted_nm: f64,
     limits: Limits,
     /// Whether the last step's torque was cut to the strength.
     saturated: bool,
@@ -183,6 +185,9 @@ pub struct Human {
     updates: u64,
     explicit: Vec<(JointId, f64)>,
     shortfall: Option<String>,
+    /// The internal model's last failure, kept until it succeeds again (its feed-forward is
+    /// then that of its last good update).
+    model_failure: Option<String>,
 }
 
 impl std::fmt::Debug for Human {
@@ -199,13 +204,12 @@ impl Human {
     pub fn new(leg: &mut Leg, model: Leg, config: HumanConfig) -> Result<Human, LegError> {
         let balance = Balance::for_leg(&model)?;
         let mut driven = Vec::with_capacity(3);
-        for (name, settings) in [
-            ("ankle", config.ankle),
-            ("knee", config.knee),
-            ("hip", config.hip),
+        for (name, joint, settings) in [
+            ("ankle", BodyJoint::Ankle, config.ankle),
+            ("knee", BodyJoint::Knee, config.knee),
+            ("hip", BodyJoint::Hip, config.hip),
         ] {
             let id = leg.joint(name)?;
-            let joint = BodyJoint::from_name(name).unwrap_or(BodyJoint::Knee);
             leg.set_joint_damping(id, settings.intrinsic.damping_nm_s_per_rad);
             driven.push(Driven {
                 id,
@@ -222,6 +226,7 @@ impl Human {
                     max_nm: 0.0,
                 },
                 saturated: false,
+                wanted_nm: 0.0,
             });
         }
         let delay_steps = (config.delay_s / leg.dt_s()).round().max(0.0) as usize;
@@ -238,6 +243,7 @@ impl Human {
             updates: 0,
             explicit: Vec::with_capacity(3),
             shortfall: None,
+            model_failure: None,
             config,
         })
     }
@@ -275,6 +281,8 @@ impl Human {
             (self.driven[1].id, kn.0),
             (self.driven[2].id, 0.5 * (prev_hip + next_hip)),
         ];
+        // The hip's acceleration is the second difference of its plan, centred on `t` rather
+        // than on the middle of the period: half a period early, on a slow joint.
         let qdd = [ka.2, kn.2, (rate - rate_before) / period];
         if self.updates.is_multiple_of(MASS_MATRIX_EVERY) {
             // The mass matrix changes slowly along the movement: Rapier's response to probe
@@ -319,9 +327,10 @@ impl Wearer for Human {
     ) -> &[(JointId, f64)] {
         let t = leg.time_s();
         if t >= self.next_model_s - 1e-9 {
-            if let Err(e) = self.update_model(t) {
-                self.shortfall = Some(format!("the internal model failed: {e}"));
-            }
+            self.model_failure = self
+                .update_model(t)
+                .err()
+                .map(|e| format!("the internal model failed: {e}"));
             self.next_model_s += self.config.model_period_s;
         }
         self.intents(t);
@@ -349,6 +358,7 @@ impl Wearer for Human {
             let wanted = d.ff_nm + coupled;
             d.limits = d.strength.limits(q, qdot);
             d.active_nm = wanted.clamp(d.limits.min_nm, d.limits.max_nm);
+            d.wanted_nm = wanted;
             d.saturated = d.active_nm != wanted;
             if !d.saturated {
                 d.integral += d.felt.front().map_or(0.0, |f| f.0) * dt_s;
@@ -370,14 +380,15 @@ impl Wearer for Human {
     }
 
     fn shortfall(&self) -> Option<&str> {
-        self.shortfall.as_deref()
+        self.model_failure.as_deref().or(self.shortfall.as_deref())
     }
 
     fn effort(&self, joint: JointId) -> Option<Effort> {
         let d = self.driven.iter().find(|d| d.id == joint)?;
         Some(Effort {
             active_nm: d.active_nm,
-            limit_nm: d.limits.toward(d.active_nm),
+            wanted_nm: d.wanted_nm,
+            limit_nm: d.limits.toward(d.wanted_nm),
             saturated: d.saturated,
         })
     }

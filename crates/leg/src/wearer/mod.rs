@@ -71,7 +71,9 @@ pub trait Wearer {
 pub struct Effort {
     /// The active (muscle) torque, N m, in the joint coordinate's sense.
     pub active_nm: f64,
-    /// The strength in that torque's sense, N m (>= 0).
+    /// The torque it wanted, before the strength cut it, N m.
+    pub wanted_nm: f64,
+    /// The strength in the wanted torque's sense, N m (>= 0).
     pub limit_nm: f64,
     /// Whether the torque it wanted was cut to the strength.
     pub saturated: bool,

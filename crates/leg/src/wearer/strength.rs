@@ -37,8 +37,8 @@
 //! from a deep squat impossible for anyone. So each curve's angle factor is held, outside its
 //! [`TRUSTED_RANGE_RAD`], at its value at the nearer edge, and never drops below
 //! [`ANGLE_FACTOR_FLOOR`] of the peak. With the defaults, at the deep squat: knee extension
-//! 0.557 of its 210 N m peak (117 N m), hip extension 0.820 of 207 N m (170 N m), ankle
-//! plantarflexion 0.946 of 122 N m at 30 deg of dorsiflexion (inside the range).
+//! 0.549 of its 210 N m peak (115 N m), hip extension 0.819 of 207 N m (170 N m), ankle
+//! plantarflexion 0.987 of 122 N m at 30 deg of dorsiflexion (inside the range).
 
 use crate::JointId;
 
@@ -103,10 +103,12 @@ impl BodyJoint {
     }
 
     fn trusted_range_rad(self) -> [f64; 2] {
-        TRUSTED_RANGE_RAD
-            .iter()
-            .find(|(j, _)| *j == self)
-            .map_or([f64::NEG_INFINITY, f64::INFINITY], |(_, r)| *r)
+        let index = match self {
+            BodyJoint::Hip => 0,
+            BodyJoint::Knee => 1,
+            BodyJoint::Ankle => 2,
+        };
+        TRUSTED_RANGE_RAD[index].1
     }
 }
 
@@ -184,10 +186,15 @@ const fn curve(c: [f64; 6]) -> Curve {
 impl Curve {
     /// The young men's curve of a joint and direction (Table 3, mean).
     pub fn young_men(joint: BodyJoint, direction: Direction) -> Curve {
-        YOUNG_MEN
-            .iter()
-            .find(|(j, d, _)| *j == joint && *d == direction)
-            .map_or(curve([0.0; 6]), |(_, _, c)| *c)
+        let row = match joint {
+            BodyJoint::Hip => 0,
+            BodyJoint::Knee => 2,
+            BodyJoint::Ankle => 4,
+        } + match direction {
+            Direction::Extension => 0,
+            Direction::Flexion => 1,
+        };
+        YOUNG_MEN[row].2
     }
 
     /// The angle factor `cos(C2 (phi - C3))` as published (no extrapolation rule).
@@ -201,13 +208,16 @@ impl Curve {
         let (c4, c5) = (self.c4, self.c5);
         let rational = (2.0 * c4 * c5 + w_rad_s * (c5 - 3.0 * c4))
             / (2.0 * c4 * c5 + w_rad_s * (2.0 * c5 - 4.0 * c4));
+        // The continued formula's pole on the lengthening side, if it has one.
+        let slope = 2.0 * c5 - 4.0 * c4;
+        let past_pole = slope > 0.0 && w_rad_s <= -2.0 * c4 * c5 / slope;
         let f = if w_rad_s >= 0.0 {
             rational
-        } else if rational > 0.0 {
-            (rational * (1.0 - self.c6 * w_rad_s)).min(ECCENTRIC_CAP)
-        } else {
-            // Past the pole of the continued formula: the plateau.
+        } else if past_pole || rational <= 0.0 {
+            // At and past the pole of the continued formula: the plateau.
             ECCENTRIC_CAP
+        } else {
+            (rational * (1.0 - self.c6 * w_rad_s)).min(ECCENTRIC_CAP)
         };
         if f.is_finite() { f.max(0.0) } else { 0.0 }
     }
@@ -344,14 +354,40 @@ mod tests {
         assert!((c.speed_factor(0.0) - 1.0).abs() < 1e-12);
         assert!((c.speed_factor(c.c4) - 0.75).abs() < 1e-12);
         assert!((c.speed_factor(c.c5) - 0.5).abs() < 1e-12);
-        // Lengthening: stronger than isometric, up to the cap, and never less as it speeds up.
+        // Lengthening: stronger than isometric, up to the cap, and never less as it speeds up,
+        // on every curve (the ankle's continued formula has its pole at -2.2 rad/s).
         assert!(c.speed_factor(-1.0) > 1.0);
-        let mut last = 1.0;
-        for k in 1..200 {
-            let f = c.speed_factor(-0.1 * k as f64);
-            assert!(f >= last - 1e-12 && f <= ECCENTRIC_CAP, "{k}: {f}");
-            last = f;
+        for (_, _, c) in YOUNG_MEN {
+            let mut last = 1.0;
+            for k in 1..400 {
+                let f = c.speed_factor(-0.1 * k as f64);
+                assert!(f >= last - 1e-12 && f <= ECCENTRIC_CAP, "{c:?} {k}: {f}");
+                last = f;
+            }
         }
+    }
+
+    #[test]
+    fn the_documented_deep_squat_strengths_are_the_codes() {
+        let s = Subject::default();
+        let at = |j, deg: f64| {
+            JointStrength::of(j, &s).max_torque_nm(Direction::Extension, deg.to_radians(), 0.0)
+        };
+        assert!(
+            (at(BodyJoint::Knee, 140.0) - 115.2).abs() < 0.1,
+            "{}",
+            at(BodyJoint::Knee, 140.0)
+        );
+        assert!(
+            (at(BodyJoint::Hip, 150.0) - 169.7).abs() < 0.1,
+            "{}",
+            at(BodyJoint::Hip, 150.0)
+        );
+        assert!(
+            (at(BodyJoint::Ankle, 30.0) - 120.7).abs() < 0.1,
+            "{}",
+            at(BodyJoint::Ankle, 30.0)
+        );
     }
 
     #[test]

@@ -68,14 +68,12 @@ impl EffortStats {
             if e.saturated {
                 self.saturated_s += dt_s;
             }
-            let ratio = if e.active_nm.abs() > 0.0 {
-                e.limit_nm / e.active_nm.abs()
-            } else if e.saturated {
-                0.0
-            } else {
-                f64::INFINITY
-            };
-            self.strength_margin = Some(self.strength_margin.map_or(ratio, |m| m.min(ratio)));
+            // Strength over what it wanted: under 1 when it was cut. A step that wants no
+            // torque sets no margin; a wearer that never wants any has none.
+            if e.wanted_nm != 0.0 {
+                let ratio = e.limit_nm / e.wanted_nm.abs();
+                self.strength_margin = Some(self.strength_margin.map_or(ratio, |m| m.min(ratio)));
+            }
         }
         if let Some(e) = error_rad {
             self.square_error_rad2 += e * e;

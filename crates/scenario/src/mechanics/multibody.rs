@@ -35,21 +35,30 @@ impl VentedBag {
     }
 }
 
-/// The vented bag of each of the file's actuators on `leg`.
-fn vented_bags(f: &ScenarioFile, leg: &Leg) -> Vec<VentedBag> {
-    f.actuators
-        .iter()
-        .filter_map(|a| {
-            Some(VentedBag {
-                joint: leg.joint(&a.joint).ok()?,
-                map: crate::theta_map(&a.joint)?,
-                surrogate: Actuator::default_calibrated(),
-            })
-        })
-        .collect()
+/// The vented bag of each of the file's actuators on `leg`; an actuator on a joint the leg
+/// does not have, or that has no actuator mount, is refused naming the field (as the assisting
+/// condition refuses it).
+fn vented_bags(f: &ScenarioFile, leg: &Leg) -> Result<Vec<VentedBag>, ScenarioError> {
+    let mut bags = Vec::with_capacity(f.actuators.len());
+    for (i, a) in f.actuators.iter().enumerate() {
+        let map = crate::theta_map(&a.joint).ok_or_else(|| ScenarioError::Invalid {
+            field: format!("actuators[{i}].joint"),
+            message: format!(
+                "no actuator mount on joint '{}' (there are: knee, ankle)",
+                a.joint
+            ),
+        })?;
+        bags.push(VentedBag {
+            joint: leg.joint(&a.joint)?,
+            map,
+            surrogate: Actuator::default_calibrated(),
+        });
+    }
+    Ok(bags)
 }
 
-/// Empty statistics for every joint of `leg`, each knowing its extension sense.
+/// Empty statistics for every joint of `leg`, each knowing its extension sense (a joint other
+/// than the shipped leg's hip, knee and ankle counts extension as raising its coordinate).
 fn effort_stats(leg: &Leg) -> Vec<EffortStats> {
     leg.joint_names()
         .iter()
@@ -237,7 +246,7 @@ impl Multibody {
             )?),
         };
         let vented = match condition {
-            Condition::ZeroTorque => vented_bags(f, &leg),
+            Condition::ZeroTorque => vented_bags(f, &leg)?,
             Condition::NoExo | Condition::Assist => Vec::new(),
         };
         let all_joints: Vec<JointId> = (0..leg.joint_names().len()).map(JointId).collect();
