@@ -65,6 +65,9 @@ pub struct TorqueAssist {
 
 const HOLD_SOLVE: Method = Method::bisection(40);
 
+/// The low-pass time constant of the holding mass before its change feeds forward, s.
+const HOLDING_FILTER_S: f64 = 0.3;
+
 impl TorqueAssist {
     /// The controller with the nets `net_a` (mass, angle -> pressure) and `net_b` (mass,
     /// pressure -> torque) as its model of the bag.
@@ -158,8 +161,12 @@ impl Controller for TorqueAssist {
         if command > top {
             self.out_of_reach_s += ctx.period_s;
         }
-        let feed_forward_kg = holding - self.last_holding_kg.unwrap_or(holding);
-        self.last_holding_kg = Some(holding);
+        // The holding mass follows the estimated posture, whose noise its difference would
+        // turn into flow: the feed-forward is the change of its low-passed value.
+        let last = self.last_holding_kg.unwrap_or(holding);
+        let smoothed = last + ctx.period_s / (HOLDING_FILTER_S + ctx.period_s) * (holding - last);
+        let feed_forward_kg = smoothed - last;
+        self.last_holding_kg = Some(smoothed);
         let per_kg = 1.0 / (self.density_kg_m3(a.estimate.p_gauge_pa) * ctx.period_s);
         let flow = self.config.gain_m3_s_per_nm * (command - predicted) + feed_forward_kg * per_kg;
         let e = command - a.estimate.torque_nm;
