@@ -19,7 +19,9 @@
 //!
 //! The run keeps the flow within what the bag can take (its top, counting the air in flight;
 //! the data's pressure floor) and the valve within its limits; the relief valve caps the
-//! pressure. The controller reports how long its command was out of reach.
+//! pressure. The controller reports how long its command was out of reach: above the torque
+//! its model gives at the nets' top or at the relief cap, whichever is lower
+//! (`command_out_of_reach_s`).
 
 use std::sync::Arc;
 
@@ -40,6 +42,8 @@ pub struct TorqueAssistConfig {
     pub gain_m3_s_per_nm: f64,
     /// How far ahead the posture and the mass are predicted, s (the valve's dead time).
     pub horizon_s: f64,
+    /// The relief valve's cap, gauge Pa: a command the bag cannot give under it is reported.
+    pub relief_gauge_pa: f64,
 }
 
 /// The controller; see the module docs.
@@ -157,8 +161,15 @@ impl Controller for TorqueAssist {
         let theta = posture[index];
         let predicted = self.torque_nm(a.estimate.mass_kg + a.in_flight_kg, theta)?;
         let holding = self.holding_mass_kg(command, theta)?;
-        let top = self.torque_nm(self.mass_range_kg[1], theta)?;
-        if command > top {
+        // What the bag can give here: at the nets' top, or at the relief valve's cap, whichever
+        // comes first.
+        let capped_kg = self.model.mass_at_pressure_kg(
+            theta,
+            self.config.relief_gauge_pa,
+            self.mass_range_kg[1],
+        )?;
+        let reach = self.torque_nm(capped_kg.min(self.mass_range_kg[1]), theta)?;
+        if command > reach {
             self.out_of_reach_s += ctx.period_s;
         }
         // The holding mass follows the estimated posture, whose noise its difference would

@@ -287,6 +287,7 @@ mod torque_assist {
             assist_ratio: 0.5,
             gain_m3_s_per_nm: 10.0 / 60_000.0,
             horizon_s: 0.2,
+            relief_gauge_pa: 72e3,
         };
         let (a, b) = (shipped("net_a.json"), shipped("net_b.json"));
         let mut knee = TorqueAssist::new(config, a.clone(), b.clone(), gas).unwrap();

@@ -53,3 +53,41 @@ fn the_reductions_are_about_zero_at_ratio_zero_and_grow_with_the_ratio() {
     let knee = &runs[2].1.actuators["knee"].controller;
     assert!(knee["peak_command_nm"] > 30.0, "{knee:?}");
 }
+
+#[test]
+fn a_relief_cap_under_the_pre_load_is_reported_and_the_reduction_falls() {
+    let run = |relief_kpa: f64| {
+        let mut s = Scenario::shipped("squat_assist_45kg").unwrap();
+        s.edit(|f| {
+            f.protocol.conditions = vec![Condition::NoExo, Condition::Assist];
+            for a in &mut f.actuators {
+                a.relief_kpa = softleg_units::Positive::new(relief_kpa).unwrap();
+            }
+        })
+        .unwrap();
+        let out = s.run_protocol(&mut softleg_scenario::Unobserved).unwrap();
+        out.main().summary.clone()
+    };
+    let (open, capped) = (run(72.0), run(10.0));
+    let knee = |s: &Summary| {
+        (
+            s.reductions["knee"].peak_extension_pct.unwrap(),
+            s.actuators["knee"].controller["command_out_of_reach_s"],
+            s.actuators["knee"].peak_pressure_kpa,
+        )
+    };
+    let ((r72, out72, p72), (r10, out10, p10)) = (knee(&open), knee(&capped));
+    println!(
+        "cap 72 kPa: reduction {r72:.1} %, out of reach {out72:.2} s, peak {p72:.1} kPa; \
+         cap 10 kPa: {r10:.1} %, {out10:.2} s, {p10:.1} kPa"
+    );
+    assert!(p10 < 11.0, "the cap holds the pressure: {p10} kPa");
+    assert!(
+        out10 > 2.0 && out10 > out72 + 2.0,
+        "reported: {out10} s against {out72} s"
+    );
+    assert!(
+        r10 < r72 - 20.0,
+        "the reduction falls: {r10} % against {r72} %"
+    );
+}

@@ -422,6 +422,7 @@ fn controller(
                     assist_ratio: spec.assist_ratio.get(),
                     gain_m3_s_per_nm: dm3_min_to_m3_s(spec.gain_dm3_min_per_nm.get()),
                     horizon_s: spec.horizon_s.get(),
+                    relief_gauge_pa: kpa_to_pa(a.relief_kpa.get()),
                 },
                 Arc::clone(&assets.net_a.net),
                 Arc::clone(&assets.net_b.net),
