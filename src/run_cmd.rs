@@ -183,11 +183,7 @@ fn write_outputs(
             .map(|a| a.joint.clone())
             .collect();
         if protocol.runs.len() > 1 {
-            let conditions: Vec<(&str, &softleg_scenario::Series)> = protocol
-                .runs
-                .iter()
-                .map(|(c, run)| (c.key(), &run.series))
-                .collect();
+            let conditions = protocol.series_by_condition();
             let leg_joints = ["ankle", "knee", "hip"].map(String::from);
             softleg_record::figure::write_run_png_with_conditions(
                 &png,

@@ -219,8 +219,19 @@ fn bad_scenarios_are_refused_with_the_field_named() {
             "fuzzy",
         ),
     ];
+    assert_files_refused(&dir, "bad", &cases);
+    assert_refused(&["run", "no/such/file.toml"], "no/such/file.toml");
+    // A flag's value is refused by its type, naming the flag.
+    assert_refused(
+        &["run", "scenarios/knee_45kg.toml", "--dt-s", "-1"],
+        "'--dt-s <DT_S>': must be > 0, got -1",
+    );
+}
+
+/// Writes each scenario text into `dir` and runs it: each must be refused with its message.
+fn assert_files_refused(dir: &std::path::Path, stem: &str, cases: &[(String, &str)]) {
     for (k, (text, expected)) in cases.iter().enumerate() {
-        let path = dir.join(format!("bad{k}.toml"));
+        let path = dir.join(format!("{stem}{k}.toml"));
         std::fs::write(&path, text).unwrap();
         assert_refused(
             &[
@@ -232,12 +243,6 @@ fn bad_scenarios_are_refused_with_the_field_named() {
             expected,
         );
     }
-    assert_refused(&["run", "no/such/file.toml"], "no/such/file.toml");
-    // A flag's value is refused by its type, naming the flag.
-    assert_refused(
-        &["run", "scenarios/knee_45kg.toml", "--dt-s", "-1"],
-        "'--dt-s <DT_S>': must be > 0, got -1",
-    );
 }
 
 #[test]
@@ -246,7 +251,7 @@ fn the_protocols_conditions_are_refused_with_the_field_named() {
     // The protocol: a condition twice, none, or one without the device for a wearer who does
     // not move by itself.
     let human = std::fs::read_to_string("scenarios/squat_human_45kg.toml").unwrap();
-    for (k, (text, expected)) in [
+    let cases = [
         (
             human.replace(
                 "conditions = [\"no-exo\", \"zero-torque\", \"assist\"]",
@@ -265,22 +270,8 @@ fn the_protocols_conditions_are_refused_with_the_field_named() {
             human.replace("kind = \"human\"", "kind = \"cooperative\""),
             "protocol.conditions: no-exo and zero-torque need the leg",
         ),
-    ]
-    .iter()
-    .enumerate()
-    {
-        let path = dir.join(format!("protocol{k}.toml"));
-        std::fs::write(&path, text).unwrap();
-        assert_refused(
-            &[
-                "run",
-                path.to_str().unwrap(),
-                "--out",
-                dir.to_str().unwrap(),
-            ],
-            expected,
-        );
-    }
+    ];
+    assert_files_refused(&dir, "protocol", &cases);
     assert_refused(
         &[
             "run",

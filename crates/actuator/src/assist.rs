@@ -53,7 +53,6 @@ pub struct TorqueAssist {
     /// The nets as the controller's model of its bag.
     model: Plant,
     gas: GasConditions,
-    count: OutOfBoxCount,
     /// The holding mass of the last period, kg.
     last_holding_kg: Option<f64>,
     /// Sum of squared (command - estimated torque), N^2 m^2, and samples.
@@ -99,7 +98,6 @@ impl TorqueAssist {
             config,
             model,
             gas,
-            count: OutOfBoxCount::default(),
             last_holding_kg: None,
             square_error: 0.0,
             samples: 0,
@@ -114,8 +112,11 @@ impl TorqueAssist {
         &self.config
     }
 
-    fn torque_nm(&mut self, mass_kg: f64, theta_rad: f64) -> Result<f64, ActuatorError> {
-        Ok(self.model.evaluate(mass_kg, theta_rad, &mut self.count)?.1)
+    /// The model's torque; its evaluations are the controller's model, not the plant's or the
+    /// estimator's, so they are not counted in the run's out-of-box figures.
+    fn torque_nm(&self, mass_kg: f64, theta_rad: f64) -> Result<f64, ActuatorError> {
+        let mut uncounted = OutOfBoxCount::default();
+        Ok(self.model.evaluate(mass_kg, theta_rad, &mut uncounted)?.1)
     }
 
     /// The mass at which the model gives `torque_nm` at `theta_rad`, within the nets' range.

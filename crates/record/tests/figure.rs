@@ -54,11 +54,7 @@ fn the_conditions_panel_carries_each_conditions_wearer_torque() {
     let protocol = scenario
         .run_protocol(&mut softleg_scenario::Unobserved)
         .unwrap();
-    let conditions: Vec<(&str, &softleg_scenario::Series)> = protocol
-        .runs
-        .iter()
-        .map(|(c, r)| (c.key(), &r.series))
-        .collect();
+    let conditions = protocol.series_by_condition();
     let joints = ["ankle", "knee", "hip"].map(String::from);
     let (merged, panels) =
         softleg_record::figure::with_conditions(&protocol.main().series, &conditions, &joints);

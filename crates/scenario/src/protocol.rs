@@ -142,6 +142,14 @@ impl ProtocolOutput {
     pub fn main(&self) -> &RunOutput {
         &self.runs[self.main].1
     }
+
+    /// Each condition's key (`no_exo`, ...) and its run's series, in the order run.
+    pub fn series_by_condition(&self) -> Vec<(&'static str, &crate::Series)> {
+        self.runs
+            .iter()
+            .map(|(c, r)| (c.key(), &r.series))
+            .collect()
+    }
 }
 
 impl Scenario {

@@ -15,7 +15,8 @@
 //!   state, and the state reaches it late. It never reads the device's torque.
 //! - `ff` is the internal model's torque for the intended movement: the inverse dynamics from
 //!   rest (gravity plus the mass matrix times the intended acceleration) of a copy of the leg
-//!   whose payload is off by [`HumanConfig::payload_estimate_factor`], evaluated once per
+//!   whose payload is off (the caller builds it; the scenario's `payload_estimate_factor`,
+//!   default 0.9), evaluated once per
 //!   [`HumanConfig::model_period_s`] at the middle of the period (its gravity torques every
 //!   period, its mass matrix every fourth). It leaves out the velocity terms; the feedback
 //!   takes them up.
@@ -134,8 +135,6 @@ pub struct HumanConfig {
     pub knee: HumanJoint,
     /// The hip's.
     pub hip: HumanJoint,
-    /// Its internal model's payload over the true one (default 0.9: 10 % light).
-    pub payload_estimate_factor: f64,
     /// How often the internal model is evaluated, s (the run's control period).
     pub model_period_s: f64,
     /// What it means to do.
@@ -153,8 +152,10 @@ struct Driven {
     integral: f64,
     /// The internal model's torque for this period, N m.
     ff_nm: f64,
-    /// This step's feedback acceleration, `kp e + kd e' + ki integral of e`, rad/s^2.
+    /// This step's feedback acceleration, `kp e + kd e' + ki integral of e`, rad/s^2, and the
+    /// delayed angle error it came from, rad.
     feedback_rad_s2: f64,
+    felt_error_rad: f64,
     /// The intent now (rad, rad/s).
     intent: (f64, f64),
     /// The last step's active torque and its limits.
@@ -219,6 +220,7 @@ impl Human {
                 integral: 0.0,
                 ff_nm: 0.0,
                 feedback_rad_s2: 0.0,
+                felt_error_rad: 0.0,
                 intent: (leg.q(id), 0.0),
                 active_nm: 0.0,
                 limits: Limits {
@@ -345,6 +347,7 @@ impl Wearer for Human {
             let (e, edot) = d.felt.front().copied().unwrap_or((0.0, 0.0));
             let g = d.settings.feedback;
             d.feedback_rad_s2 = g.kp_per_s2 * e + g.kd_per_s * edot + g.ki_per_s3 * d.integral;
+            d.felt_error_rad = e;
         }
         // The feedback asks for accelerations; the internal model's mass matrix turns them
         // into torques, so a joint's correction does not throw the others.
@@ -361,7 +364,7 @@ impl Wearer for Human {
             d.wanted_nm = wanted;
             d.saturated = d.active_nm != wanted;
             if !d.saturated {
-                d.integral += d.felt.front().map_or(0.0, |f| f.0) * dt_s;
+                d.integral += d.felt_error_rad * dt_s;
             }
             let k_tissue = d.settings.intrinsic.stiffness_nm_per_rad;
             leg.set_joint_spring(d.id, k_tissue, d.intent.0);

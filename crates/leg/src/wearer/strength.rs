@@ -40,8 +40,6 @@
 //! 0.549 of its 210 N m peak (115 N m), hip extension 0.819 of 207 N m (170 N m), ankle
 //! plantarflexion 0.987 of 122 N m at 30 deg of dorsiflexion (inside the range).
 
-use crate::JointId;
-
 /// Gravity in Anderson et al.'s normalisation (their torques are over `m g h` with this g).
 const NORMALISATION_G_M_S2: f64 = 9.81;
 
@@ -324,23 +322,6 @@ impl JointStrength {
                 max_nm: flexion,
             }
         }
-    }
-}
-
-/// The strength of every joint the wearer drives, by joint id.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Strength {
-    /// Each joint and its curves.
-    pub joints: Vec<(JointId, JointStrength)>,
-}
-
-impl Strength {
-    /// The strength of `joint`, if the wearer drives it with a muscle model.
-    pub fn of(&self, joint: JointId) -> Option<&JointStrength> {
-        self.joints
-            .iter()
-            .find(|(j, _)| *j == joint)
-            .map(|(_, s)| s)
     }
 }
 

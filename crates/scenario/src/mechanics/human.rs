@@ -91,7 +91,6 @@ pub(crate) fn wearer(
             ankle: joint(&h.ankle),
             knee: joint(&h.knee),
             hip: joint(&h.hip),
-            payload_estimate_factor: h.payload_estimate_factor.get(),
             model_period_s: f.control.period_s.get(),
             movement,
         },

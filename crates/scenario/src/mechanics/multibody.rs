@@ -374,10 +374,12 @@ impl Multibody {
         }
         // The protocol's figures cover the movement: from when the wearer starts it.
         let counted = time_s >= self.movement.map_or(0.0, |m| m.start_s) - 1e-9;
-        for (k, j) in self.all_joints.iter().enumerate() {
-            if !counted {
-                break;
-            }
+        let joints = if counted {
+            self.all_joints.as_slice()
+        } else {
+            &[]
+        };
+        for (k, j) in joints.iter().enumerate() {
             let wearer = self.wearer.torque_nm(&self.leg, *j);
             let dq = self.leg.q(*j) - all_q_before[k];
             self.effort[k].add(

@@ -12,6 +12,7 @@ use crate::ScenarioError;
 use crate::mechanics::Mechanics;
 use crate::observe::Observer;
 use crate::protocol::ConditionSummary;
+use crate::series::Series;
 use crate::summary::{ActuatorSummary, Event, Level, Provenance, Summary};
 
 /// The event of a completed run: the targets reached at `time_s` and held.
@@ -135,19 +136,27 @@ impl Simulation<'_> {
     /// With the human wearer: when the knee and the ankle were first within the band of the
     /// movement's final posture (the knee also past it on its extension stop, when that
     /// counts) for `hold_s` without a break, from the movement's end.
-    fn movement_completed_at_s(&self, m: &Movement) -> Option<f64> {
+    fn movement_completed_at_s(&self, m: &Movement, series: &Series) -> Option<f64> {
         let c = &self.scenario.file.completion;
         let tol = deg_to_rad(c.tolerance_deg.get());
         let (knee_to, ankle_to) = (m.knee_to_q_rad, m.ankle(m.end_s()).0);
         let leg = self.mechanics.leg()?;
-        let (knee, ankle) = (leg.joint("knee").ok()?, leg.joint("ankle").ok()?);
-        let stop = leg.limits(knee).map_or(f64::INFINITY, |[_, hi]| hi);
+        let stop = leg
+            .joint("knee")
+            .ok()
+            .and_then(|knee| leg.limits(knee))
+            .map_or(f64::INFINITY, |[_, hi]| hi);
+        // The series carries every joint's coordinate at each control sample.
+        let (time, knee, ankle) = (
+            series.column("time_s")?,
+            series.column("knee_q_rad")?,
+            series.column("ankle_q_rad")?,
+        );
         let mut window_start: Option<f64> = None;
-        for (t, q) in &self.leg_ticks {
-            let kq = q[knee.0];
+        for ((t, kq), aq) in time.iter().zip(&knee).zip(&ankle) {
             let knee_ok = (kq - knee_to).abs() <= tol
-                || (c.extension_stop_counts && kq > knee_to && kq >= stop - 1f64.to_radians());
-            let ok = *t >= m.end_s() - 1e-9 && knee_ok && (q[ankle.0] - ankle_to).abs() <= tol;
+                || (c.extension_stop_counts && *kq > knee_to && *kq >= stop - 1f64.to_radians());
+            let ok = *t >= m.end_s() - 1e-9 && knee_ok && (aq - ankle_to).abs() <= tol;
             if ok {
                 let start = *window_start.get_or_insert(*t);
                 if t - start >= c.hold_s.get() - 1e-9 {
@@ -161,7 +170,7 @@ impl Simulation<'_> {
     }
 
     /// The run's summary after `steps` physics steps in `wall_s` of wall time.
-    pub(super) fn summarize(&self, steps: u64, wall_s: f64) -> Summary {
+    pub(super) fn summarize(&self, steps: u64, wall_s: f64, series: &Series) -> Summary {
         let f = &self.scenario.file;
         let tol = deg_to_rad(f.completion.tolerance_deg.get());
         let movement = match &self.mechanics {
@@ -169,7 +178,7 @@ impl Simulation<'_> {
             Mechanics::ClosedForm(_) => None,
         };
         let completed_at = match &movement {
-            Some(m) => self.movement_completed_at_s(m),
+            Some(m) => self.movement_completed_at_s(m, series),
             None => self.completed_at_s(),
         };
         let condition = match &self.mechanics {

@@ -43,9 +43,6 @@ pub struct Simulation<'a> {
     emitted_per_channel: Vec<usize>,
     /// This period's signals of every actuator (kept to spare an allocation per period).
     signals: Vec<ActuatorSignals>,
-    /// Every joint's coordinate at each control sample (multibody), for the human wearer's
-    /// completion.
-    leg_ticks: Vec<(f64, Vec<f64>)>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -113,7 +110,6 @@ impl<'a> Simulation<'a> {
             emitted: 0,
             emitted_per_channel: vec![0; n],
             signals: vec![ActuatorSignals::default(); n],
-            leg_ticks: Vec::new(),
         })
     }
 
@@ -180,12 +176,6 @@ impl<'a> Simulation<'a> {
             self.control(t)?;
             self.frames(&mut frames, &mut wearer);
             self.mechanics.joint_row(&mut leg_row);
-            if let Some(leg) = self.mechanics.leg() {
-                let q = (0..leg_joints.len())
-                    .map(|j| leg.q(softleg_leg::JointId(j)))
-                    .collect();
-                self.leg_ticks.push((t, q));
-            }
             series::row(t, &frames, &leg_row, &mut row);
             series.push(&row).map_err(|len| ScenarioError::Diverged {
                 time_s: t,
@@ -220,7 +210,7 @@ impl<'a> Simulation<'a> {
             }
         }
         let wall_s = clock.elapsed().as_secs_f64();
-        let summary = self.summarize(steps, wall_s);
+        let summary = self.summarize(steps, wall_s, &series);
         self.emit_events(observer)?;
         // The completion is known only now.
         let end_s = ticks as f64 * period;
