@@ -128,7 +128,7 @@ fn the_same_scenario_gives_byte_identical_series_and_summaries() {
     for d in &dirs {
         let o = softleg(&[
             "run",
-            "scenarios/squat_to_stand_45kg.toml",
+            "scenarios/squat_to_stand_pid_45kg.toml",
             "--load",
             "closed-form",
             "--out",
@@ -137,12 +137,12 @@ fn the_same_scenario_gives_byte_identical_series_and_summaries() {
         assert!(o.status.success());
     }
     let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
-    let csv = "squat_to_stand_45kg.csv";
+    let csv = "squat_to_stand_pid_45kg.csv";
     assert_eq!(read(&dirs[0], csv), read(&dirs[1], csv));
     // The summaries differ only in the wall time.
     let strip = |d: &std::path::Path| {
         let mut v: Value =
-            serde_json::from_str(&read(d, "squat_to_stand_45kg.summary.json")).unwrap();
+            serde_json::from_str(&read(d, "squat_to_stand_pid_45kg.summary.json")).unwrap();
         v["wall_s"] = Value::Null;
         v
     };
@@ -275,7 +275,7 @@ fn the_protocols_conditions_are_refused_with_the_field_named() {
     assert_refused(
         &[
             "run",
-            "scenarios/squat_to_stand_45kg.toml",
+            "scenarios/squat_to_stand_pid_45kg.toml",
             "--conditions",
             "no-exo",
         ],
@@ -332,8 +332,8 @@ fn multibody_squat_to_stand_completes_with_the_45_kg_payload() {
     // On the Rapier leg, both actuators under estimated feedback, the wearer balancing at the
     // hip and assisting on the actuated joints.
     let s = run(
-        &["scenarios/squat_to_stand_45kg.toml"],
-        "squat_to_stand_45kg",
+        &["scenarios/squat_to_stand_pid_45kg.toml"],
+        "squat_to_stand_pid_45kg",
         "sts-mb",
     );
     assert_eq!(s["load"], "multibody");
@@ -355,11 +355,11 @@ fn multibody_squat_to_stand_completes_with_the_45_kg_payload() {
     // The same with the true angle fed back ends within 2 deg.
     let m = run(
         &[
-            "scenarios/squat_to_stand_45kg.toml",
+            "scenarios/squat_to_stand_pid_45kg.toml",
             "--feedback",
             "measured",
         ],
-        "squat_to_stand_45kg",
+        "squat_to_stand_pid_45kg",
         "sts-mb-meas",
     );
     assert_eq!(m["completed"], Value::Bool(true));

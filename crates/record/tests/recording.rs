@@ -13,7 +13,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn record(path: &std::path::Path) -> softleg_scenario::RunOutput {
-    let scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let scenario = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
     let mut recorder = RrdRecorder::to_file(path, RecordConfig::default()).unwrap();
     let out = scenario.run_observed(&mut recorder).unwrap();
     recorder.close().unwrap();

@@ -10,7 +10,7 @@ fn run(c: &mut Criterion) {
     group.sample_size(20);
     for (name, load) in [
         ("knee_45kg", LoadMode::Multibody),
-        ("squat_to_stand_45kg", LoadMode::Multibody),
+        ("squat_to_stand_pid_45kg", LoadMode::Multibody),
         ("knee_45kg", LoadMode::ClosedForm),
     ] {
         let mut scenario = Scenario::shipped(name).unwrap();
@@ -18,16 +18,16 @@ fn run(c: &mut Criterion) {
         let label = format!("{name}/{load:?}");
         group.bench_function(label, |b| b.iter(|| scenario.run().unwrap()));
     }
-    // The human wearer, each condition of the protocol on its own, 16 s.
+    // The human wearer under torque assistance, each condition of the protocol on its own, 16 s.
     for condition in [Condition::NoExo, Condition::ZeroTorque, Condition::Assist] {
-        let mut scenario = Scenario::shipped("squat_human_45kg").unwrap();
+        let mut scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
         scenario
             .edit(|f| {
                 f.duration_s = Positive::constant(16.0);
                 f.protocol.conditions = vec![condition];
             })
             .unwrap();
-        let label = format!("squat_human_45kg/{}", condition.key());
+        let label = format!("squat_to_stand_45kg/{}", condition.key());
         group.bench_function(label, |b| {
             b.iter(|| {
                 scenario

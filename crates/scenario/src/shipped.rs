@@ -20,12 +20,16 @@ pub const SCENARIOS: [(&str, &str); 6] = [
         include_str!("../../../scenarios/squat_to_stand_45kg.toml"),
     ),
     (
+        "squat_cycles_45kg",
+        include_str!("../../../scenarios/squat_cycles_45kg.toml"),
+    ),
+    (
         "squat_human_45kg",
         include_str!("../../../scenarios/squat_human_45kg.toml"),
     ),
     (
-        "squat_assist_45kg",
-        include_str!("../../../scenarios/squat_assist_45kg.toml"),
+        "squat_to_stand_pid_45kg",
+        include_str!("../../../scenarios/squat_to_stand_pid_45kg.toml"),
     ),
     (
         "knee_45kg",
@@ -34,10 +38,6 @@ pub const SCENARIOS: [(&str, &str); 6] = [
     (
         "ankle_45kg",
         include_str!("../../../scenarios/ankle_45kg.toml"),
-    ),
-    (
-        "squat_cycles_45kg",
-        include_str!("../../../scenarios/squat_cycles_45kg.toml"),
     ),
 ];
 

@@ -167,7 +167,7 @@ actuator_metrics! {
     /// Air at the start, g.
     air_initial_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.initial_kg);
     /// Air the valve brought in, g.
-    air_supplied_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.supplied_kg);
+    air_supplied_g: f64, unit = "g", table = true, |r| kg_to_g(r.ledger.supplied_kg);
     /// Air the valve drew out, g.
     air_drawn_g: f64, unit = "g", table = false, |r| kg_to_g(r.ledger.drawn_kg);
     /// Air the relief valve let out, g.

@@ -7,7 +7,7 @@ use softleg_scenario::{Condition, Scenario, Summary};
 use softleg_units::NonNegative;
 
 fn at_ratio(ratio: f64) -> Summary {
-    let mut s = Scenario::shipped("squat_assist_45kg").unwrap();
+    let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
     s.edit(|f| {
         f.protocol.conditions = vec![Condition::NoExo, Condition::Assist];
         for a in &mut f.actuators {
@@ -57,7 +57,7 @@ fn the_reductions_are_about_zero_at_ratio_zero_and_grow_with_the_ratio() {
 #[test]
 fn a_relief_cap_under_the_pre_load_is_reported_and_the_reduction_falls() {
     let run = |relief_kpa: f64| {
-        let mut s = Scenario::shipped("squat_assist_45kg").unwrap();
+        let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
         s.edit(|f| {
             f.protocol.conditions = vec![Condition::NoExo, Condition::Assist];
             for a in &mut f.actuators {

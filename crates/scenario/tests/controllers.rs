@@ -35,7 +35,7 @@ impl Controller for Watching {
 }
 
 fn squat_knee_pid() -> PidController {
-    // scenarios/squat_to_stand_45kg.toml's knee gains, in SI.
+    // scenarios/squat_to_stand_pid_45kg.toml's knee gains, in SI.
     let per_deg = dm3_min_to_m3_s(1.0) / 1f64.to_radians();
     let gain = |g: f64| NonNegative::new(g * per_deg).unwrap();
     PidController::new(PidGains {
@@ -50,7 +50,7 @@ fn squat_knee_pid() -> PidController {
 
 #[test]
 fn a_controller_sees_every_actuator_once_a_period_and_the_same_pid_changes_nothing() {
-    let scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let scenario = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
     let assets = scenario.assets().unwrap();
     let plain = Simulation::new(&scenario, &assets)
         .unwrap()
@@ -173,7 +173,7 @@ impl Controller for Probing {
 
 #[test]
 fn the_statics_model_gives_the_papers_loads_with_near_massless_segments() {
-    let mut scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let mut scenario = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
     scenario
         .edit(|f| f.physics.segments = softleg_scenario::file::Segments::NearMassless)
         .unwrap();

@@ -9,7 +9,7 @@ use softleg_units::Positive;
 #[test]
 fn halving_the_physics_step_changes_the_squat_to_stand_by_less_than_the_bounds() {
     let run = |dt: f64| {
-        let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
+        let mut s = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
         s.edit(|f| f.physics.dt_s = Positive::new(dt).unwrap())
             .unwrap();
         s.run().unwrap()

@@ -43,7 +43,7 @@ impl Observer for Tally {
 
 #[test]
 fn a_recorder_sees_every_period_every_event_and_the_summarys_numbers() {
-    let s = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let s = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
     let mut tally = Tally::default();
     let out = s.run_observed(&mut tally).unwrap();
     assert_eq!(tally.starts, 1);

@@ -54,7 +54,7 @@ fn the_backward_difference_form_changes_the_ankle_run_by_little() {
 fn on_the_leg_the_surrogate_plant_stands_up_with_either_feedback() {
     // The harder test: the physical surrogate on the Rapier leg, the nets only estimating,
     // through the bench's own flow meter and gauge (the default sensors, seed 0).
-    let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    let mut s = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
     s.edit(|f| f.plant = PlantKind::Bench).unwrap();
     s.edit(|f| f.feedback = Feedback::Measured).unwrap();
     let out = s.run().unwrap();

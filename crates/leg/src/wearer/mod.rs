@@ -24,7 +24,9 @@ pub mod strength;
 
 pub use balance::{Balance, HipTarget};
 pub use cooperative::{Cooperative, CooperativeConfig, CouplingServo};
-pub use human::{FeedbackGains, Human, HumanConfig, HumanJoint, Intrinsic, Movement};
+pub use human::{
+    FeedbackGains, Human, HumanConfig, HumanJoint, Intrinsic, Movement, MovementError,
+};
 
 use crate::{JointId, Leg};
 

@@ -8,24 +8,23 @@ use softleg_leg::{Leg, LegConfig, LegDescription, ThetaMap};
 use softleg_units::Positive;
 
 use crate::ScenarioError;
-use crate::file::{HumanJointSpec, ScenarioFile};
+use crate::file::{CommandSpec, HumanJointSpec, ScenarioFile};
 
-/// The wearer's intended movement: the knee from its actuator's start angle to its command's
-/// target (or the ankle's, through the paper's coupling), minimum-jerk over `wearer.movement_s`
-/// from `wearer.human.movement_start_s`. The same in every condition of the protocol.
+/// The wearer's intended movement, the same in every condition of the protocol. From the
+/// knee's actuator command (or the ankle's, through the paper's coupling): a step or a ramp
+/// makes one minimum-jerk segment from the actuator's start angle to the command's target over
+/// `wearer.movement_s` from `wearer.human.movement_start_s`; waypoints make a segment between
+/// each point and the next, from the start angle at time zero (the two `wearer` keys do not
+/// apply to them).
 pub(crate) fn movement(f: &ScenarioFile) -> Result<Movement, ScenarioError> {
     let own = |joint: &str| {
         f.actuators
             .iter()
-            .find(|a| a.joint == joint)
-            .and_then(|a| a.command.own_target().map(|(t, _)| (a.start_deg.get(), t)))
+            .find(|a| a.joint == joint && a.command.own_target().is_some())
     };
-    let (from_deg, to_deg) = match (own("knee"), own("ankle")) {
-        (Some(k), _) => k,
-        (None, Some((a0, a1))) => (
-            Coupling::KneeFollowsAnkle.follower_deg(a0),
-            Coupling::KneeFollowsAnkle.follower_deg(a1),
-        ),
+    let (actuator, to_knee): (_, fn(f64) -> f64) = match (own("knee"), own("ankle")) {
+        (Some(k), _) => (k, |deg| deg),
+        (None, Some(a)) => (a, |deg| Coupling::KneeFollowsAnkle.follower_deg(deg)),
         (None, None) => {
             return Err(ScenarioError::Invalid {
                 field: "wearer.kind".into(),
@@ -35,11 +34,29 @@ pub(crate) fn movement(f: &ScenarioFile) -> Result<Movement, ScenarioError> {
             });
         }
     };
-    Ok(Movement {
-        knee_from_q_rad: ThetaMap::KNEE.q(from_deg.to_radians()),
-        knee_to_q_rad: ThetaMap::KNEE.q(to_deg.to_radians()),
-        start_s: f.wearer.human.movement_start_s.get(),
-        duration_s: f.wearer.movement_s.get(),
+    let q = |deg: f64| ThetaMap::KNEE.q(to_knee(deg).to_radians());
+    let start_deg = actuator.start_deg.get();
+    let points = match &actuator.command {
+        CommandSpec::Waypoints { points } => {
+            let mut knee: Vec<(f64, f64)> = Vec::with_capacity(points.points().len() + 1);
+            if points.points().first().is_some_and(|&(t, _)| t > 0.0) {
+                knee.push((0.0, q(start_deg)));
+            }
+            knee.extend(points.points().iter().map(|&(t, deg)| (t, q(deg))));
+            knee
+        }
+        other => {
+            let target_deg = other.own_target().map_or(start_deg, |(t, _)| t);
+            let start_s = f.wearer.human.movement_start_s.get();
+            vec![
+                (start_s, q(start_deg)),
+                (start_s + f.wearer.movement_s.get(), q(target_deg)),
+            ]
+        }
+    };
+    Movement::through(points).map_err(|e| ScenarioError::Invalid {
+        field: "wearer.movement_s".into(),
+        message: e.to_string(),
     })
 }
 

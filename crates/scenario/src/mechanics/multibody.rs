@@ -6,7 +6,7 @@ use softleg_actuator::{ActuatorError, Statics};
 use softleg_bench::Actuator;
 use softleg_leg::paper::Coupling;
 use softleg_leg::wearer::strength::BodyJoint;
-use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Servo, Wearer};
+use softleg_leg::wearer::{Balance, Cooperative, CooperativeConfig, Movement, Servo, Wearer};
 use softleg_leg::{JointId, Leg, LegConfig, LegDescription, LegError, ThetaMap};
 use softleg_plugin::JointTorque;
 
@@ -211,7 +211,7 @@ impl Multibody {
         }
         let (knee_deg, ankle_deg) = match &movement {
             Some(m) => {
-                let knee = ThetaMap::KNEE.theta(m.knee_from_q_rad).to_degrees();
+                let knee = ThetaMap::KNEE.theta(m.start_q_rad()).to_degrees();
                 (knee, Coupling::AnkleFollowsKnee.follower_deg(knee))
             }
             None => start_posture_deg(channels),
@@ -229,7 +229,7 @@ impl Multibody {
         }
         let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
         let w = &f.wearer;
-        let wearer: Box<dyn Wearer> = match (w.kind, movement) {
+        let wearer: Box<dyn Wearer> = match (w.kind, movement.clone()) {
             (WearerKind::Human, Some(m)) => {
                 Box::new(human::wearer(f, &description, &config, &mut leg, m)?)
             }
@@ -373,7 +373,7 @@ impl Multibody {
             self.device_nm[j.0] += tau;
         }
         // The protocol's figures cover the movement: from when the wearer starts it.
-        let counted = time_s >= self.movement.map_or(0.0, |m| m.start_s) - 1e-9;
+        let counted = time_s >= self.movement.as_ref().map_or(0.0, Movement::start_s) - 1e-9;
         let joints = if counted {
             self.all_joints.as_slice()
         } else {

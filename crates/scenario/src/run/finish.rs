@@ -139,7 +139,7 @@ impl Simulation<'_> {
     fn movement_completed_at_s(&self, m: &Movement, series: &Series) -> Option<f64> {
         let c = &self.scenario.file.completion;
         let tol = deg_to_rad(c.tolerance_deg.get());
-        let (knee_to, ankle_to) = (m.knee_to_q_rad, m.ankle(m.end_s()).0);
+        let (knee_to, ankle_to) = (m.end_q_rad(), m.ankle(m.end_s()).0);
         let leg = self.mechanics.leg()?;
         let stop = leg
             .joint("knee")
@@ -174,7 +174,7 @@ impl Simulation<'_> {
         let f = &self.scenario.file;
         let tol = deg_to_rad(f.completion.tolerance_deg.get());
         let movement = match &self.mechanics {
-            Mechanics::Multibody(m) => m.movement,
+            Mechanics::Multibody(m) => m.movement.clone(),
             Mechanics::ClosedForm(_) => None,
         };
         let completed_at = match &movement {
