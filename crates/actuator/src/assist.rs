@@ -66,7 +66,9 @@ pub struct TorqueAssist {
     mass_range_kg: [f64; 2],
 }
 
-const HOLD_SOLVE: Method = Method::bisection(40);
+/// The holding mass to 2^-20 of the nets' mass range (about 8 micrograms on the shipped nets,
+/// a thousandth of the estimator's noise); 40 halvings, to 1e-14 kg, cost a sixth of a run.
+const HOLD_SOLVE: Method = Method::bisection(20);
 
 /// The low-pass time constant of the holding mass before its change feeds forward, s.
 const HOLDING_FILTER_S: f64 = 0.3;
