@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use softleg_sweep::{Key, Shard, Sweep, Table, largest_payloads};
+use softleg_sweep::{Heaviest, Key, Shard, Sweep, Table, cap_summaries, largest_payloads};
 use softleg_units::format::{plain, plain_cell};
 
 #[derive(Debug, Args)]
@@ -55,7 +55,10 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         shard,
         args.threads,
         args.rrd,
-        &|done, _| bar.set_position(done as u64),
+        &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
     )?;
     bar.finish_and_clear();
     let rate = if report.wall_s > 0.0 {
@@ -70,8 +73,13 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     } else {
         Vec::new()
     };
+    let baselines = if sweep.protocol.is_some() {
+        format!(" and {} no-exo baselines", report.baselines_ran)
+    } else {
+        String::new()
+    };
     outln!(
-        "{}: {} points{}; ran {} in {} s ({} runs/s), {} already done; wrote {}",
+        "{}: {} points{}; ran {}{baselines} in {} s ({} points/s), {} already done; wrote {}",
         args.sweep.display(),
         sweep.points.len(),
         if shard.count > 1 {
@@ -148,8 +156,28 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
         count("not completed"),
         count("error"),
     )?;
+    let per_cap = cap_summaries(table);
     let caps = largest_payloads(table);
-    if !caps.is_empty() {
+    if !per_cap.is_empty() {
+        let say = |h: &Heaviest| {
+            let payload = h
+                .payload_kg
+                .map_or("none".to_string(), |p| format!("{} kg", plain(p, 6)));
+            match &h.limiting_joint {
+                Some(j) => format!("{payload} ({j} limits)"),
+                None => payload,
+            }
+        };
+        outln!("heaviest payload the wearer stands up with, at each pressure cap:")?;
+        for c in &per_cap {
+            outln!(
+                "  cap {} kPa: with the device {}; without it {}",
+                plain_cell(&c.cap_kpa),
+                say(&c.with_device),
+                say(&c.without_device)
+            )?;
+        }
+    } else if !caps.is_empty() {
         outln!("largest payload lifted (completed) at each pressure cap:")?;
         for (cap, best) in &caps {
             outln!(

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use std::num::NonZeroUsize;
 
 use softleg_scenario::file::from_toml;
-use softleg_scenario::{Scenario, sha256_hex, shipped};
+use softleg_scenario::{Condition, Scenario, sha256_hex, shipped};
 use softleg_units::Finite;
 
 use crate::SweepError;
@@ -54,8 +54,37 @@ pub struct Point {
     pub index: usize,
     /// `(axis, value)` in axis order.
     pub params: Vec<(String, toml::Value)>,
-    /// The scenario with the values applied.
+    /// The scenario with the values applied (in a protocol sweep, set to run the device's
+    /// condition only).
     pub scenario: Scenario,
+    /// In a protocol sweep, the index into [`Sweep::baselines`] of the no-exo run this point
+    /// is measured against.
+    pub baseline: Option<usize>,
+}
+
+/// The no-exo run of a protocol sweep: the person without the device, run once for every
+/// combination of the axes that change the person (the payload, ...) and shared by all the
+/// points that differ only in the device ([`device_only`] axes, such as the relief cap).
+#[derive(Debug, Clone)]
+pub struct Baseline {
+    /// Position in [`Sweep::baselines`].
+    pub index: usize,
+    /// The values of the axes that are not device-only, in axis order.
+    pub params: Vec<(String, toml::Value)>,
+    /// The scenario, set to run no-exo only.
+    pub scenario: Scenario,
+}
+
+/// Whether an axis changes only the device, so that the no-exo run does not depend on it: the
+/// relief cap, anything under `actuators`, `nets` or `sensors`, the feedback, the plant and
+/// the sensors' seed (no device is worn in no-exo).
+pub fn device_only(axis: &str) -> bool {
+    let head = axis.split('.').next().unwrap_or(axis);
+    axis == "pressure_cap_kpa"
+        || matches!(
+            head,
+            "actuators" | "nets" | "sensors" | "feedback" | "plant" | "seed"
+        )
 }
 
 /// A parsed sweep: the file, its hash, its base scenario and the grid.
@@ -71,6 +100,35 @@ pub struct Sweep {
     pub axes: Vec<String>,
     /// Every point, in grid order.
     pub points: Vec<Point>,
+    /// The condition each point runs when the base scenario's `[protocol]` has no-exo and a
+    /// condition with the device: assist if it is listed, else zero-torque. `None`: every
+    /// point runs its scenario as it is, with no baseline.
+    pub protocol: Option<Condition>,
+    /// The no-exo runs of a protocol sweep, one per combination of the axes that are not
+    /// device-only, in the order of their first point.
+    pub baselines: Vec<Baseline>,
+}
+
+/// The device's condition a sweep's points run, when the base scenario's protocol measures it
+/// against no-exo.
+fn protocol_condition(base: &Scenario) -> Option<Condition> {
+    let c = &base.file().protocol.conditions;
+    if !c.contains(&Condition::NoExo) {
+        return None;
+    }
+    [Condition::Assist, Condition::ZeroTorque]
+        .into_iter()
+        .find(|x| c.contains(x))
+}
+
+/// The scenario set to run one condition only.
+fn only(
+    scenario: &Scenario,
+    condition: Condition,
+) -> Result<Scenario, softleg_scenario::ScenarioError> {
+    let mut s = scenario.clone();
+    s.edit(|f| f.protocol.conditions = vec![condition])?;
+    Ok(s)
 }
 
 fn axis_values(name: &str, value: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
@@ -232,13 +290,27 @@ impl Sweep {
                 message: "names no axis".into(),
             });
         }
+        if let Some(name) = file
+            .axes
+            .keys()
+            .find(|k| k.split('.').next() == Some("protocol"))
+        {
+            return Err(SweepError::Invalid {
+                field: format!("axes.{name}"),
+                message: "a sweep runs the base scenario's protocol: its conditions are the \
+                          base scenario's, not an axis"
+                    .into(),
+            });
+        }
         let axes: Vec<(String, Vec<toml::Value>)> = file
             .axes
             .iter()
             .map(|(name, v)| Ok((name.clone(), axis_values(name, v)?)))
             .collect::<Result<_, SweepError>>()?;
         let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+        let protocol = protocol_condition(&base);
         let mut points = Vec::with_capacity(total);
+        let mut baselines: Vec<Baseline> = Vec::new();
         for index in 0..total {
             // Mixed-radix digits, the first axis slowest.
             let mut rest = index;
@@ -272,10 +344,19 @@ impl Sweep {
                     .map_err(point)?;
             // The point's provenance is the base file's (the axes are in the sweep's hash).
             scenario.source_sha256 = base.source_sha256.clone();
+            let baseline = match protocol {
+                Some(condition) => {
+                    let b = baseline_for(&mut baselines, &params, &scenario).map_err(point)?;
+                    scenario = only(&scenario, condition).map_err(point)?;
+                    Some(b)
+                }
+                None => None,
+            };
             points.push(Point {
                 index,
                 params,
                 scenario,
+                baseline,
             });
         }
         Ok(Sweep {
@@ -284,8 +365,34 @@ impl Sweep {
             file,
             base,
             points,
+            protocol,
+            baselines,
         })
     }
+}
+
+/// The index of the baseline of a point with `params` (made from its scenario when it is the
+/// first point of its kind).
+fn baseline_for(
+    baselines: &mut Vec<Baseline>,
+    params: &[(String, toml::Value)],
+    scenario: &Scenario,
+) -> Result<usize, softleg_scenario::ScenarioError> {
+    let person: Vec<(String, toml::Value)> = params
+        .iter()
+        .filter(|(axis, _)| !device_only(axis))
+        .cloned()
+        .collect();
+    if let Some(b) = baselines.iter().find(|b| b.params == person) {
+        return Ok(b.index);
+    }
+    let index = baselines.len();
+    baselines.push(Baseline {
+        index,
+        params: person,
+        scenario: only(scenario, Condition::NoExo)?,
+    });
+    Ok(index)
 }
 
 /// `a = 1, b = 2`.

@@ -17,8 +17,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-pub use grid::{AxisSpec, Point, Sweep, SweepFile, describe};
-pub use table::{Outcome, Row, Table, largest_payloads};
+pub use grid::{AxisSpec, Baseline, Point, Sweep, SweepFile, describe, device_only};
+pub use table::{
+    BaselineResult, CapSummary, Heaviest, Outcome, Row, Table, WEARER_JOINTS, cap_summaries,
+    largest_payloads, protocol_columns, run_baseline,
+};
 
 /// What can go wrong with a sweep.
 #[derive(Debug, thiserror::Error)]
@@ -235,6 +238,9 @@ pub struct Report {
     pub ran: usize,
     /// Runs skipped because their rows were already there.
     pub skipped: usize,
+    /// No-exo baseline runs made now (a protocol sweep): one per combination of the axes that
+    /// are not device-only among the points run now, whatever the number of caps.
+    pub baselines_ran: usize,
     /// Wall time of the runs made now, s.
     pub wall_s: f64,
     /// The shard's table, in grid order.
@@ -242,7 +248,9 @@ pub struct Report {
 }
 
 /// Runs one shard of a sweep into `dir`, on `threads` threads (0: all cores). `progress` is
-/// called after each run with (done, total).
+/// called after each run with (done, total). In a protocol sweep the no-exo baselines that
+/// the shard's remaining points need run first, each once (they are not stored: a resumed or
+/// sharded sweep runs again those its points need).
 pub fn run_sweep(
     sweep: &Sweep,
     dir: &Path,
@@ -262,7 +270,13 @@ pub fn run_sweep(
         .iter()
         .filter(|p| shard.has(p.index) && !done.contains(&p.index))
         .collect();
-    let total = todo.len();
+    let needed: Vec<usize> = todo
+        .iter()
+        .filter_map(|p| p.baseline)
+        .collect::<std::collections::BTreeSet<usize>>()
+        .into_iter()
+        .collect();
+    let total = todo.len() + needed.len();
     // Rewrite what is there (complete lines only), then append each run as it finishes.
     existing.write(&results)?;
     let file = std::fs::OpenOptions::new()
@@ -275,9 +289,23 @@ pub fn run_sweep(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
+    let baselines: Vec<(usize, BaselineResult)> = pool.install(|| {
+        needed
+            .par_iter()
+            .map(|&b| {
+                let result = run_baseline(&sweep.baselines[b]);
+                progress(finished.fetch_add(1, Ordering::Relaxed) + 1, total);
+                (b, result)
+            })
+            .collect()
+    });
+    let baseline_of = |point: &Point| {
+        let b = point.baseline?;
+        baselines.iter().find(|(k, _)| *k == b).map(|(_, r)| r)
+    };
     let outcome: Result<(), SweepError> = pool.install(|| {
         todo.par_iter().try_for_each(|point| {
-            let row = Row::run(point, dir, rrd, &columns);
+            let row = Row::run(point, baseline_of(point), dir, rrd, &columns);
             let line = row.to_line(&columns);
             {
                 let mut f = file.lock().map_err(|_| SweepError::Poisoned {
@@ -296,8 +324,9 @@ pub fn run_sweep(
     let table = Table::read(&results, &columns)?;
     table.write(&results)?;
     Ok(Report {
-        ran: total,
+        ran: todo.len(),
         skipped: done.len(),
+        baselines_ran: needed.len(),
         wall_s,
         table,
     })

@@ -4,9 +4,50 @@ use softleg_units::toml_file::one_line;
 use std::path::Path;
 
 use softleg_scenario::summary::{ACTUATOR_METRICS, Cell, RUN_METRICS};
-use softleg_scenario::{Summary, Unobserved};
+use softleg_scenario::{ConditionSummary, RunOutput, Scenario, Summary, Unobserved};
+use softleg_scenario::{observe::Observer, protocol::reductions};
 
-use crate::{Point, Sweep, SweepError, io};
+use crate::{Baseline, Point, Sweep, SweepError, io};
+
+/// The joints the human wearer drives, whose effort a protocol sweep's table reports.
+pub const WEARER_JOINTS: [&str; 3] = ["ankle", "knee", "hip"];
+
+/// The no-exo figures of a baseline run, or why it failed.
+pub type BaselineResult = Result<ConditionSummary, String>;
+
+/// Runs a scenario; in a protocol sweep through the protocol (one condition), so that its
+/// summary carries the condition's figures.
+fn run_one<O: Observer + ?Sized>(
+    scenario: &Scenario,
+    protocol: bool,
+    observer: &mut O,
+) -> Result<RunOutput, String> {
+    if protocol {
+        let mut out = scenario.run_protocol(observer).map_err(|e| one_line(&e))?;
+        let main = out.main;
+        Ok(out.runs.swap_remove(main).1)
+    } else {
+        scenario.run_observed(observer).map_err(|e| one_line(&e))
+    }
+}
+
+/// Runs a baseline: the person's figures without the device.
+pub fn run_baseline(baseline: &Baseline) -> BaselineResult {
+    let out = run_one(&baseline.scenario, true, &mut Unobserved)?;
+    out.summary
+        .condition
+        .ok_or_else(|| "the no-exo run has no figures of the wearer's effort".to_string())
+}
+
+/// The smallest strength margin over the joints, and its joint.
+fn weakest(c: &ConditionSummary) -> (Option<f64>, Option<String>) {
+    let margin = c
+        .joints
+        .values()
+        .filter_map(|j| j.strength_margin)
+        .min_by(f64::total_cmp);
+    (margin, c.limiting_joint.clone())
+}
 
 /// How one run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,25 +106,27 @@ fn value_cell(v: &toml::Value) -> String {
 }
 
 impl Row {
-    /// Runs a point and makes its row (an error becomes a row, not a failed batch).
-    pub fn run(point: &Point, dir: &Path, rrd: bool, columns: &[String]) -> Row {
+    /// Runs a point and makes its row (an error becomes a row, not a failed batch). In a
+    /// protocol sweep, `baseline` is the no-exo run of the point's payload.
+    pub fn run(
+        point: &Point,
+        baseline: Option<&BaselineResult>,
+        dir: &Path,
+        rrd: bool,
+        columns: &[String],
+    ) -> Row {
+        let protocol = point.baseline.is_some();
         let result = if rrd {
             let path = dir.join(format!("run_{:05}.rrd", point.index));
             softleg_record::RrdRecorder::to_file(&path, softleg_record::RecordConfig::default())
                 .map_err(|e| one_line(&e))
                 .and_then(|mut rec| {
-                    let out = point
-                        .scenario
-                        .run_observed(&mut rec)
-                        .map_err(|e| one_line(&e));
+                    let out = run_one(&point.scenario, protocol, &mut rec);
                     rec.close().map_err(|e| one_line(&e))?;
                     out
                 })
         } else {
-            point
-                .scenario
-                .run_observed(&mut Unobserved)
-                .map_err(|e| one_line(&e))
+            run_one(&point.scenario, protocol, &mut Unobserved)
         };
         let mut cells = vec![point.index.to_string()];
         cells.extend(point.params.iter().map(|(_, v)| value_cell(v)));
@@ -95,7 +138,18 @@ impl Row {
             .map(|a| a.joint.clone())
             .collect();
         match result {
-            Ok(out) => cells.extend(Self::metric_cells(&out.summary, &joints)),
+            Ok(out) => {
+                cells.extend(Self::metric_cells(&out.summary, &joints));
+                if protocol {
+                    let wall = cells.pop();
+                    let (more, failed) = protocol_cells(&out.summary, baseline);
+                    cells.extend(more);
+                    cells.extend(wall);
+                    if let Some(message) = failed {
+                        cells[point.params.len() + 2] = clean(&message);
+                    }
+                }
+            }
             Err(message) => {
                 cells.push(Outcome::Error.as_str().into());
                 cells.push(clean(&message));
@@ -173,6 +227,9 @@ impl Table {
                     .filter(|m| m.in_table)
                     .map(|m| format!("{}_{}", a.joint, m.name)),
             );
+        }
+        if sweep.protocol.is_some() {
+            c.extend(protocol_columns());
         }
         c.push("wall_s".into());
         c
@@ -262,6 +319,71 @@ impl Table {
     }
 }
 
+/// The columns a protocol sweep adds: the wearer's limiting joint and smallest strength margin
+/// with the device and without it (the baseline), then per wearer joint its peak extension
+/// moment with and without the device and the reductions of the peak and the positive work,
+/// percent of no-exo.
+pub fn protocol_columns() -> Vec<String> {
+    let mut c: Vec<String> = [
+        "limiting_joint",
+        "strength_margin",
+        "no_exo_completed",
+        "no_exo_limiting_joint",
+        "no_exo_strength_margin",
+    ]
+    .map(String::from)
+    .to_vec();
+    for j in WEARER_JOINTS {
+        c.push(format!("{j}_wearer_peak_nm"));
+        c.push(format!("no_exo_{j}_wearer_peak_nm"));
+        c.push(format!("{j}_peak_reduction_pct"));
+        c.push(format!("{j}_work_reduction_pct"));
+    }
+    c
+}
+
+/// The cells of [`protocol_columns`] for a run and its baseline, and the baseline's error when
+/// it failed (its cells are then blank).
+fn protocol_cells(
+    run: &Summary,
+    baseline: Option<&BaselineResult>,
+) -> (Vec<String>, Option<String>) {
+    let blank = String::new;
+    let with = run.condition.as_ref();
+    let (margin, limiting) = with.map_or((None, None), weakest);
+    let mut cells = vec![limiting.unwrap_or_default(), margin.cell()];
+    let (base, failed) = match baseline {
+        Some(Ok(b)) => (Some(b), None),
+        Some(Err(e)) => (None, Some(format!("no-exo baseline: {e}"))),
+        None => (None, Some("no-exo baseline: not run".to_string())),
+    };
+    match base {
+        Some(b) => {
+            let (m, l) = weakest(b);
+            cells.extend([b.completed.cell(), l.unwrap_or_default(), m.cell()]);
+        }
+        None => cells.extend([blank(), blank(), blank()]),
+    }
+    let cut = match (base, with) {
+        (Some(b), Some(w)) => reductions(b, w),
+        _ => Default::default(),
+    };
+    for j in WEARER_JOINTS {
+        let peak = |c: Option<&ConditionSummary>| {
+            c.and_then(|c| c.joints.get(j))
+                .map_or_else(blank, |e| e.peak_extension_nm.cell())
+        };
+        let r = cut.get(j);
+        cells.extend([
+            peak(with),
+            peak(base),
+            r.and_then(|r| r.peak_extension_pct).cell(),
+            r.and_then(|r| r.positive_work_pct).cell(),
+        ]);
+    }
+    (cells, failed)
+}
+
 /// For each pressure cap, the largest payload whose run completed: `(cap, Some(payload))`, in
 /// the table's order of caps.
 pub fn largest_payloads(table: &Table) -> Vec<(String, Option<f64>)> {
@@ -289,4 +411,150 @@ pub fn largest_payloads(table: &Table) -> Vec<(String, Option<f64>)> {
         }
     }
     caps.into_iter().zip(best).collect()
+}
+
+/// The heaviest payload completed at one pressure cap, and the joint that limits it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heaviest {
+    /// The heaviest payload whose run completed, kg (`None`: none did).
+    pub payload_kg: Option<f64>,
+    /// The wearer's limiting joint (smallest strength margin) at the lightest payload above it
+    /// that did not complete; when every payload completed, at the heaviest.
+    pub limiting_joint: Option<String>,
+}
+
+/// What a protocol sweep says at one pressure cap: the heaviest payload the wearer stands up
+/// with, with the device and without it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CapSummary {
+    /// The cap, as in the table, kPa.
+    pub cap_kpa: String,
+    /// With the device.
+    pub with_device: Heaviest,
+    /// Without it (the no-exo baselines, the same at every cap).
+    pub without_device: Heaviest,
+}
+
+/// The heaviest completed payload among `(payload, completed, limiting joint)` rows.
+fn heaviest(mut rows: Vec<(f64, bool, String)>) -> Heaviest {
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let best = rows.iter().filter(|r| r.1).map(|r| r.0).next_back();
+    let above = rows
+        .iter()
+        .find(|r| !r.1 && best.is_none_or(|b| r.0 > b))
+        .or_else(|| rows.iter().rev().find(|r| r.1));
+    Heaviest {
+        payload_kg: best,
+        limiting_joint: above.map(|r| r.2.clone()).filter(|j| !j.is_empty()),
+    }
+}
+
+/// Per pressure cap, in the table's order of caps, for a protocol sweep's table (empty when the
+/// table lacks the protocol's columns).
+pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
+    let c = &table.columns;
+    if !c.iter().any(|x| x == "no_exo_completed") {
+        return Vec::new();
+    }
+    let mut caps: Vec<String> = Vec::new();
+    for r in &table.rows {
+        if let Some(cap) = r.get(c, "pressure_cap_kpa")
+            && !caps.iter().any(|x| x == cap)
+        {
+            caps.push(cap.to_string());
+        }
+    }
+    let pick = |cap: &str, done: &str, limit: &str| {
+        let rows = table
+            .rows
+            .iter()
+            .filter(|r| r.get(c, "pressure_cap_kpa") == Some(cap))
+            .filter_map(|r| {
+                let payload = r.get(c, "payload_kg")?.parse::<f64>().ok()?;
+                let completed = r.get(c, done)? == "true";
+                Some((payload, completed, r.get(c, limit)?.to_string()))
+            })
+            .collect();
+        heaviest(rows)
+    };
+    caps.iter()
+        .map(|cap| CapSummary {
+            cap_kpa: cap.clone(),
+            with_device: pick(cap, "completed", "limiting_joint"),
+            without_device: pick(cap, "no_exo_completed", "no_exo_limiting_joint"),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(rows: &[(&str, &str, &str, &str, &str, &str)]) -> Table {
+        let columns: Vec<String> = [
+            "index",
+            "payload_kg",
+            "pressure_cap_kpa",
+            "completed",
+            "limiting_joint",
+            "no_exo_completed",
+            "no_exo_limiting_joint",
+        ]
+        .map(String::from)
+        .to_vec();
+        let rows = rows
+            .iter()
+            .enumerate()
+            .map(|(index, r)| Row {
+                index,
+                cells: [index.to_string().as_str(), r.0, r.1, r.2, r.3, r.4, r.5]
+                    .map(String::from)
+                    .to_vec(),
+            })
+            .collect();
+        Table { columns, rows }
+    }
+
+    #[test]
+    fn the_heaviest_payload_and_the_joint_that_stops_the_next() {
+        let t = table(&[
+            ("0", "30", "true", "hip", "true", "hip"),
+            ("40", "30", "true", "hip", "true", "hip"),
+            ("80", "30", "false", "knee", "false", "ankle"),
+            ("120", "30", "false", "ankle", "false", "ankle"),
+            ("0", "72", "true", "hip", "true", "hip"),
+            ("40", "72", "true", "knee", "true", "hip"),
+            ("80", "72", "true", "knee", "false", "ankle"),
+            ("120", "72", "true", "hip", "false", "ankle"),
+        ]);
+        let caps = cap_summaries(&t);
+        assert_eq!(caps.len(), 2);
+        assert_eq!(caps[0].cap_kpa, "30");
+        // At 30 kPa: 40 kg with the device, stopped at 80 kg by the knee.
+        assert_eq!(caps[0].with_device.payload_kg, Some(40.0));
+        assert_eq!(caps[0].with_device.limiting_joint.as_deref(), Some("knee"));
+        assert_eq!(caps[0].without_device.payload_kg, Some(40.0));
+        assert_eq!(
+            caps[0].without_device.limiting_joint.as_deref(),
+            Some("ankle")
+        );
+        // At 72 kPa everything completed: the heaviest's limiting joint.
+        assert_eq!(caps[1].with_device.payload_kg, Some(120.0));
+        assert_eq!(caps[1].with_device.limiting_joint.as_deref(), Some("hip"));
+        // A table without the protocol's columns has no per-cap summary.
+        let mut plain = t.clone();
+        plain.columns[5] = "other".into();
+        assert!(cap_summaries(&plain).is_empty());
+    }
+
+    #[test]
+    fn nothing_completed_says_none_and_the_lightest_failure_s_joint() {
+        let t = table(&[
+            ("0", "30", "false", "ankle", "false", "hip"),
+            ("40", "30", "false", "knee", "false", "hip"),
+        ]);
+        let c = &cap_summaries(&t)[0];
+        assert_eq!(c.with_device.payload_kg, None);
+        assert_eq!(c.with_device.limiting_joint.as_deref(), Some("ankle"));
+    }
 }
