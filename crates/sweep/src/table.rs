@@ -322,7 +322,7 @@ impl Table {
 /// The columns a protocol sweep adds: the wearer's limiting joint and smallest strength margin
 /// with the device and without it (the baseline), then per wearer joint its peak extension
 /// moment with and without the device and the reductions of the peak and the positive work,
-/// percent of no-exo.
+/// percent of no-exo (blank where no-exo did not complete).
 pub fn protocol_columns() -> Vec<String> {
     let mut c: Vec<String> = [
         "limiting_joint",
@@ -343,7 +343,8 @@ pub fn protocol_columns() -> Vec<String> {
 }
 
 /// The cells of [`protocol_columns`] for a run and its baseline, and the baseline's error when
-/// it failed (its cells are then blank).
+/// it failed (its cells are then blank). The reductions are blank where no-exo did not
+/// complete.
 fn protocol_cells(
     run: &Summary,
     baseline: Option<&BaselineResult>,
@@ -364,8 +365,10 @@ fn protocol_cells(
         }
         None => cells.extend([blank(), blank(), blank()]),
     }
+    // A reduction is against a person who made the movement: where no-exo did not complete,
+    // the two runs are two different failures and their ratio says nothing about the device.
     let cut = match (base, with) {
-        (Some(b), Some(w)) => reductions(b, w),
+        (Some(b), Some(w)) if b.completed => reductions(b, w),
         _ => Default::default(),
     };
     for j in WEARER_JOINTS {

@@ -7,13 +7,13 @@ use std::path::PathBuf;
 use softleg_scenario::{Condition, Unobserved};
 use softleg_sweep::{Shard, Sweep, Table, cap_summaries, device_only, run_sweep};
 
-// The main job's squat to stand, cut at 4 s (half-way up: the peaks of the rise are in it).
+// The main job's squat to stand at two payloads, under a cap below the knee's pre-load, at the
+// bottom of the shipped sweep's range and at its top.
 const PROTOCOL: &str = r#"
 base = "squat_to_stand_45kg"
 [axes]
 payload_kg = [20.0, 45.0]
 pressure_cap_kpa = [10.0, 30.0, 72.0]
-duration_s = [4.0]
 "#;
 
 fn scratch(name: &str) -> PathBuf {
@@ -87,6 +87,13 @@ fn the_no_exo_baseline_runs_once_per_payload_and_the_rows_match_the_protocol_run
         knee(3),
         knee(5)
     );
+    // Cut at 4 s, before the person stands, no-exo has not completed: no reductions.
+    let cut = PROTOCOL.to_string() + "duration_s = [4.0]\n";
+    let sweep = Sweep::from_text(&cut, None, "cut.toml").unwrap();
+    let short = run_sweep(&sweep, &scratch("cut"), Shard::ALL, 2, false, &|_, _| {}).unwrap();
+    assert_eq!(cell(&short.table, 4, "no_exo_completed"), "false");
+    assert_eq!(cell(&short.table, 4, "knee_peak_reduction_pct"), "");
+    assert_ne!(cell(&short.table, 4, "knee_wearer_peak_nm"), "");
     // The per-cap summary reads the same table.
     let caps = cap_summaries(table);
     assert_eq!(caps.len(), 3);
@@ -129,10 +136,7 @@ fn a_base_without_no_exo_has_no_baselines_and_the_protocol_is_not_an_axis() {
             .iter()
             .any(|c| c == "no_exo_completed")
     );
-    let text = PROTOCOL.replace(
-        "duration_s = [4.0]",
-        "duration_s = [4.0]\n\"protocol.conditions\" = [[\"assist\"]]",
-    );
+    let text = PROTOCOL.to_string() + "\"protocol.conditions\" = [[\"assist\"]]\n";
     let err = Sweep::from_text(&text, None, "conditions.toml").unwrap_err();
     let message = softleg_units::toml_file::one_line(&err);
     assert!(
