@@ -62,6 +62,14 @@ pub struct TorqueAssist {
     out_of_reach_s: f64,
     /// Largest command, N m.
     peak_command_nm: f64,
+    /// The smallest, over the periods with a real load, of what the bag can give over the
+    /// gravity load: the largest assist ratio it could have carried all along.
+    holdable_ratio: Option<f64>,
+    /// Whether the out-of-reach warning was raised (once a run; the time out of reach counts
+    /// the rest).
+    warned: bool,
+    /// The warning raised this period, for the run's events.
+    warning: Option<String>,
     /// The mass range the nets know, kg.
     mass_range_kg: [f64; 2],
 }
@@ -69,6 +77,10 @@ pub struct TorqueAssist {
 /// The holding mass to 2^-20 of the nets' mass range (about 8 micrograms on the shipped nets,
 /// a thousandth of the estimator's noise); 40 halvings, to 1e-14 kg, cost a sixth of a run.
 const HOLD_SOLVE: Method = Method::bisection(20);
+
+/// Loads below this (N m) are left out of the holdable ratio: near the knee's zero-load angle
+/// any bag holds any ratio of nothing.
+const MIN_LOAD_FOR_RATIO_NM: f64 = 1.0;
 
 /// The low-pass time constant of the holding mass before its change feeds forward, s.
 const HOLDING_FILTER_S: f64 = 0.3;
@@ -105,6 +117,9 @@ impl TorqueAssist {
             samples: 0,
             out_of_reach_s: 0.0,
             peak_command_nm: 0.0,
+            holdable_ratio: None,
+            warned: false,
+            warning: None,
             mass_range_kg,
         })
     }
@@ -134,6 +149,30 @@ impl TorqueAssist {
             Ends::Clamp,
             HOLD_SOLVE,
         )?)
+    }
+
+    /// Keeps the time out of reach and the holdable ratio, and raises a warning the first time
+    /// the command is out of reach.
+    fn note_reach(&mut self, command: f64, reach: f64, load: f64, theta: f64, period_s: f64) {
+        if load > MIN_LOAD_FOR_RATIO_NM {
+            let ratio = reach.max(0.0) / load;
+            self.holdable_ratio = Some(self.holdable_ratio.map_or(ratio, |r| r.min(ratio)));
+        }
+        if command > reach {
+            self.out_of_reach_s += period_s;
+            if !self.warned {
+                self.warned = true;
+                self.warning = Some(format!(
+                    "assist_ratio {} asks {command:.1} N m at {:.1} deg; the bag gives at most \
+                     {reach:.1} N m there (relief cap {:.1} kPa, or the nets' top): it holds a \
+                     ratio of {:.2} of the load there",
+                    self.config.assist_ratio,
+                    theta.to_degrees(),
+                    self.config.relief_gauge_pa / 1000.0,
+                    reach.max(0.0) / load.max(f64::MIN_POSITIVE),
+                ));
+            }
+        }
     }
 
     /// Air density at a gauge pressure (isothermal), kg/m^3.
@@ -172,9 +211,7 @@ impl Controller for TorqueAssist {
             self.mass_range_kg[1],
         )?;
         let reach = self.torque_nm(capped_kg.min(self.mass_range_kg[1]), theta)?;
-        if command > reach {
-            self.out_of_reach_s += ctx.period_s;
-        }
+        self.note_reach(command, reach, load[index], theta, ctx.period_s);
         // The holding mass follows the estimated posture, whose noise its difference would
         // turn into flow: the feed-forward is the change of its low-passed value.
         let last = self.last_holding_kg.unwrap_or(holding);
@@ -202,5 +239,15 @@ impl Controller for TorqueAssist {
             ("rms_command_minus_estimate_nm".into(), rms),
             ("command_out_of_reach_s".into(), self.out_of_reach_s),
         ]
+        .into_iter()
+        .chain(
+            self.holdable_ratio
+                .map(|r| ("holdable_assist_ratio".to_string(), r)),
+        )
+        .collect()
+    }
+
+    fn take_warning(&mut self) -> Option<String> {
+        self.warning.take()
     }
 }

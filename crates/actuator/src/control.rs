@@ -167,6 +167,13 @@ pub trait Controller {
     fn summary(&self) -> Vec<(String, f64)> {
         Vec::new()
     }
+
+    /// A warning for the run's events, taken once after the period's [`Controller::update`]
+    /// that raised it (none by default): something a reader of the results must know, such as
+    /// a command the actuator cannot give.
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// The paper's loop: a [`Pid`] from the angle error (set-point minus fed-back angle) to the

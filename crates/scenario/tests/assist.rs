@@ -90,4 +90,16 @@ fn a_relief_cap_under_the_pre_load_is_reported_and_the_reduction_falls() {
         r10 < r72 - 20.0,
         "the reduction falls: {r10} % against {r72} %"
     );
+    // The largest ratio the bag could carry all along is under the asked 0.8 with the low cap
+    // and over it with the open one; the run says so once, as a warning naming the ratio.
+    let holdable = |s: &Summary| s.actuators["knee"].controller["holdable_assist_ratio"];
+    assert!(holdable(&capped) < 0.8 && holdable(&open) > 0.8);
+    let warned = |s: &Summary| {
+        s.events
+            .iter()
+            .filter(|e| e.joint == "knee" && e.what.starts_with("assist_ratio 0.8 asks"))
+            .inspect(|e| assert_eq!(e.level, softleg_scenario::Level::Warning))
+            .count()
+    };
+    assert_eq!((warned(&capped), warned(&open)), (1, 0));
 }

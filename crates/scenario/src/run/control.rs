@@ -70,6 +70,14 @@ impl Simulation<'_> {
                     flow_m3_s: u,
                 });
             }
+            if let Some(what) = ch.controller.take_warning() {
+                self.events.push(Event {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    level: Level::Warning,
+                    what,
+                });
+            }
             let u = u.clamp(s.flow_min_m3_s, s.flow_max_m3_s);
             ch.state.setpoint_rad = s.setpoint_rad;
             ch.state.intent_rad = match (&ch.setpoint, leads.intent[i]) {
