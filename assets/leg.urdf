@@ -97,6 +97,11 @@
       <origin xyz="0 0 0.45" rpy="0 0 0"/>
       <geometry><box size="0.30 0.35 0.50"/></geometry>
     </visual>
+    <!-- drawn only: the lower trunk joining the block to the hip (its mass is in the block's) -->
+    <visual>
+      <origin xyz="0 0 0.10" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.20"/></geometry>
+    </visual>
   </link>
 
   <joint name="ankle" type="revolute">

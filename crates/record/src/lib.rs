@@ -148,6 +148,12 @@ pub struct RrdRecorder {
     last_flush_s: f64,
     /// For a stream to a viewer: how long closing may wait.
     timeout: Option<std::time::Duration>,
+    /// The layout's joints (actuated, and those compared by condition), known at the start; the
+    /// blueprint is sent again with the data's ranges when the recorder closes.
+    layout: Option<(Vec<String>, blueprint::Compared)>,
+    /// The y range of each joint's wearer torque over the conditions logged
+    /// (`conditions/JOINT`).
+    condition_ranges: std::collections::BTreeMap<String, [f64; 2]>,
 }
 
 impl std::fmt::Debug for RrdRecorder {
@@ -212,6 +218,8 @@ impl RrdRecorder {
             samples: 0,
             last_flush_s: 0.0,
             timeout,
+            layout: None,
+            condition_ranges: std::collections::BTreeMap::new(),
         }
     }
 
@@ -234,6 +242,7 @@ impl RrdRecorder {
     /// does the same.
     pub fn close(mut self) -> Result<(), RecordError> {
         self.flush()?;
+        self.send_final_blueprint()?;
         let Some(rec) = self.rec.take() else {
             return Ok(());
         };
@@ -263,7 +272,8 @@ impl RrdRecorder {
     pub fn log_condition(&mut self, key: &str, series: &Series) -> Result<(), RecordError> {
         let path = self.path.clone();
         let fail = |e: rerun::RecordingStreamError| rerun_error(&path, e);
-        let rec = self.rec()?;
+        // A handle on the same stream (the ranges below are kept on `self`).
+        let rec = self.rec()?.clone();
         let Some(time) = series.column("time_s") else {
             return Err(RecordError::MissingColumn { column: "time_s" });
         };
@@ -282,12 +292,19 @@ impl RrdRecorder {
             rec.log_static(
                 entity.as_str(),
                 &rerun::SeriesLines::new()
-                    .with_names([format!("{joint}, {} (N m)", key.replace('_', "-"))])
+                    .with_names([format!("{joint}: {} (N m)", key.replace('_', "-"))])
                     .with_colors([color])
                     .with_widths([1.5]),
             )
             .map_err(fail)?;
             let values = series.column(column).unwrap_or_default();
+            for v in values.iter().copied().filter(|v| v.is_finite()) {
+                let r = self
+                    .condition_ranges
+                    .entry(format!("conditions/{joint}"))
+                    .or_insert([v, v]);
+                *r = [r[0].min(v), r[1].max(v)];
+            }
             rec.send_columns(
                 entity.as_str(),
                 [times.clone()],
@@ -298,6 +315,18 @@ impl RrdRecorder {
             .map_err(fail)?;
         }
         Ok(())
+    }
+
+    /// The blueprint again, now with every plot's y range known (room for its legend above
+    /// the data); it replaces the one sent at the start.
+    fn send_final_blueprint(&mut self) -> Result<(), RecordError> {
+        let Some((actuated, compared)) = self.layout.take() else {
+            return Ok(());
+        };
+        let mut ranges = self.series.ranges().clone();
+        ranges.extend(self.condition_ranges.clone());
+        let rec = self.rec()?;
+        blueprint::send(rec, &actuated, &compared, &ranges).map_err(|e| rerun_error(&self.path, e))
     }
 
     fn rec(&self) -> Result<&RecordingStream, RecordError> {
@@ -356,8 +385,30 @@ impl Observer for RrdRecorder {
             .map_err(fail)?;
         self.series.log_styles(rec).map_err(fail)?;
         leg.log_static(rec).map_err(fail)?;
-        let conditions = start.scenario.protocol.conditions.len() > 1;
-        blueprint::send(rec, &start.actuated, conditions).map_err(fail)?;
+        // The conditions' plots cover every joint the wearer drives: the actuated ones and
+        // its own.
+        let conditions = &start.scenario.protocol.conditions;
+        let compared = if conditions.len() > 1 {
+            blueprint::Compared {
+                joints: start
+                    .actuated
+                    .iter()
+                    .chain(&start.wearer_joints)
+                    .cloned()
+                    .collect(),
+                conditions: conditions.iter().map(|c| c.key().to_string()).collect(),
+            }
+        } else {
+            blueprint::Compared::default()
+        };
+        blueprint::send(
+            rec,
+            &start.actuated,
+            &compared,
+            &std::collections::BTreeMap::new(),
+        )
+        .map_err(fail)?;
+        self.layout = Some((start.actuated.clone(), compared));
         self.leg = Some(leg);
         Ok(())
     }

@@ -1,14 +1,18 @@
 //! Every series of a run, buffered and sent to Rerun as columns.
 
+use std::collections::BTreeMap;
+
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 use softleg_scenario::Frame;
-use softleg_scenario::series::{ACTUATOR_SERIES, WEARER_SERIES};
+use softleg_scenario::series::{ACTUATOR_SERIES, Role, WEARER_SERIES};
 
 /// One recorded series: its entity path, style, and the values buffered since the last send.
 struct Series {
     entity: String,
     name: String,
     color: [u8; 3],
+    /// Line width, UI points.
+    width: f32,
     /// Which actuator (None: a wearer joint) and which quantity.
     source: Source,
     values: Vec<f64>,
@@ -31,6 +35,18 @@ pub struct SeriesBuffer {
     /// Series left out because they do not apply (NaN at the first frame, e.g. the load on
     /// the leg) are decided at the first frame.
     decided: bool,
+    /// See [`SeriesBuffer::ranges`].
+    ranges: BTreeMap<String, [f64; 2]>,
+}
+
+/// `plots/knee/torque/applied` -> `knee/torque`.
+fn view_key(entity: &str) -> String {
+    let mut parts = entity.split('/').skip(1);
+    match (parts.next(), parts.next()) {
+        (Some(a), Some(b)) => format!("{a}/{b}"),
+        (Some(a), None) => a.to_string(),
+        _ => String::new(),
+    }
 }
 
 impl SeriesBuffer {
@@ -40,10 +56,13 @@ impl SeriesBuffer {
         for (index, joint) in actuated.iter().enumerate() {
             for (quantity, q) in ACTUATOR_SERIES.iter().enumerate() {
                 let Some(r) = q.recorded else { continue };
+                // A true quantity is drawn wider than the estimate over it, so both show.
+                let truth = q.figured.is_some_and(|f| f.role == Role::Truth);
                 series.push(Series {
                     entity: format!("plots/{joint}/{}", r.path),
-                    name: format!("{} ({})", q.label, q.unit),
+                    name: format!("{joint}: {} ({})", q.label, q.unit),
                     color: r.color,
+                    width: if truth { 3.0 } else { 1.5 },
                     source: Source::Actuator { index, quantity },
                     values: Vec::new(),
                 });
@@ -53,8 +72,9 @@ impl SeriesBuffer {
             for q in WEARER_SERIES {
                 series.push(Series {
                     entity: format!("plots/wearer/{joint}"),
-                    name: format!("wearer torque at the {joint} ({})", q.unit),
+                    name: format!("{joint}: wearer torque ({})", q.unit),
                     color: q.color,
+                    width: 1.5,
                     source: Source::Wearer { index },
                     values: Vec::new(),
                 });
@@ -74,7 +94,7 @@ impl SeriesBuffer {
                 &rerun::SeriesLines::new()
                     .with_names([s.name.as_str()])
                     .with_colors([s.color])
-                    .with_widths([1.5]),
+                    .with_widths([s.width]),
             )?;
         }
         Ok(())
@@ -95,6 +115,12 @@ impl SeriesBuffer {
         }
     }
 
+    /// The lowest and highest finite value sent to each view's entities so far, by the
+    /// entity's first two parts below `plots/` (`knee/torque`): the plots' y ranges.
+    pub fn ranges(&self) -> &BTreeMap<String, [f64; 2]> {
+        &self.ranges
+    }
+
     /// Buffers one frame.
     pub fn push(&mut self, frame: &Frame) {
         if !self.decided {
@@ -105,7 +131,12 @@ impl SeriesBuffer {
         self.times_s.push(frame.time_s);
         self.steps.push(frame.step as i64);
         for s in &mut self.series {
-            s.values.push(Self::read(s.source, frame));
+            let v = Self::read(s.source, frame);
+            if v.is_finite() {
+                let r = self.ranges.entry(view_key(&s.entity)).or_insert([v, v]);
+                *r = [r[0].min(v), r[1].max(v)];
+            }
+            s.values.push(v);
         }
     }
 

@@ -20,6 +20,27 @@ fn record(path: &std::path::Path) -> softleg_scenario::RunOutput {
     out
 }
 
+/// A shipped scenario's protocol, cut to `duration_s`, recorded with every condition as the
+/// command line does it, and read back.
+fn record_protocol(
+    name: &str,
+    shipped: &str,
+    duration_s: f64,
+) -> (softleg_scenario::ProtocolOutput, Contents) {
+    let path = scratch(name);
+    let mut scenario = Scenario::shipped(shipped).unwrap();
+    scenario
+        .edit(|f| f.duration_s = softleg_units::Positive::new(duration_s).unwrap())
+        .unwrap();
+    let mut recorder = RrdRecorder::to_file(&path, RecordConfig::default()).unwrap();
+    let protocol = scenario.run_protocol(&mut recorder).unwrap();
+    for (c, run) in &protocol.runs {
+        recorder.log_condition(c.key(), &run.series).unwrap();
+    }
+    recorder.close().unwrap();
+    (protocol, Contents::read(&path).unwrap())
+}
+
 #[test]
 fn the_recording_has_the_leg_every_series_and_the_summarys_numbers() {
     let path = scratch("full");
@@ -160,18 +181,7 @@ fn a_file_cut_short_still_reads_up_to_the_cut() {
 
 #[test]
 fn the_protocols_conditions_travel_with_the_recording() {
-    let path = scratch("conditions");
-    let mut scenario = Scenario::shipped("squat_human_45kg").unwrap();
-    scenario
-        .edit(|f| f.duration_s = softleg_units::Positive::constant(2.0))
-        .unwrap();
-    let mut recorder = RrdRecorder::to_file(&path, RecordConfig::default()).unwrap();
-    let protocol = scenario.run_protocol(&mut recorder).unwrap();
-    for (c, run) in &protocol.runs {
-        recorder.log_condition(c.key(), &run.series).unwrap();
-    }
-    recorder.close().unwrap();
-    let contents = Contents::read(&path).unwrap();
+    let (protocol, contents) = record_protocol("conditions", "squat_human_45kg", 2.0);
     for (c, run) in &protocol.runs {
         for joint in ["ankle", "knee", "hip"] {
             let entity = format!("conditions/{}/{joint}/wearer_torque", c.key());
@@ -190,4 +200,80 @@ fn the_protocols_conditions_travel_with_the_recording() {
             );
         }
     }
+}
+
+#[test]
+fn the_recording_opens_on_sim_time_with_each_joint_named_and_warnings_as_warnings() {
+    let (protocol, contents) = record_protocol("readable", "squat_to_stand_45kg", 3.0);
+    // The blueprint selects simulated time, not the step counter.
+    assert_eq!(contents.blueprint_timeline.as_deref(), Some("sim_time"));
+    // A plot per joint and panel, and one per joint comparing the conditions.
+    for joint in ["knee", "ankle"] {
+        for panel in [
+            "Bending angle (deg)",
+            "Torque (N m)",
+            "Gauge pressure (kPa)",
+        ] {
+            let view = format!("{joint}: {panel}");
+            assert!(
+                contents.view_names.contains(&view),
+                "{view}: {:?}",
+                contents.view_names
+            );
+        }
+    }
+    for joint in ["ankle", "knee", "hip"] {
+        let view = format!("{joint}: wearer torque by condition (N m)");
+        assert!(contents.view_names.contains(&view), "{view}");
+    }
+    // Every series' legend names its joint, no two series share a name, and within a joint's
+    // plot the true and estimated quantities have their own colours.
+    let styles = &contents.series_styles;
+    assert!(styles.len() > 20, "{styles:?}");
+    let mut names: Vec<&String> = styles.values().map(|(n, _)| n).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(
+        names.len(),
+        styles.len(),
+        "a legend name is used twice: {styles:?}"
+    );
+    for (entity, (name, _)) in styles {
+        let joint = entity.split('/').nth(if entity.starts_with("conditions") {
+            2
+        } else {
+            1
+        });
+        let joint = match joint {
+            Some("wearer") => entity.rsplit('/').next(),
+            j => j,
+        };
+        let joint = joint.unwrap();
+        assert!(name.starts_with(&format!("{joint}: ")), "{entity}: {name}");
+    }
+    for joint in ["knee", "ankle"] {
+        let color = |q: &str| styles[&format!("plots/{joint}/{q}")].1;
+        assert_ne!(color("angle/true"), color("angle/estimate"));
+        assert_ne!(color("torque/applied"), color("torque/estimate"));
+        assert_ne!(color("torque/applied"), color("torque/wearer"));
+    }
+    // The events keep their levels: every warning of the run is a WARN line.
+    let summary = &protocol.main().summary;
+    assert_eq!(contents.text_log_levels.len(), summary.events.len());
+    for (level, event) in contents.text_log_levels.iter().zip(&summary.events) {
+        let expected = match event.level {
+            softleg_scenario::Level::Warning => "WARN",
+            softleg_scenario::Level::Info => "INFO",
+        };
+        assert_eq!(level, expected, "{}", event.what);
+    }
+    assert!(
+        contents
+            .text_log
+            .iter()
+            .zip(&contents.text_log_levels)
+            .any(|(t, l)| t.contains("outside its confidence box") && l == "WARN"),
+        "{:?}",
+        contents.text_log
+    );
 }
