@@ -74,9 +74,10 @@ pub struct TorqueAssist {
     mass_range_kg: [f64; 2],
 }
 
-/// The holding mass to 2^-20 of the nets' mass range (about 8 micrograms on the shipped nets,
-/// a thousandth of the estimator's noise); 40 halvings, to 1e-14 kg, cost a sixth of a run.
-const HOLD_SOLVE: Method = Method::bisection(20);
+/// The holding mass to 5 micrograms (a thousandth of the estimator's noise), by regula falsi:
+/// the nets are smooth in the mass, so it takes a few evaluations where bisection took 20 (and
+/// 40, to 1e-14 kg, had cost a sixth of a run).
+const HOLD_SOLVE: Method = Method::illinois(5e-9, 60);
 
 /// Loads below this (N m) are left out of the holdable ratio: near the knee's zero-load angle
 /// any bag holds any ratio of nothing.

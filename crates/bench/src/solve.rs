@@ -18,6 +18,13 @@
 //!   returns `x` at once if `f(x) == 0`, and otherwise the next iterate as soon as the step or
 //!   the bracket is within `tolerance * (1 + |x|)` (relative for `|x| > 1`, absolute below);
 //!   after `max_iterations` evaluations without that, [`SolveError::NoConvergence`].
+//! * [`Method::illinois`]: regula falsi (the secant through the bracket's ends) with the
+//!   Illinois rule (an end kept twice in a row has its value halved, so both ends close in),
+//!   for a smooth function whose derivative is not at hand: a few evaluations where bisection
+//!   takes tens. An iterate off the open bracket is replaced by the midpoint. It returns `x`
+//!   at once if `f(x) == 0`, and otherwise as soon as the bracket or the step is within
+//!   `tolerance` (absolute); after `max_iterations` evaluations without that,
+//!   [`SolveError::NoConvergence`].
 //!
 //! ```
 //! use softleg_bench::solve::{Ends, Method, increasing_root};
@@ -27,6 +34,8 @@
 //! assert!((x - 2f64.cbrt()).abs() < 1e-12);
 //! let x = increasing_root(f, [0.0, 2.0], Ends::Refuse, Method::bisection(60))?;
 //! assert!((x - 2f64.cbrt()).abs() < 1e-15);
+//! let x = increasing_root(f, [0.0, 2.0], Ends::Refuse, Method::illinois(1e-12, 100))?;
+//! assert!((x - 2f64.cbrt()).abs() < 1e-12);
 //! # Ok::<(), softleg_bench::solve::SolveError<std::convert::Infallible>>(())
 //! ```
 
@@ -61,12 +70,28 @@ pub enum Method<D = fn(f64) -> f64> {
         /// Evaluations before [`SolveError::NoConvergence`].
         max_iterations: u32,
     },
+    /// Regula falsi with the Illinois rule.
+    Illinois {
+        /// Stop when the bracket or the step is within this (absolute).
+        tolerance: f64,
+        /// Evaluations before [`SolveError::NoConvergence`].
+        max_iterations: u32,
+    },
 }
 
 impl Method {
     /// Bisection with `halvings` evaluations.
     pub const fn bisection(halvings: u32) -> Method {
         Method::Bisection { halvings }
+    }
+
+    /// Regula falsi with the Illinois rule, to an absolute `tolerance`, within
+    /// `max_iterations` evaluations.
+    pub const fn illinois(tolerance: f64, max_iterations: u32) -> Method {
+        Method::Illinois {
+            tolerance,
+            max_iterations,
+        }
     }
 }
 
@@ -195,5 +220,57 @@ pub fn increasing_root<E, D: FnMut(f64) -> f64>(
                 iterations: max_iterations,
             })
         }
+        Method::Illinois {
+            tolerance,
+            max_iterations,
+        } => illinois(f, [lo, hi], [f_lo, f_hi], tolerance, max_iterations),
     }
+}
+
+/// [`Method::Illinois`] from a bracket whose ends' values are known (`f_lo < 0 < f_hi` once the
+/// ends have been checked).
+fn illinois<E>(
+    mut f: impl FnMut(f64) -> Result<f64, SolveError<E>>,
+    [mut lo, mut hi]: [f64; 2],
+    [mut f_lo, mut f_hi]: [f64; 2],
+    tolerance: f64,
+    max_iterations: u32,
+) -> Result<f64, SolveError<E>> {
+    // Which end the last iterate replaced: -1 the lower, +1 the upper, 0 none yet.
+    let mut last_side = 0i8;
+    let mut previous = f64::NAN;
+    for _ in 0..max_iterations {
+        let secant = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        let x = if secant > lo && secant < hi {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        let fx = f(x)?;
+        if fx == 0.0 {
+            return Ok(x);
+        }
+        if fx < 0.0 {
+            (lo, f_lo) = (x, fx);
+            if last_side == -1 {
+                f_hi *= 0.5;
+            }
+            last_side = -1;
+        } else {
+            (hi, f_hi) = (x, fx);
+            if last_side == 1 {
+                f_lo *= 0.5;
+            }
+            last_side = 1;
+        }
+        if hi - lo <= tolerance || (x - previous).abs() <= tolerance {
+            return Ok(x);
+        }
+        previous = x;
+    }
+    Err(SolveError::NoConvergence {
+        lo,
+        hi,
+        iterations: max_iterations,
+    })
 }

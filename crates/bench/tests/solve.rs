@@ -191,3 +191,54 @@ fn the_functions_own_error_is_passed_on() {
     let bisect = increasing_root(f, [0.0, 1.9], Ends::Refuse, Method::bisection(60));
     assert_eq!(bisect, Err(SolveError::Function("too far")));
 }
+
+#[test]
+fn illinois_finds_analytic_roots_in_a_few_evaluations() -> Result<(), SolveError<Infallible>> {
+    // x^3 = 2, a tanh step (the nets' shape) and a nearly flat end: each root to 1e-12, in
+    // far fewer evaluations than the 40 halvings that reach the same width.
+    type Case = (fn(f64) -> f64, [f64; 2], f64);
+    let cases: [Case; 3] = [
+        (|x| x * x * x - 2.0, [0.0, 2.0], 2f64.cbrt()),
+        (
+            |x| (3.0 * (x - 0.7)).tanh() - 0.25,
+            [0.0, 8.0],
+            0.7 + 0.25f64.atanh() / 3.0,
+        ),
+        (|x| x.powi(9) - 1e-3, [0.0, 1.0], 1e-3f64.powf(1.0 / 9.0)),
+    ];
+    for (f, bracket, root) in cases {
+        let n = Cell::new(0);
+        let x = increasing_root(
+            counted(&n, f),
+            bracket,
+            Ends::Refuse,
+            Method::illinois(1e-12, 100),
+        )?;
+        assert!((x - root).abs() < 1e-11, "{x} against {root}");
+        assert!(n.get() < 30, "{} evaluations for root {root}", n.get());
+    }
+    // An exact root is returned at once; an end beyond the root is clamped as for the others.
+    let method = Method::illinois(1e-12, 100);
+    let line = |x: f64| Ok::<f64, Infallible>(x - 1.0);
+    assert_eq!(
+        increasing_root(line, [0.0, 2.0], Ends::Refuse, method)?,
+        1.0
+    );
+    assert_eq!(
+        increasing_root(cube_minus_two, [2.0, 3.0], Ends::Clamp, method)?,
+        2.0
+    );
+    // Out of evaluations: the bracket it reached.
+    let err = increasing_root(
+        cube_minus_two,
+        [0.0, 2.0],
+        Ends::Refuse,
+        Method::illinois(1e-300, 3),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, SolveError::NoConvergence { iterations: 3, .. }),
+        "{err:?}"
+    );
+    Ok(())
+}
