@@ -67,8 +67,6 @@ pub struct Point {
 /// points that differ only in the device ([`device_only`] axes, such as the relief cap).
 #[derive(Debug, Clone)]
 pub struct Baseline {
-    /// Position in [`Sweep::baselines`].
-    pub index: usize,
     /// The values of the axes that are not device-only, in axis order.
     pub params: Vec<(String, toml::Value)>,
     /// The scenario, set to run no-exo only.
@@ -383,16 +381,14 @@ fn baseline_for(
         .filter(|(axis, _)| !device_only(axis))
         .cloned()
         .collect();
-    if let Some(b) = baselines.iter().find(|b| b.params == person) {
-        return Ok(b.index);
+    if let Some(index) = baselines.iter().position(|b| b.params == person) {
+        return Ok(index);
     }
-    let index = baselines.len();
     baselines.push(Baseline {
-        index,
         params: person,
         scenario: only(scenario, Condition::NoExo)?,
     });
-    Ok(index)
+    Ok(baselines.len() - 1)
 }
 
 /// `a = 1, b = 2`.

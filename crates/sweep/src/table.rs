@@ -41,12 +41,12 @@ pub fn run_baseline(baseline: &Baseline) -> BaselineResult {
 
 /// The smallest strength margin over the joints, and its joint.
 fn weakest(c: &ConditionSummary) -> (Option<f64>, Option<String>) {
-    let margin = c
-        .joints
-        .values()
-        .filter_map(|j| j.strength_margin)
-        .min_by(f64::total_cmp);
-    (margin, c.limiting_joint.clone())
+    let limiting = c.limiting_joint.clone();
+    let margin = limiting
+        .as_ref()
+        .and_then(|j| c.joints.get(j))
+        .and_then(|e| e.strength_margin);
+    (margin, limiting)
 }
 
 /// How one run ended.
@@ -139,16 +139,15 @@ impl Row {
             .collect();
         match result {
             Ok(out) => {
-                cells.extend(Self::metric_cells(&out.summary, &joints));
-                if protocol {
-                    let wall = cells.pop();
-                    let (more, failed) = protocol_cells(&out.summary, baseline);
-                    cells.extend(more);
-                    cells.extend(wall);
-                    if let Some(message) = failed {
-                        cells[point.params.len() + 2] = clean(&message);
-                    }
-                }
+                let (extra, failed) = if protocol {
+                    protocol_cells(&out.summary, baseline)
+                } else {
+                    (Vec::new(), None)
+                };
+                let error = failed.as_deref().map(clean).unwrap_or_default();
+                cells.extend(Self::metric_cells(&out.summary, &joints, error));
+                cells.extend(extra);
+                cells.push(out.summary.wall_s.cell());
             }
             Err(message) => {
                 cells.push(Outcome::Error.as_str().into());
@@ -163,7 +162,9 @@ impl Row {
         }
     }
 
-    fn metric_cells(s: &Summary, joints: &[String]) -> Vec<String> {
+    /// The outcome, the error text, the run's and each actuator's metrics (the wall time
+    /// apart).
+    fn metric_cells(s: &Summary, joints: &[String], error: String) -> Vec<String> {
         let outcome = if s.out_of_box_evals() > 0 {
             Outcome::OutsideModelRange
         } else if s.completed {
@@ -171,7 +172,7 @@ impl Row {
         } else {
             Outcome::NotCompleted
         };
-        let mut cells = vec![outcome.as_str().to_string(), String::new()];
+        let mut cells = vec![outcome.as_str().to_string(), error];
         cells.extend(
             RUN_METRICS
                 .iter()
@@ -187,7 +188,6 @@ impl Row {
                     .map(|m| a.map_or(String::new(), |a| (m.cell)(a))),
             );
         }
-        cells.push(s.wall_s.cell());
         cells
     }
 
