@@ -209,6 +209,20 @@ fn bad_scenarios_are_refused_with_the_field_named() {
             "actuators[0].command.target_deg",
         ),
         (base.replace("\"step\"", "\"jump\""), "jump"),
+        // The paper-mode readings: a stop above the lower one, a range that is one, a sign
+        // the actuator knows.
+        (
+            format!("{base}[actuators.closed_form]\nupper_stop_deg = 30.0\n"),
+            "actuators[0].closed_form.upper_stop_deg: 30 deg is not above the lower stop at 40 deg",
+        ),
+        (
+            format!("{base}[actuators.closed_form]\nload_range_deg = [157.1, 40.0]\n"),
+            "actuators[0].closed_form.load_range_deg: [157.1, 40] deg is not a range",
+        ),
+        (
+            format!("{base}[actuators.closed_form]\ntorque = \"pull\"\n"),
+            "actuators[0].closed_form.torque: unknown variant `pull`, expected `push-only` or `signed`",
+        ),
         // The older gain keys beside a control table: the message names the new key.
         (
             base.replace("pid = {", "control = { kind = \"pid\" }\npid = {"),

@@ -35,7 +35,9 @@ pub use control::{ActuatorSignals, ControlContext, Controller, PidController, St
 pub use estimator::{Estimate, Estimator, LineInstruments};
 pub use pid::{Pid, PidGains};
 pub use plant::{Plant, PlantModel, Prediction};
-pub use soft::{ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops};
+pub use soft::{
+    ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops, TorqueSign,
+};
 pub use valve::{Valve, ValveConfig};
 
 /// Errors of the actuator, its plant, the estimator and the controller: one variant per kind of

@@ -1,4 +1,5 @@
-//! The actuator itself: air mass, valve, plant, relief valve, air ledger, push-only torque.
+//! The actuator itself: air mass, valve, plant, relief valve, air ledger, push-only torque
+//! (signed only in the paper's mode, [`TorqueSign::Signed`]).
 
 use softleg_nets::OutOfBoxCount;
 use softleg_plugin::{JointState, JointTorque, ThetaMap};
@@ -39,6 +40,31 @@ impl Stops {
     }
 }
 
+/// Whether the actuator's torque may be negative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorqueSign {
+    /// An airbag only pushes: the plant's torque floored at zero, as on the leg.
+    #[default]
+    PushOnly,
+    /// The plant's torque as it comes, negative (a pull) where the bag holds less air than its
+    /// zero-torque state at the angle. The paper's block diagram feeds Net_B's output to its
+    /// mechanical model with no floor; this is that reading, for the paper's closed-form mode
+    /// only. A neural plant pulls only as far as Net_B extrapolates inside its confidence box
+    /// (its training torques are all at or above zero).
+    Signed,
+}
+
+impl TorqueSign {
+    /// The torque applied for the plant's `plant_torque_nm`.
+    pub fn applied_nm(self, plant_torque_nm: f64) -> f64 {
+        match self {
+            TorqueSign::PushOnly => plant_torque_nm.max(0.0),
+            TorqueSign::Signed => plant_torque_nm,
+        }
+    }
+}
+
 /// How the actuator is built, beyond its plant. The types hold the rules.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SoftActuatorConfig {
@@ -60,6 +86,8 @@ pub struct SoftActuatorConfig {
     /// The bag is full at this mass: the valve delivers no more (for a neural plant, the largest
     /// mass its nets were fitted on; beyond it they would only extrapolate). `None`: no limit.
     pub max_mass_kg: Option<Positive>,
+    /// Push-only (every physical mode) or signed (the paper's mode, if asked for).
+    pub torque_sign: TorqueSign,
 }
 
 impl SoftActuatorConfig {
@@ -73,6 +101,7 @@ impl SoftActuatorConfig {
             leak_m3_s_per_pa: NonNegative::ZERO,
             initial_mass_kg,
             max_mass_kg: None,
+            torque_sign: TorqueSign::PushOnly,
         }
     }
 }
@@ -143,7 +172,8 @@ pub struct Readout {
     /// The plant's torque, N m (negative: the airbag would have to pull, i.e. it has lost
     /// contact).
     pub plant_torque_nm: f64,
-    /// The torque applied: the plant's, floored at zero (an airbag only pushes).
+    /// The torque applied: the plant's, floored at zero (an airbag only pushes) unless the
+    /// actuator is [`TorqueSign::Signed`].
     pub torque_nm: f64,
     /// Flow delivered by the valve over the step, m^3/s.
     pub flow_m3_s: f64,
@@ -299,8 +329,8 @@ impl SoftActuator {
     }
 
     /// One step of `dt_s` starting at `time_s` with the joint at bending angle `theta_rad`
-    /// (held between the stops): returns the actuator torque (>= 0, in the bending sense) to
-    /// apply over the step.
+    /// (held between the stops): returns the actuator torque (in the bending sense; >= 0 unless
+    /// [`TorqueSign::Signed`]) to apply over the step.
     pub fn step(&mut self, theta_rad: f64, time_s: f64, dt_s: f64) -> Result<f64, ActuatorError> {
         let theta_rad = self.config.stops.hold(theta_rad);
         let (mut p, mut tau) = self.plant.step(self.mass_kg, theta_rad, &mut self.count)?;
@@ -333,7 +363,7 @@ impl SoftActuator {
             self.events
                 .push(ActuatorEvent::ReliefClosed { time_s, vented_kg });
         }
-        let applied = tau.max(0.0);
+        let applied = self.config.torque_sign.applied_nm(tau);
 
         let flow = self.valve.delivered_m3_s(time_s);
         let gas = self.plant.gas();
@@ -421,5 +451,53 @@ impl JointTorque for SoftActuator {
                 0.0
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use softleg_bench::actuator::{Actuator, GasConditions};
+    use softleg_nets::OutsidePolicy;
+
+    use super::*;
+    use crate::{PlantModel, Prediction};
+
+    /// An actuator on the surrogate at `mass_kg`, valve shut.
+    fn actuator(mass_kg: f64, torque_sign: TorqueSign) -> SoftActuator {
+        let plant = Plant::new(
+            PlantModel::Surrogate(Actuator::default_calibrated()),
+            GasConditions::default(),
+            OutsidePolicy::Clamp,
+            Prediction::Direct,
+        )
+        .unwrap();
+        let mut config =
+            SoftActuatorConfig::new(ThetaMap::IDENTITY, Positive::new(mass_kg).unwrap());
+        config.torque_sign = torque_sign;
+        SoftActuator::new(config, plant)
+    }
+
+    #[test]
+    fn below_its_zero_torque_mass_only_a_signed_bag_pulls() {
+        // The surrogate's free state at 157.1 deg holds about 2.76 g (README, calibration);
+        // with a gram less the plant's torque is a pull.
+        let theta = 157.1f64.to_radians();
+        let mut push = actuator(1.76e-3, TorqueSign::PushOnly);
+        let mut signed = actuator(1.76e-3, TorqueSign::Signed);
+        let pushed = push.step(theta, 0.0, 0.002).unwrap();
+        let pulled = signed.step(theta, 0.0, 0.002).unwrap();
+        let plant = signed.readout().plant_torque_nm;
+        assert!(plant < -1.0, "plant torque {plant} N m");
+        assert_eq!(pushed, 0.0);
+        assert_eq!(pulled, plant);
+        assert_eq!(push.readout().plant_torque_nm, plant);
+        // Above it both give the same push.
+        let mut push = actuator(3.5e-3, TorqueSign::PushOnly);
+        let mut signed = actuator(3.5e-3, TorqueSign::Signed);
+        let a = push.step(theta, 0.0, 0.002).unwrap();
+        assert!(a > 1.0);
+        assert_eq!(a, signed.step(theta, 0.0, 0.002).unwrap());
     }
 }

@@ -14,6 +14,7 @@ fn ankle(payload_kg: f64, c: f64, k: f64) -> ClosedFormJoint {
         stiffness_nm_per_rad: k,
         stop_rad: 0.0,
         upper_stop_rad: std::f64::consts::PI,
+        load_range_rad: None,
         theta_rad: 1.0,
         omega_rad_s: 0.0,
     }
@@ -75,6 +76,53 @@ fn the_stop_holds_a_joint_whose_torque_is_below_its_load() {
     }
     assert_eq!(j.theta_rad, 1.0);
     assert_eq!(j.omega_rad_s, 0.0);
+}
+
+fn knee(theta_deg: f64, load_range_deg: Option<(f64, f64)>) -> ClosedFormJoint {
+    ClosedFormJoint {
+        law: LoadLaw::Knee,
+        load_range_rad: load_range_deg.map(|(lo, hi)| (lo.to_radians(), hi.to_radians())),
+        theta_rad: theta_deg.to_radians(),
+        ..ankle(45.0, 2.5, 0.02)
+    }
+}
+
+#[test]
+fn past_its_range_the_knee_load_keeps_its_value_at_the_range_end() {
+    // Eq. 26-29 through Eq. 25, evaluated here from the formulas: at 170 deg the load has
+    // reversed; held to the range 40-157.1 deg it is the load at 157.1 deg (about zero), and so
+    // is the inertia. Inside the range the formulas stand.
+    let formula = |deg: f64| {
+        let beta = (0.188 * (deg - 40.0) + 60.0).to_radians();
+        let arm = 0.344 * beta.cos() - 0.048;
+        (9.8 * 45.0 * arm, 45.0 * arm * arm)
+    };
+    let (load_170, inertia_170) = formula(170.0);
+    let (load_end, inertia_end) = formula(157.1);
+    assert!(load_170 < -5.0);
+    let free = knee(170.0, None);
+    assert!((free.load_nm() - load_170).abs() < 1e-9);
+    assert!((free.inertia_kg_m2() - inertia_170).abs() < 1e-12);
+    let held = knee(170.0, Some((40.0, 157.1)));
+    assert!((held.load_nm() - load_end).abs() < 1e-9);
+    assert!(held.load_nm().abs() < 0.1);
+    assert!((held.inertia_kg_m2() - inertia_end).abs() < 1e-12);
+    let (load_100, _) = formula(100.0);
+    assert!((knee(100.0, Some((40.0, 157.1))).load_nm() - load_100).abs() < 1e-9);
+}
+
+#[test]
+fn the_upper_stop_holds_a_joint_pushed_past_it() {
+    let mut j = knee(150.0, None);
+    j.upper_stop_rad = 157.1f64.to_radians();
+    for _ in 0..1000 {
+        j.step(20.0, 1e-3);
+    }
+    assert_eq!(j.theta_rad, j.upper_stop_rad);
+    assert_eq!(j.omega_rad_s, 0.0);
+    // Pulled back, it leaves the stop.
+    j.step(-20.0, 1e-3);
+    assert!(j.theta_rad < j.upper_stop_rad && j.omega_rad_s < 0.0);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! `[[actuators]]`: one soft actuator, its command, its controller, its valve.
 
 use serde::{Deserialize, Serialize};
-use softleg_actuator::Waypoints;
+use softleg_actuator::{TorqueSign, Waypoints};
 use softleg_units::{BendingDeg, Finite, NonNegative, NonPositive, Positive};
 
 use super::LoadMode;
@@ -253,6 +253,10 @@ impl Default for ValveSpec {
 /// `[actuators.closed_form]`: the paper's `J theta'' + c theta' + k theta = tau - Load`.
 /// The load and `J` follow from the payload (Eq. 26-31); `c` and `k` default to the paper's
 /// values for the joint (ankle 1 and 0.05, knee 2.5 and 0.02).
+///
+/// The last three fields are readings of the paper's model that its text leaves open (see the
+/// README's "The paper's knee in paper mode"). Their defaults are the physical ones; they are
+/// read in closed-form mode only, and the leg (`multibody`) ignores them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClosedFormSpec {
@@ -262,6 +266,19 @@ pub struct ClosedFormSpec {
     pub stiffness_nm_per_rad: Option<NonNegative>,
     /// The one-sided stop the joint rests on, deg; default: the start angle.
     pub stop_deg: Option<Finite>,
+    /// The stop above, deg; default 180, the end of the actuator's bending range. The paper
+    /// gives each run a bending range (knee 40-157.1 deg, ankle 60-86 deg): its end here reads
+    /// that range as a limit of the mechanics.
+    pub upper_stop_deg: Option<BendingDeg>,
+    /// `[low, high]`, deg: the bending range over which the load and inertia follow their
+    /// formulas; outside it both keep their value at the nearer end. Default: the formulas at
+    /// every angle. `[40, 157.1]` at the knee holds the load at zero past the knee's zero-load
+    /// angle instead of letting it reverse: the paper's range read as the load function's
+    /// domain.
+    pub load_range_deg: Option<[BendingDeg; 2]>,
+    /// `push-only` (default: an airbag only pushes) or `signed` (the plant's torque with no
+    /// floor, a pull below the bag's zero-torque mass, as the paper's block diagram has it).
+    pub torque: TorqueSign,
 }
 
 impl CommandSpec {

@@ -42,6 +42,7 @@ impl ScenarioFile {
                 );
             }
             check_control_given_once(a, &field)?;
+            check_closed_form(a, &field)?;
         }
         self.check_protocol()
     }
@@ -91,6 +92,40 @@ impl ScenarioFile {
         let own = self.actuators[index].command.own_target().is_some();
         (pair && own).then_some(index)
     }
+}
+
+/// The closed-form joint's ranges: the upper stop above the lower one (the start angle unless
+/// `stop_deg` is given), and a load range that is one.
+fn check_closed_form(
+    a: &ActuatorSpec,
+    field: &dyn Fn(&str) -> String,
+) -> Result<(), ScenarioError> {
+    let spec = &a.closed_form;
+    let lower_deg = spec.stop_deg.map_or(a.start_deg.get(), |d| d.get());
+    if let Some(upper) = spec.upper_stop_deg
+        && upper.get() <= lower_deg
+    {
+        return bad(
+            field("closed_form.upper_stop_deg"),
+            format!(
+                "{} deg is not above the lower stop at {lower_deg} deg",
+                upper.get()
+            ),
+        );
+    }
+    if let Some([low, high]) = spec.load_range_deg
+        && low.get() >= high.get()
+    {
+        return bad(
+            field("closed_form.load_range_deg"),
+            format!(
+                "[{}, {}] deg is not a range: the first angle must be below the second",
+                low.get(),
+                high.get()
+            ),
+        );
+    }
+    Ok(())
 }
 
 /// The controller given once: the `control` table, or the older `pid`/`pid_multibody` keys.

@@ -24,8 +24,12 @@ pub struct ClosedFormJoint {
     pub stiffness_nm_per_rad: f64,
     /// The one-sided stop below, rad.
     pub stop_rad: f64,
-    /// The end of the actuator's bending range above (180 deg), rad.
+    /// The stop above, rad: the end of the actuator's bending range (180 deg) unless the
+    /// scenario sets `upper_stop_deg`.
     pub upper_stop_rad: f64,
+    /// The bending range over which the load and inertia follow their formulas, rad; outside
+    /// it they keep their value at the nearer end. `None`: the formulas at every angle.
+    pub load_range_rad: Option<(f64, f64)>,
     /// Bending angle, rad.
     pub theta_rad: f64,
     /// Bending rate, rad/s.
@@ -47,10 +51,7 @@ impl ClosedFormJoint {
     pub fn load_nm(&self) -> f64 {
         match self.law {
             LoadLaw::Ankle => paper::ankle_load_nm(self.payload_kg),
-            LoadLaw::Knee => paper::knee_load_nm(
-                self.payload_kg,
-                Coupling::AnkleFollowsKnee.follower_deg(self.theta_rad.to_degrees()),
-            ),
+            LoadLaw::Knee => paper::knee_load_nm(self.payload_kg, self.coupled_ankle_deg()),
         }
     }
 
@@ -58,11 +59,17 @@ impl ClosedFormJoint {
     pub fn inertia_kg_m2(&self) -> f64 {
         match self.law {
             LoadLaw::Ankle => paper::ankle_inertia_kg_m2(self.payload_kg),
-            LoadLaw::Knee => paper::knee_inertia_kg_m2(
-                self.payload_kg,
-                Coupling::AnkleFollowsKnee.follower_deg(self.theta_rad.to_degrees()),
-            ),
+            LoadLaw::Knee => paper::knee_inertia_kg_m2(self.payload_kg, self.coupled_ankle_deg()),
         }
+    }
+
+    /// The ankle angle the knee's load laws take (Eq. 25), at the bending angle held within
+    /// the load range, deg.
+    fn coupled_ankle_deg(&self) -> f64 {
+        let theta_rad = self.load_range_rad.map_or(self.theta_rad, |(low, high)| {
+            self.theta_rad.clamp(low, high)
+        });
+        Coupling::AnkleFollowsKnee.follower_deg(theta_rad.to_degrees())
     }
 
     /// One step with actuator torque `tau_nm`, implicit in the damping and stiffness terms:
@@ -131,7 +138,14 @@ impl ClosedForm {
                     .stiffness_nm_per_rad
                     .map_or(k, NonNegative::get),
                 stop_rad,
-                upper_stop_rad: std::f64::consts::PI,
+                upper_stop_rad: a
+                    .closed_form
+                    .upper_stop_deg
+                    .map_or(std::f64::consts::PI, |d| d.radians().get()),
+                load_range_rad: a
+                    .closed_form
+                    .load_range_deg
+                    .map(|[low, high]| (low.radians().get(), high.radians().get())),
                 theta_rad: ch.spec.start_rad.max(stop_rad),
                 omega_rad_s: 0.0,
             });

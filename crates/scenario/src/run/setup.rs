@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use softleg_actuator::{
     Command, Controller, Estimator, PidController, PidGains, Plant, PlantModel, Prediction,
-    SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig, ValveConfig,
+    SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig, TorqueSign,
+    ValveConfig,
 };
 use softleg_bench::sensors::{Gains, LineSensors};
 use softleg_bench::{Actuator, GasConditions};
@@ -403,6 +404,11 @@ fn actuator(
         )?,
         initial_mass_kg,
         max_mass_kg,
+        // The paper's readings are for its closed-form mode; on the leg an airbag only pushes.
+        torque_sign: match f.load {
+            LoadMode::Multibody => TorqueSign::PushOnly,
+            LoadMode::ClosedForm => a.closed_form.torque,
+        },
     };
     Ok(SoftActuator::new(config, plant))
 }
