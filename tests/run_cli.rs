@@ -213,7 +213,7 @@ fn bad_scenarios_are_refused_with_the_field_named() {
         // the actuator knows.
         (
             format!("{base}[actuators.closed_form]\nupper_stop_deg = 30.0\n"),
-            "actuators[0].closed_form.upper_stop_deg: 30 deg is not above the lower stop at 40 deg",
+            "actuators[0].closed_form.upper_stop_deg: 30 deg is not above the start angle and the lower stop (40 deg)",
         ),
         (
             format!("{base}[actuators.closed_form]\nload_range_deg = [157.1, 40.0]\n"),

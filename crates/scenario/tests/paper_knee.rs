@@ -192,7 +192,12 @@ fn the_holding_postures_turn_unstable_past_about_112_deg() {
     // The bag's torque falls more slowly with the angle than the load does from about 112 deg.
     assert!(nets.linearise(100.0).toppling_nm_per_rad < 0.0);
     assert!(nets.linearise(120.0).toppling_nm_per_rad > 0.0);
-    // At the zero-load angle the holding state is the bag's free state, close to the paper's
+    // A push-only bag can hold no angle past 157.0 deg: the formula's load is zero at 156.9 deg
+    // and beyond 157.0 its opening pull exceeds k theta, so holding takes a pull.
+    assert!(Nets::holding_torque_nm(156.9) > 0.0);
+    let at_157 = Nets::holding_torque_nm(ZERO_LOAD_DEG);
+    assert!(at_157 < 0.0 && at_157 > -0.1, "{at_157} N m");
+    // At 157.1 deg the holding state is all but the bag's free state, close to the paper's
     // final 2.73 g and 4.37 kPa (within 15 %), and its pole is beyond any PID's reach.
     let lin = nets.linearise(ZERO_LOAD_DEG);
     assert!((lin.mass_g / 2.73 - 1.0).abs() < 0.15, "{} g", lin.mass_g);

@@ -94,21 +94,23 @@ impl ScenarioFile {
     }
 }
 
-/// The closed-form joint's ranges: the upper stop above the lower one (the start angle unless
-/// `stop_deg` is given), and a load range that is one.
+/// The closed-form joint's ranges: the upper stop above the start angle and the lower stop
+/// (the start angle unless `stop_deg` is given), and a load range that is one.
 fn check_closed_form(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,
 ) -> Result<(), ScenarioError> {
     let spec = &a.closed_form;
-    let lower_deg = spec.stop_deg.map_or(a.start_deg.get(), |d| d.get());
+    let lower_deg = spec
+        .stop_deg
+        .map_or(a.start_deg.get(), |d| d.get().max(a.start_deg.get()));
     if let Some(upper) = spec.upper_stop_deg
         && upper.get() <= lower_deg
     {
         return bad(
             field("closed_form.upper_stop_deg"),
             format!(
-                "{} deg is not above the lower stop at {lower_deg} deg",
+                "{} deg is not above the start angle and the lower stop ({lower_deg} deg)",
                 upper.get()
             ),
         );
