@@ -1,23 +1,30 @@
-//! Issue 16: the paper's knee run (Sec. 4.4, Fig. 10) reports the knee held at its zero-load
-//! angle, 157.1 deg, with no torque. This file holds why none of the readings of the paper's
+//! Issue 16: the paper's knee run (Sec. 4.4, Fig. 10) reports the knee held at 157.1 deg, its
+//! zero-load posture, with no torque. This file holds why none of the readings of the paper's
 //! model we tried does that, and what each paper-mode option does instead.
 //!
 //! The argument, with the shipped nets and the paper's loads, `c` and `k`:
 //!
-//! - Linearised about the bag's holding state at a knee angle (its torque equal to the load plus
-//!   `k theta`), the knee at fixed air mass obeys `J x'' + c x' = s x`, where `s` is how much
-//!   faster the load falls with the angle than the bag's torque does. Up to about 112 deg the
-//!   bag is the stiffer (`s < 0`); past it the load falls faster, and at 157.1 deg, where `J` is
-//!   zero, the pole `a = s / c` is about 8.4 /s.
-//! - The PID acts on flow, so the mass is an integrator, behind the valve's 0.2 s delay `T`.
-//!   The open loop's phase is then `-270 deg + atan(w / a) - w T` plus the PID's lead (under 90
-//!   deg). The Nyquist criterion needs one counter-clockwise turn around -1, which needs that
-//!   phase above -180 deg somewhere: `atan(w / a) > w T` for some `w`, which holds only if
-//!   `a T < 1`. At 157.1 deg `a T` is about 1.7: no gains of any PID hold the knee there, pushing
-//!   only or pulling too. [`softleg_leg::wearer::margin`]'s root count confirms it over a grid
-//!   of gains, and finds stable gains once `c` is raised so that `a T` is 0.2.
-//! - The runs agree: every reading below leaves 157.1 deg, except the stop at the range's end,
-//!   which holds the angle by construction and so keeps the air the bag arrived with.
+//! - Take `x` (rad), the knee's deviation from a state in which the bag holds it still (its
+//!   torque equal to the load plus `k theta`). At fixed air mass, `J x'' + c x' = s x`, where `s`
+//!   is how much faster the load falls with the angle than the bag's torque does. Up to about
+//!   112 deg the bag is the stiffer (`s < 0`). Past it the load falls faster, and at 157.1 deg,
+//!   where `J` is all but zero, the pole `a = s / c` is about 8.4 /s.
+//! - The PID acts on flow, so the mass is an integrator, and the valve delays it by `T = 0.2 s`.
+//!   At frequency `w` (rad/s) the open loop's phase adds up as:
+//!   - -90 deg from the integrator;
+//!   - -180 deg + atan(w / a) from the unstable pole;
+//!   - -w T from the delay;
+//!   - at most +90 deg of lead from the PID.
+//!
+//!   The Nyquist criterion needs one counter-clockwise turn around -1. That needs the phase
+//!   above -180 deg somewhere, so `atan(w / a) > w T` for some `w`, which holds only if
+//!   `a T < 1`. At 155.1-157.1 deg `a T` is 1.6-1.7. So no gains of any PID hold the linearised
+//!   knee there, whether the bag pushes only or pulls too. This is a limit on PIDs: a controller
+//!   that predicts across the delay is not bound by it.
+//! - [`softleg_leg::wearer::margin`]'s root count confirms the bound over a grid of gains. As a
+//!   control, it finds stable gains once `c` is raised so that `a T` is 0.2.
+//! - The runs agree: every reading below leaves 157.1 deg, except the stop at the range's end.
+//!   That one holds the angle by construction, and so keeps the air the bag arrived with.
 #![allow(clippy::unwrap_used)]
 
 use std::f64::consts::PI;
@@ -28,14 +35,16 @@ use softleg_leg::paper;
 use softleg_leg::wearer::margin::DelayedLoop;
 use softleg_nets::Net;
 use softleg_scenario::{ActuatorSummary, LoadMode, RunOutput, Scenario, ScenarioFile};
-use softleg_units::{BendingDeg, Positive};
+use softleg_units::{BendingDeg, NonNegative, Positive};
 
 /// The paper's knee run: 45 kg on one leg, c and k of Sec. 4.4, the valve's transport delay.
 const PAYLOAD_KG: f64 = 45.0;
 const DAMPING_NM_S_PER_RAD: f64 = 2.5;
 const STIFFNESS_NM_PER_RAD: f64 = 0.02;
 const VALVE_DELAY_S: f64 = 0.2;
-const ZERO_LOAD_DEG: f64 = 157.1;
+/// The paper's final knee angle, which it calls the zero-load posture (the formula's load is
+/// zero at 156.9 deg).
+const PAPER_FINAL_DEG: f64 = 157.1;
 /// Air at 25 C and 101.325 kPa (the shipped scenarios' gas).
 const TEMP_K: f64 = 298.15;
 const P_ATM_PA: f64 = 101_325.0;
@@ -85,7 +94,13 @@ impl Nets {
                 lo = mid;
             }
         }
-        0.5 * (lo + hi)
+        let mass_g = 0.5 * (lo + hi);
+        let miss = self.torque_nm(mass_g, angle_deg) - need;
+        assert!(
+            miss.abs() < 0.01,
+            "{angle_deg} deg: no holding mass ({miss} N m off)"
+        );
+        mass_g
     }
 
     /// The knee linearised about its holding state at `angle_deg` (central differences).
@@ -175,7 +190,7 @@ fn the_holding_postures_turn_unstable_past_about_112_deg() {
         130.0,
         140.0,
         150.0,
-        ZERO_LOAD_DEG,
+        PAPER_FINAL_DEG,
     ] {
         let lin = nets.linearise(angle);
         let pole = lin.unstable_pole(DAMPING_NM_S_PER_RAD);
@@ -190,18 +205,29 @@ fn the_holding_postures_turn_unstable_past_about_112_deg() {
         );
     }
     // The bag's torque falls more slowly with the angle than the load does from about 112 deg.
-    assert!(nets.linearise(100.0).toppling_nm_per_rad < 0.0);
-    assert!(nets.linearise(120.0).toppling_nm_per_rad > 0.0);
+    assert!(nets.linearise(110.0).toppling_nm_per_rad < 0.0);
+    assert!(nets.linearise(115.0).toppling_nm_per_rad > 0.0);
+    // Within 2 deg below 157.1 deg, where a push-only bag could still rest, no PID holds it.
+    for angle in [155.1, 156.1] {
+        let a = nets.linearise(angle);
+        let pole = a.unstable_pole(DAMPING_NM_S_PER_RAD).unwrap();
+        assert!(
+            pole * VALVE_DELAY_S > 1.0,
+            "{angle} deg: a T = {}",
+            pole * VALVE_DELAY_S
+        );
+    }
     // A push-only bag can hold no angle past 157.0 deg: the formula's load is zero at 156.9 deg
     // and beyond 157.0 its opening pull exceeds k theta, so holding takes a pull.
     assert!(Nets::holding_torque_nm(156.9) > 0.0);
-    let at_157 = Nets::holding_torque_nm(ZERO_LOAD_DEG);
+    let at_157 = Nets::holding_torque_nm(PAPER_FINAL_DEG);
     assert!(at_157 < 0.0 && at_157 > -0.1, "{at_157} N m");
-    // At 157.1 deg the holding state is all but the bag's free state, close to the paper's
-    // final 2.73 g and 4.37 kPa (within 15 %), and its pole is beyond any PID's reach.
-    let lin = nets.linearise(ZERO_LOAD_DEG);
-    assert!((lin.mass_g / 2.73 - 1.0).abs() < 0.15, "{} g", lin.mass_g);
-    assert!((lin.p_kpa / 4.37 - 1.0).abs() < 0.15, "{} kPa", lin.p_kpa);
+    // At 157.1 deg the holding state is all but the bag's free state. The surrogate the nets
+    // were fitted on was calibrated to the paper's final point as a free state, so this is a
+    // check of the fit (2 % and 6 % here), not evidence about the paper.
+    let lin = nets.linearise(PAPER_FINAL_DEG);
+    assert!((lin.mass_g / 2.73 - 1.0).abs() < 0.03, "{} g", lin.mass_g);
+    assert!((lin.p_kpa / 4.37 - 1.0).abs() < 0.08, "{} kPa", lin.p_kpa);
     let a = lin.unstable_pole(DAMPING_NM_S_PER_RAD).unwrap();
     // The load's inertia vanishes there: J a^2 is under a thousandth of c a, so the loop below
     // may drop it.
@@ -232,7 +258,7 @@ fn stable_pids(lin: &Linear, damping: f64) -> (usize, usize) {
 
 #[test]
 fn no_pid_holds_the_knee_at_its_zero_load_angle_behind_the_valve_delay() {
-    let lin = Nets::shipped().linearise(ZERO_LOAD_DEG);
+    let lin = Nets::shipped().linearise(PAPER_FINAL_DEG);
     let (stable, total) = stable_pids(&lin, DAMPING_NM_S_PER_RAD);
     println!("c = 2.5 N m s/rad: {stable} of {total} PIDs hold 157.1 deg");
     assert_eq!(stable, 0);
@@ -265,7 +291,7 @@ fn late_spread_deg(out: &RunOutput) -> f64 {
     time.iter()
         .zip(&angle)
         .filter(|(t, _)| **t >= end - 5.0)
-        .map(|(_, a)| (a - ZERO_LOAD_DEG).abs())
+        .map(|(_, a)| (a - PAPER_FINAL_DEG).abs())
         .fold(0.0, f64::max)
 }
 
@@ -282,8 +308,8 @@ fn row(name: &str, out: &RunOutput) -> f64 {
         a.at_target_s.map_or("-".into(), |t| format!("{t:.2}")),
         a.final_mass_g,
         a.final_pressure_kpa,
-        a.max_flow_dm3_min,
         a.min_flow_dm3_min,
+        a.max_flow_dm3_min,
     );
     spread
 }
@@ -300,10 +326,10 @@ fn each_reading_of_the_paper_and_what_it_does_to_the_knee() {
     let shipped = knee(|_| {});
     let signed = knee(|f| f.actuators[0].closed_form.torque = TorqueSign::Signed);
     let held = knee(|f| {
-        f.actuators[0].closed_form.load_range_deg = Some([deg(40.0), deg(ZERO_LOAD_DEG)]);
+        f.actuators[0].closed_form.load_range_deg = Some([deg(40.0), deg(PAPER_FINAL_DEG)]);
     });
     let held_signed = knee(|f| {
-        f.actuators[0].closed_form.load_range_deg = Some([deg(40.0), deg(ZERO_LOAD_DEG)]);
+        f.actuators[0].closed_form.load_range_deg = Some([deg(40.0), deg(PAPER_FINAL_DEG)]);
         f.actuators[0].closed_form.torque = TorqueSign::Signed;
     });
     let coarse = knee(|f| f.physics.dt_s = Positive::new(0.05).unwrap());
@@ -315,9 +341,9 @@ fn each_reading_of_the_paper_and_what_it_does_to_the_knee() {
         let spec = &mut f.actuators[0].closed_form;
         spec.damping_nm_s_per_rad = Some(Positive::new(DAMPING_NM_S_PER_RAD * 180.0 / PI).unwrap());
         spec.stiffness_nm_per_rad =
-            Some(softleg_units::NonNegative::new(STIFFNESS_NM_PER_RAD * 180.0 / PI).unwrap());
+            Some(NonNegative::new(STIFFNESS_NM_PER_RAD * 180.0 / PI).unwrap());
     });
-    let stop = knee(|f| f.actuators[0].closed_form.upper_stop_deg = Some(deg(ZERO_LOAD_DEG)));
+    let stop = knee(|f| f.actuators[0].closed_form.upper_stop_deg = Some(deg(PAPER_FINAL_DEG)));
     let readings = [
         ("as shipped: SI, push-only, the formula's load", &shipped),
         ("torque signed", &signed),
@@ -331,6 +357,38 @@ fn each_reading_of_the_paper_and_what_it_does_to_the_knee() {
         let spread = row(name, out);
         // None of these holds the knee within 2 deg of 157.1 deg, as the bound says.
         assert!(spread > 2.0, "{name}: within {spread} deg of 157.1");
+    }
+    // Signed changes nothing: on the stop the valve drains the bag only to its free state at
+    // 180 deg (the run draws no air below the nets' lowest pressure), so it never pulls.
+    let column = |out: &RunOutput, name: &str| out.series.column(name).unwrap();
+    assert_eq!(
+        column(&signed, "knee_angle_deg"),
+        column(&shipped, "knee_angle_deg")
+    );
+    let least = column(&signed, "knee_torque_nm")
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    assert!(least >= 0.0, "signed: {least} N m");
+    // Held past 157.1 deg the load lets the knee rest where the bag is free; overfilled, it
+    // goes to the stop and stays there.
+    assert!(held.summary.actuators["knee"].final_angle_deg > 179.0);
+    // Held and signed, the bag pulls the knee off the stop and past 157.1 deg, where the load
+    // grips it again: it falls far below, and rises again.
+    let angle = column(&held_signed, "knee_angle_deg");
+    let top = angle.iter().position(|a| *a > 179.0).unwrap();
+    let low = (top..angle.len())
+        .min_by(|&i, &j| angle[i].total_cmp(&angle[j]))
+        .unwrap();
+    assert!(angle[low] < 60.0, "fell to {} deg", angle[low]);
+    assert!(angle[low..].iter().any(|a| *a > PAPER_FINAL_DEG));
+    // The paper's step size moves the arrival at 157.1 deg by at most 0.2 s and stage 1's
+    // pressure by under 7 %.
+    let base = &shipped.summary.actuators["knee"];
+    for out in [&coarse, &predicted] {
+        let a = &out.summary.actuators["knee"];
+        assert!((a.at_target_s.unwrap() - base.at_target_s.unwrap()).abs() <= 0.2 + 1e-9);
+        let dp = a.stage1_pressure_kpa.unwrap() / base.stage1_pressure_kpa.unwrap() - 1.0;
+        assert!(dp.abs() < 0.07, "stage 1 pressure {dp}");
     }
     // Read per degree, the damping is 143 N m s/rad: the full bag cannot open the knee in time.
     let top = per_degree
@@ -355,6 +413,47 @@ fn each_reading_of_the_paper_and_what_it_does_to_the_knee() {
 }
 
 #[test]
+fn more_damping_does_not_hold_it_either() {
+    // With c from 5 to 40 N m s/rad, a T is 0.84 down to 0.10 and the linearised knee is within
+    // a PID's reach. The runs still leave 157.1 deg: a push-only bag cannot pull the knee back
+    // once past it, and with the load held the rest point is the edge below which the load
+    // grips again. Each run arrives with more air than the 2.77 g that holds 157.1 deg.
+    let gains = [(0.5, 0.05, 0.1), (1.0, 0.1, 0.3)];
+    let mut runs = 0;
+    for c in [5.0, 10.0, 20.0, 40.0] {
+        for held in [false, true] {
+            for torque in [TorqueSign::PushOnly, TorqueSign::Signed] {
+                for (kp, ki, kd) in gains {
+                    let out = knee(|f| {
+                        let a = &mut f.actuators[0];
+                        a.closed_form.damping_nm_s_per_rad = Some(Positive::new(c).unwrap());
+                        a.closed_form.torque = torque;
+                        if held {
+                            a.closed_form.load_range_deg = Some([deg(40.0), deg(PAPER_FINAL_DEG)]);
+                        }
+                        let pid = a.pid.as_mut().unwrap();
+                        pid.kp_dm3_min_per_deg = NonNegative::new(kp).unwrap();
+                        pid.ki_dm3_min_per_deg_s = NonNegative::new(ki).unwrap();
+                        pid.kd_dm3_min_s_per_deg = NonNegative::new(kd).unwrap();
+                    });
+                    let spread = late_spread_deg(&out);
+                    let a = &out.summary.actuators["knee"];
+                    let arrived_g = a.at_target_mass_g.unwrap();
+                    println!(
+                        "c {c}, held {held}, {torque:?}, gains {kp}/{ki}/{kd}: {spread:.1} deg off, arrived with {arrived_g:.2} g at {:.2} s",
+                        a.at_target_s.unwrap()
+                    );
+                    assert!(spread > 2.0, "c {c}: within {spread} deg");
+                    assert!(arrived_g > 1.1 * 2.77, "c {c}: arrived with {arrived_g} g");
+                    runs += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(runs, 32);
+}
+
+#[test]
 fn a_stop_at_the_ankle_range_end_keeps_more_air_than_the_paper_reports() {
     // The paper's ankle ends at 86 deg holding its load (21.2 N m, 2.8 g, 27.1 kPa): the
     // holding state, not a bag pressed on a stop. With the range's end as a stop the bag keeps
@@ -373,4 +472,44 @@ fn a_stop_at_the_ankle_range_end_keeps_more_air_than_the_paper_reports() {
     );
     assert!((a.final_angle_deg - 86.0).abs() < 0.01);
     assert!(a.final_mass_g > 1.15 * 2.8, "{} g", a.final_mass_g);
+}
+
+#[test]
+fn on_the_leg_the_paper_readings_are_ignored_with_a_warning() {
+    let mut s = Scenario::shipped("knee_45kg").unwrap();
+    s.edit(|f| {
+        f.duration_s = Positive::new(0.2).unwrap();
+        f.actuators[0].closed_form.upper_stop_deg = Some(deg(PAPER_FINAL_DEG));
+        f.actuators[0].closed_form.torque = TorqueSign::Signed;
+    })
+    .unwrap();
+    let out = s.run().unwrap();
+    let warned: Vec<_> = out
+        .summary
+        .events
+        .iter()
+        .filter(|e| e.what.contains("closed-form mode only"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{:?}", out.summary.events);
+    let e = warned[0];
+    assert_eq!((e.joint.as_str(), e.time_s), ("knee", 0.0));
+    assert_eq!(e.level, softleg_scenario::Level::Warning);
+    assert!(
+        e.what
+            .contains("closed_form.upper_stop_deg, closed_form.torque"),
+        "{}",
+        e.what
+    );
+    // Without them, no such warning.
+    let mut plain = Scenario::shipped("knee_45kg").unwrap();
+    plain
+        .edit(|f| f.duration_s = Positive::new(0.2).unwrap())
+        .unwrap();
+    let out = plain.run().unwrap();
+    assert!(
+        out.summary
+            .events
+            .iter()
+            .all(|e| !e.what.contains("closed-form mode only"))
+    );
 }

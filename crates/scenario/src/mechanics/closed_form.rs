@@ -67,7 +67,8 @@ impl ClosedFormJoint {
     /// the load range, deg.
     fn coupled_ankle_deg(&self) -> f64 {
         let theta_rad = self.load_range_rad.map_or(self.theta_rad, |(low, high)| {
-            self.theta_rad.clamp(low, high)
+            // max then min, not clamp: a range given in code with its ends reversed must not panic.
+            self.theta_rad.max(low).min(high)
         });
         Coupling::AnkleFollowsKnee.follower_deg(theta_rad.to_degrees())
     }

@@ -13,12 +13,12 @@ mod setup;
 
 use std::time::Instant;
 
-use softleg_actuator::{ActuatorSignals, Controller};
+use softleg_actuator::{ActuatorSignals, Controller, TorqueSign};
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::ScenarioError;
 use crate::channel::Channel;
-use crate::file::{Condition, LoadMode};
+use crate::file::{Condition, LoadMode, ScenarioFile};
 use crate::mechanics::{ClosedForm, Mechanics, Multibody};
 use crate::observe::{ActuatorFrame, Frame, Observer, Start};
 use crate::scenario::{Assets, RunOutput, Scenario};
@@ -64,6 +64,35 @@ fn observed<E: std::error::Error + Send + Sync + 'static>(
     }
 }
 
+/// A warning at the start for each actuator whose `[actuators.closed_form]` sets one of the
+/// paper-mode readings: on the leg they do not apply, and the run says so rather than ignore
+/// them unseen.
+fn ignored_paper_options(f: &ScenarioFile) -> Vec<Event> {
+    f.actuators
+        .iter()
+        .filter_map(|a| {
+            let spec = &a.closed_form;
+            let set: Vec<&str> = [
+                ("upper_stop_deg", spec.upper_stop_deg.is_some()),
+                ("load_range_deg", spec.load_range_deg.is_some()),
+                ("torque", spec.torque != TorqueSign::PushOnly),
+            ]
+            .into_iter()
+            .filter_map(|(name, given)| given.then_some(name))
+            .collect();
+            (!set.is_empty()).then(|| Event {
+                time_s: 0.0,
+                joint: a.joint.clone(),
+                level: Level::Warning,
+                what: format!(
+                    "closed_form.{} is read in closed-form mode only; this run on the leg ignores it (the bag pushes only)",
+                    set.join(", closed_form.")
+                ),
+            })
+        })
+        .collect()
+}
+
 impl<'a> Simulation<'a> {
     /// Builds the run: channels, controllers as the file selects them, mechanics, wearer.
     pub fn new(
@@ -97,6 +126,10 @@ impl<'a> Simulation<'a> {
             )?)),
         };
         let n = channels.len();
+        let events = match (f.load, condition) {
+            (LoadMode::Multibody, Condition::Assist) => ignored_paper_options(f),
+            _ => Vec::new(),
+        };
         Ok(Simulation {
             scenario,
             assets,
@@ -105,7 +138,7 @@ impl<'a> Simulation<'a> {
             dt_s: f.physics.dt_s.get(),
             substeps: (f.control.period_s.get() / f.physics.dt_s.get()).round() as usize,
             wearer_work_j: 0.0,
-            events: Vec::new(),
+            events,
             shortfall_active: false,
             emitted: 0,
             emitted_per_channel: vec![0; n],
