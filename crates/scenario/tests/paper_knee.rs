@@ -31,10 +31,14 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use softleg_actuator::{Prediction, TorqueSign};
+use softleg_bench::actuator::GasConditions;
+use softleg_bench::solve::{Ends, Method, increasing_root};
 use softleg_leg::paper;
 use softleg_leg::wearer::margin::DelayedLoop;
 use softleg_nets::Net;
+use softleg_pneumatics::gas::density_kg_m3;
 use softleg_scenario::{ActuatorSummary, LoadMode, RunOutput, Scenario, ScenarioFile};
+use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, kpa_to_pa};
 use softleg_units::{BendingDeg, NonNegative, Positive};
 
 /// The paper's knee run: 45 kg on one leg, c and k of Sec. 4.4, the valve's transport delay.
@@ -45,11 +49,8 @@ const VALVE_DELAY_S: f64 = 0.2;
 /// The paper's final knee angle, which it calls the zero-load posture (the formula's load is
 /// zero at 156.9 deg).
 const PAPER_FINAL_DEG: f64 = 157.1;
-/// Air at 25 C and 101.325 kPa (the shipped scenarios' gas).
-const TEMP_K: f64 = 298.15;
-const P_ATM_PA: f64 = 101_325.0;
 /// One dm^3/min per degree in m^3/s per radian.
-const DM3_MIN_PER_DEG: f64 = 1e-3 / 60.0 * 180.0 / PI;
+const DM3_MIN_PER_DEG: f64 = dm3_min_to_m3_s(1.0) / deg_to_rad(1.0);
 
 struct Nets {
     a: Arc<Net>,
@@ -84,17 +85,15 @@ impl Nets {
     /// The mass that holds the knee still at `angle_deg`, by bisection over Net_A's masses.
     fn holding_mass_g(&self, angle_deg: f64) -> f64 {
         let range = &self.a.inputs()[0];
-        let (mut lo, mut hi) = (range.min, range.max);
         let need = Self::holding_torque_nm(angle_deg);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if self.torque_nm(mid, angle_deg) > need {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        let mass_g = 0.5 * (lo + hi);
+        let excess = |m_g: f64| Ok::<_, ()>(self.torque_nm(m_g, angle_deg) - need);
+        let mass_g = increasing_root(
+            excess,
+            [range.min, range.max],
+            Ends::Refuse,
+            Method::bisection(60),
+        )
+        .unwrap();
         let miss = self.torque_nm(mass_g, angle_deg) - need;
         assert!(
             miss.abs() < 0.01,
@@ -127,7 +126,10 @@ impl Nets {
                 PAYLOAD_KG,
                 paper::coupled_ankle_deg(angle_deg),
             ),
-            density_kg_m3: softleg_pneumatics::gas::density_kg_m3(p_kpa * 1e3 + P_ATM_PA, TEMP_K),
+            density_kg_m3: {
+                let gas = GasConditions::default();
+                density_kg_m3(kpa_to_pa(p_kpa) + gas.p_atm_pa, gas.temp_k)
+            },
         }
     }
 }
