@@ -10,6 +10,7 @@ use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
 use crate::ActuatorError;
+use crate::fault::FaultyReading;
 
 /// The random stream of a run's sensors, for every seed (a bench session uses stream 0).
 const SENSOR_STREAM: u64 = 1;
@@ -69,6 +70,13 @@ pub struct Estimator {
     policy: OutsidePolicy,
     count: OutOfBoxCount,
     last: Option<Estimate>,
+    initial_mass_kg: f64,
+    /// Injected faults of the flow meter (dm^3/s) and the gauge (kPa).
+    flow_fault: Option<FaultyReading>,
+    gauge_fault: Option<FaultyReading>,
+    /// The last sample's |faulty - healthy| reading of the flow meter (dm^3/s) and the gauge
+    /// (kPa): what the faults changed, known to the simulation, not to the controller.
+    fault_deviation: [f64; 2],
 }
 
 impl Estimator {
@@ -101,7 +109,36 @@ impl Estimator {
             policy,
             count: OutOfBoxCount::default(),
             last: None,
+            initial_mass_kg,
+            flow_fault: None,
+            gauge_fault: None,
+            fault_deviation: [0.0; 2],
         })
+    }
+
+    /// Injects a fault into the flow meter's readings (in dm^3/s) from its onset.
+    pub fn inject_flow_fault(&mut self, fault: FaultyReading) {
+        self.flow_fault = Some(fault);
+    }
+
+    /// Injects a fault into the gauge's readings (in kPa) from its onset.
+    pub fn inject_gauge_fault(&mut self, fault: FaultyReading) {
+        self.gauge_fault = Some(fault);
+    }
+
+    /// The last sample's |faulty - healthy| reading of the flow meter (dm^3/s) and of the gauge
+    /// (kPa): how far the injected faults moved what the sensors say (zero without one). The
+    /// simulation's knowledge, for judging detection; a controller never sees it.
+    pub fn fault_deviation(&self) -> [f64; 2] {
+        self.fault_deviation
+    }
+
+    /// The control box restarts: the integrated air mass goes back to the mass it assumes at
+    /// power-on (the run's start mass) and the last estimate is lost. The sensors keep their
+    /// calibration (their tare is stored), and any fault in them stays.
+    pub fn restart(&mut self) {
+        self.integrator = MassIntegrator::new(self.initial_mass_kg, self.thermal);
+        self.last = None;
     }
 
     /// The same estimator reading the true flow and pressure through sensors of these specs:
@@ -156,16 +193,27 @@ impl Estimator {
             return Err(ActuatorError::NoTemperatureReading);
         };
         // The nets take the gauge's reading in its own unit, kPa, as it reads it.
-        let (flow, p_kpa) = match &self.instruments {
+        // Each reading in its own unit (flow dm^3/s, gauge kPa), then any injected fault on it.
+        let (flow_dm3_s, p_kpa) = match &self.instruments {
             Some(line) => (
-                dm3_to_m3(
-                    line.flow
-                        .read(m3_to_dm3(true_mean_flow_m3_s), time_s, &mut self.rng),
-                ),
+                line.flow
+                    .read(m3_to_dm3(true_mean_flow_m3_s), time_s, &mut self.rng),
                 line.pressure
                     .read(pa_to_kpa(true_p_gauge_pa), time_s, &mut self.rng),
             ),
-            None => (true_mean_flow_m3_s, pa_to_kpa(true_p_gauge_pa)),
+            None => (m3_to_dm3(true_mean_flow_m3_s), pa_to_kpa(true_p_gauge_pa)),
+        };
+        let mut faulty = |fault: &mut Option<FaultyReading>, healthy: f64, k: usize| {
+            let reading = fault.as_mut().map_or(healthy, |f| f.apply(healthy, time_s));
+            self.fault_deviation[k] = (reading - healthy).abs();
+            reading
+        };
+        let faulty_flow_dm3_s = faulty(&mut self.flow_fault, flow_dm3_s, 0);
+        let p_kpa = faulty(&mut self.gauge_fault, p_kpa, 1);
+        let flow = match &self.instruments {
+            // Exact readings keep the true flow's bits.
+            None if faulty_flow_dm3_s == flow_dm3_s => true_mean_flow_m3_s,
+            _ => dm3_to_m3(faulty_flow_dm3_s),
         };
         let p = kpa_to_pa(p_kpa);
         let reading = FlowSample {

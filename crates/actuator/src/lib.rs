@@ -24,6 +24,8 @@ pub mod assist;
 mod command;
 pub mod control;
 mod estimator;
+pub mod fault;
+pub mod monitor;
 mod pid;
 mod plant;
 mod soft;

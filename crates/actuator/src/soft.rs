@@ -204,6 +204,10 @@ pub struct SoftActuator {
     fault: Option<ActuatorError>,
     empty: bool,
     full: bool,
+    /// A hole in the bag that the flow sensor does not see, m^2 (an injected fault).
+    hole_area_m2: f64,
+    /// |delivered - what a healthy valve would deliver| integrated since the last take, m^3.
+    valve_deviation_m3: f64,
 }
 
 impl SoftActuator {
@@ -228,7 +232,50 @@ impl SoftActuator {
             fault: None,
             empty: false,
             full: false,
+            hole_area_m2: 0.0,
+            valve_deviation_m3: 0.0,
         }
+    }
+
+    /// How far a faulty valve's delivery has been from a healthy valve's under the same
+    /// commands since the last call, as volume (m^3, |difference| integrated): the
+    /// simulation's account of a valve fault, never the controller's. Zero without a fault.
+    pub fn take_valve_deviation_m3(&mut self) -> f64 {
+        std::mem::take(&mut self.valve_deviation_m3)
+    }
+
+    /// Opens a hole of `area_m2` in the bag from now on (a leak or a puncture the flow sensor
+    /// does not see): air leaves through it as through a sharp-edged orifice
+    /// ([`crate::fault::orifice_flow_m3_s`]) and is counted in [`AirLedger::leaked_kg`].
+    pub fn open_hole(&mut self, area_m2: f64) {
+        self.hole_area_m2 = area_m2.max(0.0);
+    }
+
+    /// The flow out through the leak the scenario gives and any hole, at gauge pressure `p`
+    /// (Pa), as volume at the bag's pressure, m^3/s (>= 0).
+    fn leak_out_m3_s(&self, p: f64) -> f64 {
+        let mut out = self.config.leak_m3_s_per_pa.get() * p.max(0.0);
+        if self.hole_area_m2 > 0.0 {
+            let gas = self.plant.gas();
+            let density = softleg_pneumatics::gas::density_kg_m3(p + gas.p_atm_pa, gas.temp_k);
+            out += crate::fault::orifice_flow_m3_s(self.hole_area_m2, p, density);
+        }
+        out
+    }
+
+    /// The valve's flow over the step from `time_s`, and a faulty valve's departure from a
+    /// healthy one's kept in the account.
+    fn delivered_m3_s(&mut self, time_s: f64, dt_s: f64) -> f64 {
+        let flow = self.valve.delivered_m3_s(time_s);
+        if self.valve.fault().is_some() {
+            self.valve_deviation_m3 += (flow - self.valve.healthy_m3_s(time_s)).abs() * dt_s;
+        }
+        flow
+    }
+
+    /// The valve, to inject a fault into it or shut it.
+    pub fn valve_mut(&mut self) -> &mut Valve {
+        &mut self.valve
     }
 
     /// The configuration.
@@ -365,7 +412,7 @@ impl SoftActuator {
         }
         let applied = self.config.torque_sign.applied_nm(tau);
 
-        let flow = self.valve.delivered_m3_s(time_s);
+        let flow = self.delivered_m3_s(time_s, dt_s);
         let gas = self.plant.gas();
         let thermal = Thermal::Isothermal { temp_k: gas.temp_k };
         let sample = |flow_m3_s: f64, p_gauge_pa: f64| FlowSample {
@@ -378,7 +425,7 @@ impl SoftActuator {
         let previous = sample(0.0, self.previous_p_gauge_pa.unwrap_or(p));
         let reference = FlowReference::LinePressure;
         let mut dm_flow = mass_increment_kg(&previous, &sample(flow, p), dt_s, thermal, reference);
-        let leak_flow = -self.config.leak_m3_s_per_pa.get() * p.max(0.0);
+        let leak_flow = -self.leak_out_m3_s(p);
         let dm_leak = mass_increment_kg(&previous, &sample(leak_flow, p), dt_s, thermal, reference);
         // The valve cannot draw out air that is not there: keep a tenth of the start mass.
         let floor = 0.1 * self.config.initial_mass_kg.get();

@@ -5,6 +5,8 @@ use std::collections::VecDeque;
 use softleg_units::convert::dm3_min_to_m3_s;
 use softleg_units::{NonNegative, NonPositive, Positive};
 
+use crate::fault::ValveFault;
+
 /// How the valve behaves. Its types hold its rules: a delay at or above zero, an inflow limit
 /// above zero, an outflow limit at or below zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,12 +36,20 @@ const TIME_EPS_S: f64 = 1e-9;
 
 /// A valve with a transport delay: a command issued at `t` sets the delivered flow from
 /// `t + delay` until the next command takes over. Before the first command arrives it is shut.
+///
+/// A [`ValveFault`] injected into it ([`Valve::inject`]) changes what it delivers, never what
+/// its controller believes it commanded: [`Valve::in_flight_m3`] is always the air the issued
+/// commands bring under the configured delay, as the controller's model of its valve has it.
 #[derive(Debug, Clone)]
 pub struct Valve {
     config: ValveConfig,
     /// Pending and current commands: (time they take effect, saturated flow).
     queue: VecDeque<(f64, f64)>,
+    /// The commands as issued, kept for the controller's own view of the air in flight:
+    /// (time they take effect under the configured delay, saturated flow).
+    issued: VecDeque<(f64, f64)>,
     last_command_m3_s: f64,
+    fault: Option<ValveFault>,
 }
 
 impl Valve {
@@ -48,8 +58,28 @@ impl Valve {
         Valve {
             config,
             queue: VecDeque::with_capacity(16),
+            issued: VecDeque::with_capacity(16),
             last_command_m3_s: 0.0,
+            fault: None,
         }
+    }
+
+    /// Injects a fault from now on (replacing any earlier one).
+    pub fn inject(&mut self, fault: ValveFault) {
+        self.fault = Some(fault);
+    }
+
+    /// The fault acting on it, if any.
+    pub fn fault(&self) -> Option<ValveFault> {
+        self.fault
+    }
+
+    /// Drops every command not yet delivered and shuts the valve: a control box that loses its
+    /// power closes its (normally closed) valve, and the commands it had queued are gone.
+    pub fn shut(&mut self) {
+        self.queue.clear();
+        self.issued.clear();
+        self.last_command_m3_s = 0.0;
     }
 
     /// Its configuration.
@@ -69,8 +99,20 @@ impl Valve {
             0.0
         };
         self.last_command_m3_s = flow;
-        self.queue
-            .push_back((time_s + self.config.delay_s.get(), flow));
+        let nominal = time_s + self.config.delay_s.get();
+        let arrives = match self.fault {
+            // No command overtakes one issued before it.
+            Some(ValveFault::DeadTime(delay_s)) => self
+                .queue
+                .back()
+                .map_or(time_s + delay_s, |last| (time_s + delay_s).max(last.0)),
+            _ => nominal,
+        };
+        self.queue.push_back((arrives, flow));
+        while self.issued.len() > 1 && self.issued[1].0 <= time_s + TIME_EPS_S {
+            self.issued.pop_front();
+        }
+        self.issued.push_back((nominal, flow));
         flow
     }
 
@@ -85,9 +127,9 @@ impl Valve {
     pub fn in_flight_m3(&self, time_s: f64) -> f64 {
         let horizon = time_s + self.config.delay_s.get();
         let mut volume = 0.0;
-        for (k, &(start, flow)) in self.queue.iter().enumerate() {
+        for (k, &(start, flow)) in self.issued.iter().enumerate() {
             let end = self
-                .queue
+                .issued
                 .get(k + 1)
                 .map_or(horizon, |next| next.0.min(horizon));
             let from = start.max(time_s);
@@ -98,14 +140,30 @@ impl Valve {
         volume
     }
 
+    /// The flow a healthy valve would deliver at `time_s` under the commands issued (the
+    /// configured delay, no fault).
+    pub fn healthy_m3_s(&self, time_s: f64) -> f64 {
+        self.issued
+            .iter()
+            .rev()
+            .find(|(start, _)| *start <= time_s + TIME_EPS_S)
+            .map_or(0.0, |&(_, flow)| flow)
+    }
+
     /// The flow delivered at `time_s` (times must not go backwards between calls).
     pub fn delivered_m3_s(&mut self, time_s: f64) -> f64 {
         while self.queue.len() > 1 && self.queue[1].0 <= time_s + TIME_EPS_S {
             self.queue.pop_front();
         }
-        match self.queue.front() {
+        let flow = match self.queue.front() {
             Some(&(start, flow)) if start <= time_s + TIME_EPS_S => flow,
             _ => 0.0,
+        };
+        match self.fault {
+            Some(ValveFault::StuckClosed) => 0.0,
+            Some(ValveFault::StuckOpen) => self.config.max_flow_m3_s.get(),
+            Some(ValveFault::Supply(max_m3_s)) => flow.min(max_m3_s),
+            Some(ValveFault::DeadTime(_)) | None => flow,
         }
     }
 }
