@@ -499,6 +499,7 @@ impl Observer for RrdRecorder {
         let level = match event.level {
             Level::Info => rerun::TextLogLevel::INFO,
             Level::Warning => rerun::TextLogLevel::WARN,
+            Level::Error => rerun::TextLogLevel::ERROR,
         };
         rec.log("events", &rerun::TextLog::new(text).with_level(level))
             .map_err(|e| rerun_error(&self.path, e))

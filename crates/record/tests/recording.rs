@@ -289,6 +289,7 @@ fn the_recording_opens_on_sim_time_with_each_joint_named_and_warnings_as_warning
     for (level, event) in contents.text_log_levels.iter().zip(&summary.events) {
         let expected = match event.level {
             softleg_scenario::Level::Warning => "WARN",
+            softleg_scenario::Level::Error => "ERROR",
             softleg_scenario::Level::Info => "INFO",
         };
         assert_eq!(level, expected, "{}", event.what);

@@ -170,6 +170,8 @@ pub(crate) struct Channel {
     pub state: LoopState,
     pub stats: JointStats,
     pub ticks: Vec<Tick>,
+    /// Its injected faults, the control box's monitor, and the account of both.
+    pub faults: crate::run::ChannelFaults,
 }
 
 impl Channel {

@@ -135,6 +135,7 @@ fn practise(
                 condition,
                 learned: learned.take(),
                 seed: practice_seed(scenario.file.seed, trial),
+                with_faults: false,
             },
         )?
         .run(&mut Unobserved)?;

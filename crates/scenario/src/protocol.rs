@@ -211,7 +211,8 @@ impl Scenario {
         let mut runs = Vec::with_capacity(conditions.len());
         for (k, c) in conditions.iter().enumerate() {
             // The naive trial is the first of the assisted practice, when there is one.
-            let naive = (*c == Condition::AssistNaive && k != main)
+            // With faults the naive trial is run again: practice is healthy, the record not.
+            let naive = (*c == Condition::AssistNaive && k != main && self.file.faults.is_empty())
                 .then(|| {
                     practice
                         .iter_mut()
@@ -236,6 +237,7 @@ impl Scenario {
                             condition: *c,
                             learned,
                             seed,
+                            with_faults: true,
                         },
                     )?;
                     if k == main {

@@ -219,8 +219,11 @@ pub enum Level {
     Info,
     /// Something a reader of the results must know: a limit reached (the relief valve, the
     /// nets' top, an empty bag), a net evaluated outside what it was fitted on, the balance out
-    /// of reach.
+    /// of reach; a fault injected (the simulation marks its onset).
     Warning,
+    /// The control box found a fault, or a fault changed the device and the box never found
+    /// it.
+    Error,
 }
 
 /// Something that happened during the run.
@@ -303,6 +306,55 @@ pub struct Summary {
     /// without practice).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub habituation: Option<crate::practice::Habituation>,
+    /// Faults injected and faults found, the safe response, and how close each actuator's
+    /// fault monitor came to its thresholds (absent for a run without the device).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetyReport>,
+}
+
+/// One actuator's fault: what was injected (the simulation's side) and what the control box
+/// found (its own).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultReport {
+    /// The fault injected (`null`: none; a detection then is a false alarm).
+    pub kind: Option<String>,
+    /// Its onset, s.
+    pub onset_s: Option<f64>,
+    /// When it first changed a reading by more than the sensor's noise, or what the plant does
+    /// (the simulation's knowledge; `null`: it never changed anything, e.g. a valve stuck shut
+    /// while no flow was commanded).
+    pub effective_s: Option<f64>,
+    /// When the box found it, s.
+    pub detected_s: Option<f64>,
+    /// What the box took it for.
+    pub kind_guess: Option<String>,
+    /// Which residual found it, against its threshold.
+    pub why: Option<String>,
+    /// Detection minus onset, s.
+    pub latency_s: Option<f64>,
+    /// Whether the guess names the fault injected.
+    pub guessed_right: Option<bool>,
+    /// The fault changed the device and the box never found it.
+    pub missed: bool,
+    /// The box found a fault where none was injected (or before its onset).
+    pub false_alarm: bool,
+    /// The box's response (`[safety] response`).
+    pub response: String,
+}
+
+/// `safety` in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SafetyReport {
+    /// Per actuator with a fault injected or found, keyed by joint (empty: a healthy run
+    /// without a false alarm).
+    pub faults: BTreeMap<String, FaultReport>,
+    /// Per actuator, the largest value of each of its monitor's residuals over the run: how
+    /// close it came to a detection.
+    pub monitor: BTreeMap<String, softleg_actuator::monitor::MonitorPeaks>,
+    /// Per leg joint, how far it went past its URDF limits, deg (0: it stayed in range).
+    pub range_exceeded_deg: BTreeMap<String, f64>,
+    /// Air lost through holes the meter does not see, per actuator, g.
+    pub leaked_g: BTreeMap<String, f64>,
 }
 
 impl Summary {

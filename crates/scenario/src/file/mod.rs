@@ -16,7 +16,10 @@ use softleg_units::{NonNegative, Positive, TemperatureC};
 use crate::ScenarioError;
 
 mod actuator;
+mod fault;
 mod validate;
+
+pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 
 pub use actuator::{
     ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, PidControlSpec,
@@ -125,6 +128,14 @@ pub struct ScenarioFile {
     /// Which of the protocol's conditions to run (`[protocol]`; default: the device assisting).
     #[serde(default)]
     pub protocol: Protocol,
+    /// Faults injected into the device (`[[faults]]`; default: none). They strike the
+    /// recorded runs with the device assisting, never the practice trials: the person has got
+    /// used to a healthy device.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+    /// What the control box does when it finds a fault (`[safety]`).
+    #[serde(default)]
+    pub safety: Safety,
 }
 
 /// One condition of the exoskeleton field's protocol: the same intended movement without the

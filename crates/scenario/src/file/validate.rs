@@ -45,7 +45,81 @@ impl ScenarioFile {
             check_closed_form(a, &field)?;
         }
         self.check_learning()?;
+        self.check_faults()?;
         self.check_protocol()
+    }
+
+    /// Each fault on a joint with an actuator, with one onset inside the run, and only its own
+    /// kind's sizes.
+    fn check_faults(&self) -> Result<(), ScenarioError> {
+        for (i, fault) in self.faults.iter().enumerate() {
+            let field = |name: &str| format!("faults[{i}].{name}");
+            if !self.actuators.iter().any(|a| a.joint == fault.joint) {
+                let known: Vec<&str> = self.actuators.iter().map(|a| a.joint.as_str()).collect();
+                return bad(
+                    field("joint"),
+                    format!(
+                        "no actuator on joint '{}' (there are: {})",
+                        fault.joint,
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                );
+            }
+            match (fault.onset_s, fault.onset) {
+                (Some(_), Some(_)) => {
+                    return bad(field("onset"), "give onset_s or onset, not both".into());
+                }
+                (None, None) => {
+                    return bad(
+                        field("onset_s"),
+                        "a fault needs onset_s (s) or onset (hold, mid-rise, standing)".into(),
+                    );
+                }
+                (Some(t), None) if t.get() >= self.duration_s.get() => {
+                    return bad(
+                        field("onset_s"),
+                        format!(
+                            "{} s is not before the run's end ({} s)",
+                            t.get(),
+                            self.duration_s.get()
+                        ),
+                    );
+                }
+                _ => {}
+            }
+            let allowed = fault.kind.sizes();
+            if let Some(extra) = fault
+                .given_sizes()
+                .into_iter()
+                .find(|n| !allowed.contains(n))
+            {
+                return bad(
+                    field(extra),
+                    format!(
+                        "kind '{}' takes {}",
+                        fault.kind.name(),
+                        if allowed.is_empty() {
+                            "no size".to_string()
+                        } else {
+                            allowed.join(", ")
+                        }
+                    ),
+                );
+            }
+            if let Some(f) = fault.inflow_fraction
+                && f.get() > 1.0
+            {
+                return bad(
+                    field("inflow_fraction"),
+                    format!("a part of the valve's inflow, at most 1; got {}", f.get()),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// The learning model's retentions are fractions kept per trial, so at most 1, and the

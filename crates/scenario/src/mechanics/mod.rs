@@ -9,6 +9,7 @@ mod multibody;
 
 pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
 pub(crate) use effort::{EffortStats, OSCILLATION_HZ};
+pub(crate) use human::movement;
 pub(crate) use multibody::Multibody;
 
 use softleg_actuator::Statics;

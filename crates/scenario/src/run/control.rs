@@ -44,15 +44,30 @@ impl Simulation<'_> {
     /// One control period's work at time `t`: sensors and estimator, set-points, the controllers,
     /// the valves.
     pub(super) fn control(&mut self, t: f64) -> Result<(), ScenarioError> {
+        if self.faulted {
+            self.faults_due(t)?;
+        }
         let leads = Leads::at(t, &self.channels);
         let mut signals = std::mem::take(&mut self.signals);
         for (i, s) in signals.iter_mut().enumerate() {
             *s = self.sense(i, t, &leads)?;
         }
         let period = self.scenario.file.control.period_s.get();
+        let safety = self.scenario.file.safety;
         let ctx = ControlContext::new(t, period, &signals, self.mechanics.statics());
         for (i, ch) in self.channels.iter_mut().enumerate() {
             let s = &signals[i];
+            if ch.faults.is_off(t) {
+                continue;
+            }
+            let max_outflow = ch.actuator.valve().config().min_flow_m3_s.get();
+            if let Some(u) = ch.faults.response_flow_m3_s(t, &safety, s, max_outflow) {
+                ch.state.torque_command_nm = f64::NAN;
+                ch.state.setpoint_rad = s.setpoint_rad;
+                let issued = ch.actuator.command_flow(t, u);
+                ch.faults.monitor.note_command(t, issued);
+                continue;
+            }
             let u = ch
                 .controller
                 .update(&ctx, i)
@@ -95,9 +110,34 @@ impl Simulation<'_> {
                 ) => leads.intent[*leader].map_or(s.setpoint_rad, |a| coupling.follower_rad(a)),
                 (Setpoint::Own(_), None) => s.setpoint_rad,
             };
-            ch.actuator.command_flow(t, u);
+            let issued = ch.actuator.command_flow(t, u);
+            ch.faults.monitor.note_command(t, issued);
         }
         self.signals = signals;
+        Ok(())
+    }
+
+    /// The faults due at `t` applied to every channel, and a box whose outage ends now
+    /// restarted: its estimator back at the start mass, its controller and loop at rest.
+    fn faults_due(&mut self, t: f64) -> Result<(), ScenarioError> {
+        let f = &self.scenario.file;
+        for i in 0..self.channels.len() {
+            let ch = &mut self.channels[i];
+            self.events.extend(super::faults::apply_due(t, ch));
+            if ch.faults.off_until_s.is_some() && !ch.faults.is_off(t) {
+                ch.faults.off_until_s = None;
+                ch.estimator.restart();
+                ch.controller = super::setup::fresh_controller(f, self.assets, i)?;
+                ch.state = crate::channel::LoopState::at_rest(ch.spec.start_rad);
+                ch.faults.monitor.restart(t);
+                self.events.push(Event {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    level: Level::Warning,
+                    what: "control box restarted: integrated mass back at the start mass".into(),
+                });
+            }
+        }
         Ok(())
     }
 
@@ -119,15 +159,16 @@ impl Simulation<'_> {
                 })?;
         let flow_mean = ch.actuator.take_mean_flow_m3_s();
         ch.state.mean_flow_m3_s = flow_mean;
-        let est = ch
-            .estimator
-            .sample(t, flow_mean, p_true)
-            .map_err(|source| ScenarioError::Actuator {
-                time_s: t,
-                joint: ch.spec.joint.clone(),
-                part: "estimator",
-                source: Box::new(source),
-            })?;
+        let est = estimate(ch, t, flow_mean, p_true)?;
+        let period_s = self.scenario.file.control.period_s.get();
+        watch(
+            ch,
+            &mut self.events,
+            (t, period_s),
+            p_true,
+            &est,
+            self.faulted,
+        )?;
         let setpoint = match &ch.setpoint {
             Setpoint::Own(_) => leads.own[i].unwrap_or(ch.spec.start_rad),
             Setpoint::Coupled {
@@ -147,7 +188,6 @@ impl Simulation<'_> {
             Feedback::Estimated => est.theta_rad,
         };
         ch.state.feedback_rad = measured;
-        let period_s = self.scenario.file.control.period_s.get();
         ch.state
             .note_estimate(est.theta_rad, period_s, RATE_FILTER_S);
         let limits = DataLimits::of(ch, &est, t, period_s)?;
@@ -197,6 +237,66 @@ impl Simulation<'_> {
             },
         })
     }
+}
+
+/// Channel `ch`'s estimate at `t` from the period's mean flow and the pressure now; while its
+/// box is off (a restart), nothing is read and the others see its last estimate.
+fn estimate(
+    ch: &mut Channel,
+    t: f64,
+    flow_mean_m3_s: f64,
+    p_true_pa: f64,
+) -> Result<Estimate, ScenarioError> {
+    if ch.faults.is_off(t) {
+        return Ok(ch.estimator.last().copied().unwrap_or_default());
+    }
+    ch.estimator
+        .sample(t, flow_mean_m3_s, p_true_pa)
+        .map_err(|source| ScenarioError::Actuator {
+            time_s: t,
+            joint: ch.spec.joint.clone(),
+            part: "estimator",
+            source: Box::new(source),
+        })
+}
+
+/// Channel `ch`'s sample at `t` (of `period_s`) for its faults: the simulation's account of
+/// what an injected fault changed (when `faulted`), then the box's monitor, whose detection is
+/// the run's ERROR event. The monitor watches every run with the device, faulty or not.
+fn watch(
+    ch: &mut Channel,
+    events: &mut Vec<Event>,
+    (t, period_s): (f64, f64),
+    p_true: f64,
+    est: &Estimate,
+    faulted: bool,
+) -> Result<(), ScenarioError> {
+    if faulted {
+        let density =
+            ch.estimator
+                .density_kg_m3(p_true)
+                .map_err(|source| ScenarioError::Actuator {
+                    time_s: t,
+                    joint: ch.spec.joint.clone(),
+                    part: "estimator",
+                    source: Box::new(source),
+                })?;
+        let valve_deviation = ch.actuator.take_valve_deviation_m3();
+        ch.faults.note_effect(
+            t,
+            ch.estimator.fault_deviation(),
+            ch.actuator.ledger().leaked_kg,
+            valve_deviation,
+            density,
+            period_s,
+        );
+    }
+    if !ch.faults.is_off(t)
+        && let Some(event) = ch.faults.observe(&ch.spec.joint, est)
+    {
+        events.push(event);
+    }
+    Ok(())
 }
 
 /// Warns once each time the channel's nets start being evaluated outside their confidence box.

@@ -322,6 +322,59 @@ impl Simulation<'_> {
             reductions: BTreeMap::new(),
             reductions_naive: BTreeMap::new(),
             habituation: None,
+            safety: self.safety_report(series),
         }
+    }
+}
+
+impl Simulation<'_> {
+    /// The `safety` section: every channel with a fault injected or found, each monitor's
+    /// peaks, how far each leg joint went past its limits, the air lost through holes (`None`
+    /// for a run without the device).
+    fn safety_report(&self, series: &Series) -> Option<crate::summary::SafetyReport> {
+        let response = self.scenario.file.safety.response;
+        let faults: BTreeMap<String, crate::summary::FaultReport> = self
+            .channels
+            .iter()
+            .filter_map(|ch| Some((ch.spec.joint.clone(), ch.faults.report(response)?)))
+            .collect();
+        if self.channels.is_empty() {
+            return None;
+        }
+        let monitor = self
+            .channels
+            .iter()
+            .map(|ch| (ch.spec.joint.clone(), ch.faults.monitor.peaks()))
+            .collect();
+        let range_exceeded_deg = self
+            .mechanics
+            .joint_names()
+            .into_iter()
+            .filter_map(|name| {
+                let [lo, hi] = self.assets.description.joint(&name)?.limits?;
+                let q = series.column(&format!("{name}_q_rad"))?;
+                let past = q
+                    .iter()
+                    .map(|x| (lo - x).max(x - hi).max(0.0))
+                    .fold(0.0, f64::max);
+                Some((name, past.to_degrees()))
+            })
+            .collect();
+        let leaked_g = self
+            .channels
+            .iter()
+            .map(|ch| {
+                (
+                    ch.spec.joint.clone(),
+                    softleg_units::convert::kg_to_g(ch.actuator.ledger().leaked_kg),
+                )
+            })
+            .collect();
+        Some(crate::summary::SafetyReport {
+            faults,
+            monitor,
+            range_exceeded_deg,
+            leaked_g,
+        })
     }
 }

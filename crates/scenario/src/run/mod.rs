@@ -8,8 +8,11 @@
 //! for who calls whom.
 
 mod control;
+mod faults;
 mod finish;
 mod setup;
+
+pub(crate) use faults::ChannelFaults;
 
 use std::time::Instant;
 
@@ -36,6 +39,9 @@ pub struct Trial {
     pub learned: Option<Adaptation>,
     /// The seed of the trial's sensor noise (the scenario's `seed` for a recorded trial).
     pub seed: u64,
+    /// Whether the file's `[[faults]]` strike this trial (a recorded trial with the device
+    /// assisting; never a practice trial).
+    pub with_faults: bool,
 }
 
 /// One run of a scenario, built and ready: its channels (one per actuator), its mechanics, its
@@ -56,6 +62,8 @@ pub struct Simulation<'a> {
     emitted_per_channel: Vec<usize>,
     /// This period's signals of every actuator (kept to spare an allocation per period).
     signals: Vec<ActuatorSignals>,
+    /// Whether faults are injected into this run (its CSV then has their columns).
+    faulted: bool,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -130,6 +138,7 @@ impl<'a> Simulation<'a> {
                 condition,
                 learned: None,
                 seed: scenario.file.seed,
+                with_faults: true,
             },
         )
     }
@@ -148,11 +157,20 @@ impl<'a> Simulation<'a> {
             condition,
             learned,
             seed,
+            with_faults,
         } = trial;
         let mut channels = match condition.device() {
             Device::Assisting => setup::channels(f, assets, seed)?,
             Device::Absent | Device::Vented => Vec::new(),
         };
+        let faulted = with_faults && !channels.is_empty() && !f.faults.is_empty();
+        if faulted {
+            let movement = crate::mechanics::movement(f)
+                .ok()
+                .map(|m| (m.start_s(), m.end_s()));
+            let onsets = faults::onsets(f, movement)?;
+            faults::inject(f, &onsets, &mut channels);
+        }
         let mechanics = match f.load {
             LoadMode::ClosedForm => Mechanics::ClosedForm(ClosedForm::new(f, &channels)?),
             LoadMode::Multibody => Mechanics::Multibody(Box::new(Multibody::new(
@@ -181,6 +199,7 @@ impl<'a> Simulation<'a> {
             emitted: 0,
             emitted_per_channel: vec![0; n],
             signals: vec![ActuatorSignals::default(); n],
+            faulted,
         })
     }
 
@@ -223,7 +242,11 @@ impl<'a> Simulation<'a> {
         let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.joint.clone()).collect();
         let wearer_joints = self.mechanics.wearer_only_names();
         let leg_joints = self.mechanics.joint_names();
-        let mut series = Series::new(series::columns(&actuated, &leg_joints));
+        let mut columns = series::columns(&actuated, &leg_joints);
+        if self.faulted {
+            columns.extend(faults::columns(&actuated));
+        }
+        let mut series = Series::new(columns);
         let mut row = Vec::with_capacity(series.columns().len());
         let mut steps: u64 = 0;
         let provenance = self.provenance();
@@ -248,6 +271,9 @@ impl<'a> Simulation<'a> {
             self.frames(&mut frames, &mut wearer);
             self.mechanics.joint_row(&mut leg_row);
             series::row(t, &frames, &leg_row, &mut row);
+            if self.faulted {
+                faults::row(t, &self.channels, &mut row);
+            }
             series.push(&row).map_err(|len| ScenarioError::Diverged {
                 time_s: t,
                 message: format!(
@@ -281,6 +307,9 @@ impl<'a> Simulation<'a> {
             }
         }
         let wall_s = clock.elapsed().as_secs_f64();
+        if self.faulted {
+            self.note_missed(ticks as f64 * period);
+        }
         let summary = self.summarize(steps, wall_s, &series);
         self.emit_events(observer)?;
         // The completion is known only now.
@@ -300,6 +329,28 @@ impl<'a> Simulation<'a> {
             summary,
             learned,
         })
+    }
+
+    /// An ERROR event at the end for each fault that changed the device and that its box never
+    /// found: a missed fault is reported from the plant's side, never hidden.
+    fn note_missed(&mut self, end_s: f64) {
+        let response = self.scenario.file.safety.response;
+        for ch in &self.channels {
+            if let Some(r) = ch.faults.report(response)
+                && r.missed
+            {
+                self.events.push(Event {
+                    time_s: end_s,
+                    joint: ch.spec.joint.clone(),
+                    level: Level::Error,
+                    what: format!(
+                        "fault missed: {} changed the device from {:.2} s and the control box never found it",
+                        r.kind.unwrap_or_default(),
+                        r.effective_s.unwrap_or(f64::NAN)
+                    ),
+                });
+            }
+        }
     }
 
     /// The state now: one frame per actuator, and the wearer's torques on its other joints.

@@ -224,19 +224,21 @@ fn channel(
             })?,
     };
     let actuator = actuator(f, assets, a, (map, range), plant, initial_mass_kg, &field)?;
-    let estimator = Estimator::new(
-        Arc::clone(&assets.net_c.net),
-        Arc::clone(&assets.net_b.net),
+    let estimator = estimator(
+        assets,
+        shared,
         initial_mass_kg.get(),
-        Thermal::Isothermal {
-            temp_k: shared.gas.temp_k,
-        },
-        shared.gas.p_atm_pa,
-        shared.policy,
-    )
-    .map_err(refused("nets".into()))?
-    .with_sensors(&shared.sensors, seed.wrapping_add(i as u64));
+        seed.wrapping_add(i as u64),
+    )?;
     let controller = controller(f.load, a, assets, shared.gas, &field)?;
+    let mass_limit_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
+    let pressure_floor_pa = kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA);
+    let monitor = super::faults::monitor_config(
+        f,
+        (&actuator, &estimator),
+        (mass_limit_kg, pressure_floor_pa, range[1]),
+        start_rad,
+    );
     let intent = match &setpoint {
         Setpoint::Own(Command::Step { target_rad }) => Some(
             Command::ramp(
@@ -259,8 +261,8 @@ fn channel(
             target_rad: deg_to_rad(target_deg),
             settled_from_s: settled,
             extension_stop_rad: range[1].to_radians(),
-            mass_limit_kg: TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max),
-            pressure_floor_pa: kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA),
+            mass_limit_kg,
+            pressure_floor_pa,
         },
         setpoint,
         intent,
@@ -270,6 +272,50 @@ fn channel(
         state: LoopState::at_rest(start_rad),
         stats: JointStats::default(),
         ticks: Vec::new(),
+        faults: super::faults::ChannelFaults::new(monitor),
+    })
+}
+
+/// The sensorless estimator of one actuator, starting from `initial_mass_kg`, its sensors'
+/// errors drawn from `seed`.
+fn estimator(
+    assets: &Assets,
+    shared: &Shared,
+    initial_mass_kg: f64,
+    seed: u64,
+) -> Result<Estimator, ScenarioError> {
+    Ok(Estimator::new(
+        Arc::clone(&assets.net_c.net),
+        Arc::clone(&assets.net_b.net),
+        initial_mass_kg,
+        Thermal::Isothermal {
+            temp_k: shared.gas.temp_k,
+        },
+        shared.gas.p_atm_pa,
+        shared.policy,
+    )
+    .map_err(refused("nets".into()))?
+    .with_sensors(&shared.sensors, seed))
+}
+
+/// A fresh controller for actuator `index` of the file, at rest (a control box that restarts).
+pub(crate) fn fresh_controller(
+    f: &ScenarioFile,
+    assets: &Assets,
+    index: usize,
+) -> Result<Box<dyn Controller>, ScenarioError> {
+    let a = f.actuators.get(index).ok_or_else(|| {
+        invalid(
+            "actuators".into(),
+            format!("no actuator {index} in a file of {}", f.actuators.len()),
+        )
+    })?;
+    let gas = GasConditions {
+        temp_k: f.gas.temp_c.kelvin(),
+        p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
+    };
+    controller(f.load, a, assets, gas, &|name| {
+        format!("actuators[{index}].{name}")
     })
 }
 
