@@ -69,7 +69,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     // Draw before printing: a closed stdout stops the command at its first line.
     let complete = report.table.rows.len() == sweep.points.len();
     let drawn = if complete {
-        draw_heatmaps(&report.table, &sweep.file.heatmaps, &args.out)?
+        let layout = Layout::of(&sweep.axes, sweep.file.heatmap_rows.as_deref());
+        draw_heatmaps(&report.table, &sweep.file.heatmaps, &layout, &args.out)?
     } else {
         Vec::new()
     };
@@ -102,11 +103,15 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 pub fn merge(args: MergeArgs) -> Result<()> {
     let table = softleg_sweep::merge(&args.dirs, &args.out)?;
     // The shards' record names the sweep file's heat maps (the default for an older record).
-    let heatmaps = match args.dirs.first() {
-        Some(dir) => Key::read(dir)?.heatmaps,
-        None => Vec::new(),
+    let (heatmaps, layout) = match args.dirs.first() {
+        Some(dir) => {
+            let key = Key::read(dir)?;
+            let layout = Layout::of(&key.axes, key.heatmap_rows.as_deref());
+            (key.heatmaps, layout)
+        }
+        None => (Vec::new(), Layout::of(&[], None)),
     };
-    let drawn = draw_heatmaps(&table, &heatmaps, &args.out)?;
+    let drawn = draw_heatmaps(&table, &heatmaps, &layout, &args.out)?;
     outln!(
         "merged {} shard directories: {} points into {}",
         args.dirs.len(),
@@ -116,17 +121,63 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     print_summary(&table, &drawn)
 }
 
-/// Draws the heat maps of a complete table over its two main axes (none when it lacks one);
+/// Which axes a heat map's rows and columns are.
+struct Layout {
+    /// The axis of the rows.
+    rows: String,
+    /// The axes whose combinations are the columns.
+    columns: Vec<String>,
+    /// The axis labels.
+    labels: (String, String),
+}
+
+impl Layout {
+    /// Rows by `rows` and columns by every combination of the other axes; without `rows`, the
+    /// two main axes (payload rows, pressure-cap columns).
+    fn of(axes: &[String], rows: Option<&str>) -> Layout {
+        match rows {
+            Some(r) => {
+                let columns: Vec<String> = axes.iter().filter(|a| *a != r).cloned().collect();
+                Layout {
+                    rows: r.to_string(),
+                    labels: (columns.join(" / "), r.to_string()),
+                    columns,
+                }
+            }
+            None => Layout {
+                rows: "payload_kg".into(),
+                columns: vec!["pressure_cap_kpa".into()],
+                labels: (
+                    "pressure cap (kPa)".into(),
+                    "payload on one leg (kg)".into(),
+                ),
+            },
+        }
+    }
+
+    /// Whether the table has every axis the layout names.
+    fn fits(&self, columns: &[String]) -> bool {
+        std::iter::once(&self.rows)
+            .chain(&self.columns)
+            .all(|a| columns.iter().any(|c| c == a))
+    }
+}
+
+/// Draws the heat maps of a complete table over its layout's axes (none when it lacks one);
 /// returns their paths.
-fn draw_heatmaps(table: &Table, heatmaps: &[String], out: &Path) -> Result<Vec<PathBuf>> {
-    let c = &table.columns;
-    if !(c.iter().any(|x| x == "payload_kg") && c.iter().any(|x| x == "pressure_cap_kpa")) {
+fn draw_heatmaps(
+    table: &Table,
+    heatmaps: &[String],
+    layout: &Layout,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    if !layout.fits(&table.columns) {
         return Ok(Vec::new());
     }
     let mut drawn = Vec::new();
     for metric in heatmaps {
         let path = out.join(format!("heatmap_{metric}.png"));
-        draw_heatmap(table, metric, &path)?;
+        draw_heatmap(table, metric, layout, &path)?;
         drawn.push(path);
     }
     Ok(drawn)
@@ -196,7 +247,7 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
     Ok(())
 }
 
-fn draw_heatmap(table: &Table, metric: &str, path: &Path) -> Result<()> {
+fn draw_heatmap(table: &Table, metric: &str, layout: &Layout, path: &Path) -> Result<()> {
     let c = &table.columns;
     let column = if c.iter().any(|x| x == metric) {
         metric.to_string()
@@ -206,25 +257,29 @@ fn draw_heatmap(table: &Table, metric: &str, path: &Path) -> Result<()> {
             None => bail!("heat map metric '{metric}' is not a column of the results"),
         }
     };
-    let mut payloads: Vec<String> = Vec::new();
-    let mut caps: Vec<String> = Vec::new();
-    for r in &table.rows {
-        if let (Some(p), Some(k)) = (r.get(c, "payload_kg"), r.get(c, "pressure_cap_kpa")) {
-            if !payloads.iter().any(|x| x == p) {
-                payloads.push(p.to_string());
-            }
-            if !caps.iter().any(|x| x == k) {
-                caps.push(k.to_string());
-            }
+    // A row's key and its column's key (the column axes' cells joined), in table order.
+    let keys = |r: &softleg_sweep::Row| -> Option<(String, String)> {
+        let row = r.get(c, &layout.rows)?.to_string();
+        let col: Option<Vec<String>> = layout
+            .columns
+            .iter()
+            .map(|a| r.get(c, a).map(plain_cell))
+            .collect();
+        Some((row, col?.join(" ")))
+    };
+    let mut rows: Vec<String> = Vec::new();
+    let mut cols: Vec<String> = Vec::new();
+    for (row, col) in table.rows.iter().filter_map(keys) {
+        if !rows.contains(&row) {
+            rows.push(row);
+        }
+        if !cols.contains(&col) {
+            cols.push(col);
         }
     }
-    let mut cells = vec![vec![None; caps.len()]; payloads.len()];
+    let mut cells = vec![vec![None; cols.len()]; rows.len()];
     for r in &table.rows {
-        let (Some(p), Some(k), Some(v)) = (
-            r.get(c, "payload_kg"),
-            r.get(c, "pressure_cap_kpa"),
-            r.get(c, &column),
-        ) else {
+        let (Some((row, col)), Some(v)) = (keys(r), r.get(c, &column)) else {
             continue;
         };
         let value = match v {
@@ -233,22 +288,23 @@ fn draw_heatmap(table: &Table, metric: &str, path: &Path) -> Result<()> {
             other => other.parse::<f64>().ok(),
         };
         if let (Some(i), Some(j)) = (
-            payloads.iter().position(|x| x == p),
-            caps.iter().position(|x| x == k),
+            rows.iter().position(|x| *x == row),
+            cols.iter().position(|x| *x == col),
         ) {
             cells[i][j] = value;
         }
     }
-    let short = |s: &String| plain_cell(s);
+    let width = (1000).max(160 + 70 * cols.len() as u32);
+    let height = (800).max(160 + 40 * rows.len() as u32);
     softleg_record::figure::write_heatmap_png(
         path,
-        &format!("{column} over payload and pressure cap"),
-        "pressure cap (kPa)",
-        &caps.iter().map(short).collect::<Vec<_>>(),
-        "payload on one leg (kg)",
-        &payloads.iter().map(short).collect::<Vec<_>>(),
+        &format!("{column} over {} and {}", layout.labels.1, layout.labels.0),
+        &layout.labels.0,
+        &cols,
+        &layout.labels.1,
+        &rows.iter().map(|r| plain_cell(r)).collect::<Vec<_>>(),
         &cells,
-        (1000, 800),
+        (width, height),
     )?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! as exoskeleton studies habituate their participants before they measure them.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use serde::Serialize;
 use softleg_leg::wearer::Adaptation;
@@ -14,7 +15,7 @@ use crate::{ScenarioError, Simulation, Unobserved};
 
 /// One condition's practice: what the person knows after it, each trial's figures, and the
 /// first trial's run (the naive trial of the assisted practice).
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) struct Practice {
     /// The condition practised.
     pub condition: Condition,
@@ -151,6 +152,62 @@ fn practise(
         curve,
         first,
     })
+}
+
+/// Practice already run, for runs that differ only in what practice never meets: the faults
+/// injected into the recorded trials (a fault sweep's points of one payload practise the same
+/// healthy device). Keyed by the scenario file with its faults left out; a practice is a pure
+/// function of that file, so a cached one is the one the run would have made.
+#[derive(Debug, Default)]
+pub struct PracticeCache {
+    done: std::sync::Mutex<PracticeMap>,
+}
+
+type PracticeMap =
+    std::collections::HashMap<String, Arc<std::sync::OnceLock<Result<Vec<Practice>, String>>>>;
+
+impl PracticeCache {
+    /// An empty cache.
+    pub fn new() -> PracticeCache {
+        PracticeCache::default()
+    }
+
+    /// The practice of `scenario`'s conditions, run once per distinct key (a second caller of
+    /// the same key waits for the first).
+    pub(crate) fn practice(
+        &self,
+        scenario: &Scenario,
+        assets: &Assets,
+        conditions: &[Condition],
+        threads: usize,
+    ) -> Result<Vec<Practice>, ScenarioError> {
+        let mut file = scenario.file.clone();
+        file.faults.clear();
+        let key = serde_json::to_string(&(&file, conditions, &scenario.name))
+            .unwrap_or_else(|e| format!("unkeyed: {e}"));
+        let slot = match self.done.lock() {
+            Ok(mut map) => Arc::clone(map.entry(key).or_default()),
+            Err(_) => return practise_all(scenario, assets, conditions, threads),
+        };
+        // The practice's error, if any, keeps its text for later callers; the first caller
+        // gets it as the error it is.
+        let mut first_error = None;
+        let result = slot.get_or_init(|| {
+            practise_all(scenario, assets, conditions, threads).map_err(|e| {
+                let text = softleg_units::toml_file::one_line(&e);
+                first_error = Some(e);
+                text
+            })
+        });
+        match (result, first_error) {
+            (Ok(p), _) => Ok(p.clone()),
+            (Err(_), Some(e)) => Err(e),
+            (Err(text), None) => Err(ScenarioError::Invalid {
+                field: "protocol".into(),
+                message: format!("the practice failed: {text}"),
+            }),
+        }
+    }
 }
 
 /// The practice of every condition that needs one (no-exo, zero-torque and assist among

@@ -200,13 +200,27 @@ impl Scenario {
         observer: &mut O,
         threads: usize,
     ) -> Result<ProtocolOutput, ScenarioError> {
+        self.run_protocol_with(observer, threads, None)
+    }
+
+    /// [`Scenario::run_protocol_on`] taking the practice from `cache` when a run with the same
+    /// file but for its faults has practised already (a fault sweep's points).
+    pub fn run_protocol_with<O: Observer + ?Sized>(
+        &self,
+        observer: &mut O,
+        threads: usize,
+        cache: Option<&practice::PracticeCache>,
+    ) -> Result<ProtocolOutput, ScenarioError> {
         let assets: Assets = self.assets()?;
         let conditions = self.file.protocol.conditions.clone();
         let main = [Condition::Assist, Condition::AssistNaive]
             .iter()
             .find_map(|m| conditions.iter().position(|c| c == m))
             .unwrap_or(conditions.len().saturating_sub(1));
-        let mut practice = practice::practise_all(self, &assets, &conditions, threads)?;
+        let mut practice = match cache {
+            Some(c) => c.practice(self, &assets, &conditions, threads)?,
+            None => practice::practise_all(self, &assets, &conditions, threads)?,
+        };
         let seed = self.file.seed;
         let mut runs = Vec::with_capacity(conditions.len());
         for (k, c) in conditions.iter().enumerate() {

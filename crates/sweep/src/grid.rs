@@ -41,6 +41,10 @@ pub struct SweepFile {
     /// The metrics drawn as heat maps over the two main axes.
     #[serde(default = "default_heatmaps")]
     pub heatmaps: Vec<String>,
+    /// The axis whose values are the heat maps' rows; their columns are then every combination
+    /// of the other axes (default: rows by payload and columns by pressure cap, the two main
+    /// axes).
+    pub heatmap_rows: Option<String>,
 }
 
 pub(crate) fn default_heatmaps() -> Vec<String> {
@@ -74,14 +78,14 @@ pub struct Baseline {
 }
 
 /// Whether an axis changes only the device, so that the no-exo run does not depend on it: the
-/// relief cap, anything under `actuators`, `nets` or `sensors`, the feedback, the plant and
-/// the sensors' seed (no device is worn in no-exo).
+/// relief cap, anything under `actuators`, `nets`, `sensors`, `faults` or `safety`, the
+/// feedback, the plant and the sensors' seed (no device is worn in no-exo).
 pub fn device_only(axis: &str) -> bool {
     let head = axis.split('.').next().unwrap_or(axis);
     axis == "pressure_cap_kpa"
         || matches!(
             head,
-            "actuators" | "nets" | "sensors" | "feedback" | "plant" | "seed"
+            "actuators" | "nets" | "sensors" | "faults" | "safety" | "feedback" | "plant" | "seed"
         )
 }
 
@@ -136,6 +140,19 @@ fn only(
     Ok(s)
 }
 
+/// The most points a sweep file may ask for (about three hours of the main job's points on two
+/// cores): a grid past it is a typo (a `steps` of 4294967296, as the fuzzer found), and
+/// expanding it would exhaust the memory before the first run.
+pub const MAX_POINTS: usize = 100_000;
+
+/// The grid's size as the product of its axes' lengths, `17 x 8`.
+fn describe_product(axes: &[(String, Vec<toml::Value>)]) -> String {
+    axes.iter()
+        .map(|(_, v)| v.len().to_string())
+        .collect::<Vec<_>>()
+        .join(" x ")
+}
+
 fn axis_values(name: &str, value: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     let bad = |message: String| SweepError::Invalid {
         field: format!("axes.{name}"),
@@ -151,6 +168,11 @@ fn axis_values(name: &str, value: &toml::Value) -> Result<Vec<toml::Value>, Swee
         AxisSpec::List(v) => v,
         AxisSpec::Range { from, to, steps } => {
             let (from, to, steps) = (from.get(), to.get(), steps.get());
+            if steps > MAX_POINTS {
+                return Err(bad(format!(
+                    "steps = {steps} is over the {MAX_POINTS} points a sweep runs"
+                )));
+            }
             (0..steps)
                 .map(|k| {
                     let x = if steps == 1 {
@@ -258,6 +280,41 @@ fn apply(
     }
 }
 
+/// The axes a sweep file may have: at least one, none into the protocol, and the heat maps'
+/// row axis among them.
+fn check_axes(file: &SweepFile) -> Result<(), SweepError> {
+    if file.axes.is_empty() {
+        return Err(SweepError::Invalid {
+            field: "axes".into(),
+            message: "names no axis".into(),
+        });
+    }
+    if let Some(name) = file
+        .axes
+        .keys()
+        .find(|k| k.split('.').next() == Some("protocol"))
+    {
+        return Err(SweepError::Invalid {
+            field: format!("axes.{name}"),
+            message: "a sweep runs the base scenario's protocol: its conditions are the \
+                      base scenario's, not an axis"
+                .into(),
+        });
+    }
+    if let Some(rows) = &file.heatmap_rows
+        && !file.axes.contains_key(rows)
+    {
+        return Err(SweepError::Invalid {
+            field: "heatmap_rows".into(),
+            message: format!(
+                "'{rows}' is not one of the axes ({})",
+                file.axes.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        });
+    }
+    Ok(())
+}
+
 impl Sweep {
     /// Reads a sweep file, its base scenario, and expands the grid; every point is validated
     /// as a scenario, so a bad value is refused before anything runs.
@@ -289,30 +346,23 @@ impl Sweep {
         };
         let base = Scenario::from_text(&base_text, &base_name, base_dir.clone(), &file.base)?;
         let base_tree: toml::Value = from_toml(&base_text, &file.base)?;
-        if file.axes.is_empty() {
-            return Err(SweepError::Invalid {
-                field: "axes".into(),
-                message: "names no axis".into(),
-            });
-        }
-        if let Some(name) = file
-            .axes
-            .keys()
-            .find(|k| k.split('.').next() == Some("protocol"))
-        {
-            return Err(SweepError::Invalid {
-                field: format!("axes.{name}"),
-                message: "a sweep runs the base scenario's protocol: its conditions are the \
-                          base scenario's, not an axis"
-                    .into(),
-            });
-        }
+        check_axes(&file)?;
         let axes: Vec<(String, Vec<toml::Value>)> = file
             .axes
             .iter()
             .map(|(name, v)| Ok((name.clone(), axis_values(name, v)?)))
             .collect::<Result<_, SweepError>>()?;
-        let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+        let total = axes
+            .iter()
+            .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
+            .filter(|n| *n <= MAX_POINTS)
+            .ok_or_else(|| SweepError::Invalid {
+                field: "axes".into(),
+                message: format!(
+                    "the grid has {} points, over the {MAX_POINTS} a sweep runs",
+                    describe_product(&axes)
+                ),
+            })?;
         let protocol = protocol_condition(&base);
         let mut points = Vec::with_capacity(total);
         let mut baselines: Vec<Baseline> = Vec::new();

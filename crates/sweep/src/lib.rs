@@ -140,6 +140,9 @@ pub struct Key {
     /// so [`Key::same_sweep`] leaves it out.
     #[serde(default = "grid::default_heatmaps")]
     pub heatmaps: Vec<String>,
+    /// The sweep file's `heatmap_rows` (absent in older records). Implied by the hash.
+    #[serde(default)]
+    pub heatmap_rows: Option<String>,
 }
 
 impl Key {
@@ -163,6 +166,7 @@ impl Key {
             points: sweep.points.len(),
             axes: sweep.axes.clone(),
             heatmaps: sweep.file.heatmaps.clone(),
+            heatmap_rows: sweep.file.heatmap_rows.clone(),
         })
     }
 
@@ -190,6 +194,7 @@ impl Key {
             points,
             axes,
             heatmaps: _,
+            heatmap_rows: _,
         } = self;
         sweep_sha256 == &other.sweep_sha256
             && softleg_version == &other.softleg_version
@@ -303,9 +308,10 @@ pub fn run_sweep(
         let b = point.baseline?;
         baselines.iter().find(|(k, _)| *k == b).map(|(_, r)| r)
     };
+    let cache = softleg_scenario::practice::PracticeCache::new();
     let outcome: Result<(), SweepError> = pool.install(|| {
         todo.par_iter().try_for_each(|point| {
-            let row = Row::run(point, baseline_of(point), dir, rrd, &columns);
+            let row = Row::run(point, baseline_of(point), (dir, rrd), &columns, &cache);
             let line = row.to_line(&columns);
             {
                 let mut f = file.lock().map_err(|_| SweepError::Poisoned {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use softleg_scenario::summary::{ACTUATOR_METRICS, Cell, RUN_METRICS};
 use softleg_scenario::{Condition, ConditionSummary, RunOutput, Scenario, Summary, Unobserved};
-use softleg_scenario::{observe::Observer, protocol::reductions};
+use softleg_scenario::{observe::Observer, practice::PracticeCache, protocol::reductions};
 
 use crate::{Baseline, Point, Sweep, SweepError, io};
 
@@ -21,11 +21,12 @@ fn run_one<O: Observer + ?Sized>(
     scenario: &Scenario,
     protocol: bool,
     observer: &mut O,
+    cache: Option<&PracticeCache>,
 ) -> Result<RunOutput, String> {
     if protocol {
         // The sweep runs its points on every core: a point's practice stays on its thread.
         let mut out = scenario
-            .run_protocol_on(observer, 1)
+            .run_protocol_with(observer, 1, cache)
             .map_err(|e| one_line(&e))?;
         let main = out.main;
         Ok(out.runs.swap_remove(main).1)
@@ -36,7 +37,7 @@ fn run_one<O: Observer + ?Sized>(
 
 /// Runs a baseline: the person's figures without the device.
 pub fn run_baseline(baseline: &Baseline) -> BaselineResult {
-    let out = run_one(&baseline.scenario, true, &mut Unobserved)?;
+    let out = run_one(&baseline.scenario, true, &mut Unobserved, None)?;
     out.summary
         .condition
         .ok_or_else(|| "the no-exo run has no figures of the wearer's effort".to_string())
@@ -110,13 +111,14 @@ fn value_cell(v: &toml::Value) -> String {
 
 impl Row {
     /// Runs a point and makes its row (an error becomes a row, not a failed batch). In a
-    /// protocol sweep, `baseline` is the no-exo run of the point's payload.
+    /// protocol sweep, `baseline` is the no-exo run of the point's payload, and `cache` holds
+    /// the practice of points that differ only in their faults.
     pub fn run(
         point: &Point,
         baseline: Option<&BaselineResult>,
-        dir: &Path,
-        rrd: bool,
+        (dir, rrd): (&Path, bool),
         columns: &[String],
+        cache: &PracticeCache,
     ) -> Row {
         let protocol = point.baseline.is_some();
         let result = if rrd {
@@ -124,12 +126,12 @@ impl Row {
             softleg_record::RrdRecorder::to_file(&path, softleg_record::RecordConfig::default())
                 .map_err(|e| one_line(&e))
                 .and_then(|mut rec| {
-                    let out = run_one(&point.scenario, protocol, &mut rec);
+                    let out = run_one(&point.scenario, protocol, &mut rec, Some(cache));
                     rec.close().map_err(|e| one_line(&e))?;
                     out
                 })
         } else {
-            run_one(&point.scenario, protocol, &mut Unobserved)
+            run_one(&point.scenario, protocol, &mut Unobserved, Some(cache))
         };
         let mut cells = vec![point.index.to_string()];
         cells.extend(point.params.iter().map(|(_, v)| value_cell(v)));
@@ -150,6 +152,9 @@ impl Row {
                 let error = failed.as_deref().map(clean).unwrap_or_default();
                 cells.extend(Self::metric_cells(&out.summary, &joints, error));
                 cells.extend(extra);
+                if !point.scenario.file().faults.is_empty() {
+                    cells.extend(fault_cells(&out.summary, point));
+                }
                 cells.push(out.summary.wall_s.cell());
             }
             Err(message) => {
@@ -233,6 +238,9 @@ impl Table {
         }
         if sweep.protocol.is_some() {
             c.extend(protocol_columns());
+        }
+        if !sweep.base.file().faults.is_empty() {
+            c.extend(FAULT_COLUMNS.map(String::from));
         }
         c.push("wall_s".into());
         c
@@ -358,6 +366,67 @@ const NAIVE_COLUMNS: [&str; 5] = [
     "naive_knee_peak_reduction_pct",
     "naive_ankle_peak_reduction_pct",
 ];
+
+/// The columns of a sweep whose base scenario injects a fault: the first fault's joint and
+/// kind, its onset, when it first changed the device (the simulation's knowledge), when and as
+/// what the control box found it, whether the guess was right, whether it was missed, the
+/// false alarms on other actuators, how far the leg's joints went past their limits (the
+/// largest, deg) and the air the holes let out (g, all actuators).
+pub const FAULT_COLUMNS: [&str; 12] = [
+    "fault_joint",
+    "fault_kind",
+    "fault_onset_s",
+    "fault_effective_s",
+    "fault_detected_s",
+    "fault_latency_s",
+    "fault_kind_guess",
+    "fault_guessed_right",
+    "fault_missed",
+    "false_alarms",
+    "range_exceeded_deg",
+    "air_leaked_g",
+];
+
+/// The cells of [`FAULT_COLUMNS`] for a point's run.
+fn fault_cells(s: &Summary, point: &Point) -> Vec<String> {
+    let joint = point
+        .scenario
+        .file()
+        .faults
+        .first()
+        .map(|f| f.joint.clone())
+        .unwrap_or_default();
+    let Some(safety) = &s.safety else {
+        return FAULT_COLUMNS.map(|_| String::new()).to_vec();
+    };
+    let report = safety.faults.get(&joint);
+    let text = |v: Option<String>| v.map(|x| clean(&x)).unwrap_or_default();
+    let flag = |v: Option<bool>| v.map_or(String::new(), |b| b.to_string());
+    let false_alarms = safety
+        .faults
+        .iter()
+        .filter(|(j, r)| **j != joint && r.false_alarm)
+        .count();
+    vec![
+        joint.clone(),
+        text(report.and_then(|r| r.kind.clone())),
+        report.and_then(|r| r.onset_s).cell(),
+        report.and_then(|r| r.effective_s).cell(),
+        report.and_then(|r| r.detected_s).cell(),
+        report.and_then(|r| r.latency_s).cell(),
+        text(report.and_then(|r| r.kind_guess.clone())),
+        flag(report.and_then(|r| r.guessed_right)),
+        flag(report.map(|r| r.missed)),
+        false_alarms.to_string(),
+        safety
+            .range_exceeded_deg
+            .values()
+            .copied()
+            .fold(0.0, f64::max)
+            .cell(),
+        safety.leaked_g.values().sum::<f64>().cell(),
+    ]
+}
 
 /// A failure as one cell: `joint at T s: what`.
 fn failure_cell(c: Option<&ConditionSummary>) -> String {
