@@ -111,6 +111,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     print_table(&out.summary)?;
     let order: Vec<Condition> = protocol.runs.iter().map(|(c, _)| *c).collect();
     print_conditions(&out.summary, &order)?;
+    print_faults(&out.summary)?;
     if !args.no_rrd && args.connect.is_none() {
         written.insert(2, rrd.display().to_string());
     }
@@ -335,6 +336,59 @@ fn print_conditions(s: &softleg_scenario::Summary, order: &[Condition]) -> Resul
                 pct(r.positive_work_pct)
             )?;
         }
+    }
+    Ok(())
+}
+
+/// The faults injected and found, one line each, and every ERROR event (a fault found, a fault
+/// missed) to standard error as well.
+fn print_faults(s: &softleg_scenario::Summary) -> Result<()> {
+    for e in &s.events {
+        if e.level == softleg_scenario::Level::Error {
+            eprintln!("error: {} at {:.2} s: {}", e.joint, e.time_s, e.what);
+        }
+    }
+    let Some(safety) = &s.safety else {
+        return Ok(());
+    };
+    let time = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.2} s"));
+    for (joint, f) in &safety.faults {
+        let injected = match (&f.kind, f.onset_s) {
+            (Some(kind), Some(onset)) => format!(
+                "{kind} injected at {onset:.2} s, changed the device from {}",
+                time(f.effective_s)
+            ),
+            _ => "no fault injected".to_string(),
+        };
+        let found = match (f.detected_s, &f.kind_guess) {
+            (Some(d), Some(guess)) => format!(
+                "found at {d:.2} s{} as {guess}{}",
+                f.latency_s
+                    .map_or(String::new(), |l| format!(" ({l:.2} s after onset)")),
+                match f.guessed_right {
+                    Some(true) => " (right)",
+                    Some(false) => " (wrong kind)",
+                    None => "",
+                }
+            ),
+            _ if f.missed => "MISSED by the control box".to_string(),
+            _ => "not found (it changed nothing)".to_string(),
+        };
+        let alarm = if f.false_alarm { " FALSE ALARM;" } else { "" };
+        outln!(
+            "fault {joint}: {injected}; {found};{alarm} response {}",
+            f.response
+        )?;
+    }
+    if !safety.faults.is_empty() {
+        let exceeded = safety
+            .range_exceeded_deg
+            .iter()
+            .map(|(j, d)| format!("{j} {d:.2} deg"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let leaked: f64 = safety.leaked_g.values().sum();
+        outln!("past the joints' limits: {exceeded}; air leaked {leaked:.3} g")?;
     }
     Ok(())
 }

@@ -74,9 +74,10 @@ pub struct Estimator {
     /// Injected faults of the flow meter (dm^3/s) and the gauge (kPa).
     flow_fault: Option<FaultyReading>,
     gauge_fault: Option<FaultyReading>,
-    /// The last sample's |faulty - healthy| reading of the flow meter (dm^3/s) and the gauge
-    /// (kPa): what the faults changed, known to the simulation, not to the controller.
-    fault_deviation: [f64; 2],
+    /// The last sample's |faulty - healthy| reading and the healthy reading, of the flow meter
+    /// (dm^3/s) and the gauge (kPa): what the faults changed, known to the simulation, not to
+    /// the controller.
+    fault_deviation: [[f64; 2]; 2],
 }
 
 impl Estimator {
@@ -112,7 +113,7 @@ impl Estimator {
             initial_mass_kg,
             flow_fault: None,
             gauge_fault: None,
-            fault_deviation: [0.0; 2],
+            fault_deviation: [[0.0; 2]; 2],
         })
     }
 
@@ -126,10 +127,11 @@ impl Estimator {
         self.gauge_fault = Some(fault);
     }
 
-    /// The last sample's |faulty - healthy| reading of the flow meter (dm^3/s) and of the gauge
-    /// (kPa): how far the injected faults moved what the sensors say (zero without one). The
-    /// simulation's knowledge, for judging detection; a controller never sees it.
-    pub fn fault_deviation(&self) -> [f64; 2] {
+    /// The last sample's |faulty - healthy| reading and the healthy reading, of the flow meter
+    /// (dm^3/s) and of the gauge (kPa): how far the injected faults moved what the sensors say
+    /// (zero without one). The simulation's knowledge, for judging detection; a controller
+    /// never sees it.
+    pub fn fault_deviation(&self) -> [[f64; 2]; 2] {
         self.fault_deviation
     }
 
@@ -205,7 +207,7 @@ impl Estimator {
         };
         let mut faulty = |fault: &mut Option<FaultyReading>, healthy: f64, k: usize| {
             let reading = fault.as_mut().map_or(healthy, |f| f.apply(healthy, time_s));
-            self.fault_deviation[k] = (reading - healthy).abs();
+            self.fault_deviation[k] = [(reading - healthy).abs(), healthy];
             reading
         };
         let faulty_flow_dm3_s = faulty(&mut self.flow_fault, flow_dm3_s, 0);

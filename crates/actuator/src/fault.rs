@@ -73,9 +73,10 @@ impl FaultyReading {
             ReadingFault::Gain(g) => healthy * (1.0 + g),
             ReadingFault::Spikes { size, every_s } => {
                 if time_s >= self.next_spike_s - EPS_S {
-                    while self.next_spike_s <= time_s + EPS_S {
-                        self.next_spike_s += every_s.max(EPS_S);
-                    }
+                    // The next spike after this one, in one step however small the interval.
+                    let every = every_s.max(EPS_S);
+                    let passed = ((time_s + EPS_S - self.onset_s) / every).floor() + 1.0;
+                    self.next_spike_s = self.onset_s + passed * every;
                     healthy + size
                 } else {
                     healthy

@@ -219,14 +219,21 @@ impl FaultSpec {
 }
 
 /// What the control box does once it has found a fault.
+///
+/// The default is `hold`: over the shipped fault sweep (every kind, phase, joint, at 0 and
+/// 45 kg where the person stands up without the device), holding completed 157 of 180 rows,
+/// against 142 for a 1 s ramp, 149 for a 5 s ramp and 141 for venting; the smallest strength
+/// margin fell more than 0.02 under the no-exo person's (or under 1) in 9 rows against 25, 12
+/// and 24. A person used to the bag's help in a deep squat copes worse with losing it, however
+/// slowly, than with a bag that stops following them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Response {
     /// Shut the valve: the bag keeps the air it has (and loses what a leak lets out).
+    #[default]
     Hold,
     /// Bring the estimated torque down to zero along a straight line over `ramp_s`, drawing
     /// air out only, then vent what is left.
-    #[default]
     Ramp,
     /// Open the valve to full outflow at once.
     Vent,
@@ -250,16 +257,17 @@ impl Response {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Safety {
-    /// What to do (default `ramp`).
+    /// What to do (default `hold`; see [`Response`] for why).
     pub response: Response,
-    /// The ramp's length, s (default 1.0: ten times the wearer's 0.1 s feedback delay).
+    /// The ramp's length for `ramp`, s (default 1.0: ten times the wearer's 0.1 s feedback
+    /// delay).
     pub ramp_s: Positive,
 }
 
 impl Default for Safety {
     fn default() -> Self {
         Safety {
-            response: Response::Ramp,
+            response: Response::Hold,
             ramp_s: Positive::constant(1.0),
         }
     }

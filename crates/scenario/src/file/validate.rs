@@ -91,33 +91,7 @@ impl ScenarioFile {
                 }
                 _ => {}
             }
-            let allowed = fault.kind.sizes();
-            if let Some(extra) = fault
-                .given_sizes()
-                .into_iter()
-                .find(|n| !allowed.contains(n))
-            {
-                return bad(
-                    field(extra),
-                    format!(
-                        "kind '{}' takes {}",
-                        fault.kind.name(),
-                        if allowed.is_empty() {
-                            "no size".to_string()
-                        } else {
-                            allowed.join(", ")
-                        }
-                    ),
-                );
-            }
-            if let Some(f) = fault.inflow_fraction
-                && f.get() > 1.0
-            {
-                return bad(
-                    field("inflow_fraction"),
-                    format!("a part of the valve's inflow, at most 1; got {}", f.get()),
-                );
-            }
+            check_fault_sizes(fault, &field, self.control.period_s.get())?;
         }
         Ok(())
     }
@@ -224,6 +198,94 @@ impl ScenarioFile {
 
 /// The closed-form joint's ranges: the upper stop above the start angle and the lower stop
 /// (the start angle unless `stop_deg` is given), and a load range that is one.
+/// A fault's sizes: only its own kind's, each within what a real part can show, spikes no
+/// closer than the control period.
+fn check_fault_sizes(
+    fault: &super::FaultSpec,
+    field: &dyn Fn(&str) -> String,
+    period_s: f64,
+) -> Result<(), ScenarioError> {
+    let allowed = fault.kind.sizes();
+    if let Some(extra) = fault
+        .given_sizes()
+        .into_iter()
+        .find(|n| !allowed.contains(n))
+    {
+        return bad(
+            field(extra),
+            format!(
+                "kind '{}' takes {}",
+                fault.kind.name(),
+                if allowed.is_empty() {
+                    "no size".to_string()
+                } else {
+                    allowed.join(", ")
+                }
+            ),
+        );
+    }
+    // Sizes a real part can show: a gauge within its range, a meter within a few
+    // times the valve's flow, a gain that keeps the reading's sign, a hole the bag can
+    // have, a dead time a line can have.
+    let bounds: [(&str, Option<f64>, f64, f64); 7] = [
+        (
+            "offset_kpa",
+            fault.offset_kpa.map(|x| x.get()),
+            -100.0,
+            100.0,
+        ),
+        ("spike_kpa", fault.spike_kpa.map(|x| x.get()), -100.0, 100.0),
+        (
+            "offset_dm3_min",
+            fault.offset_dm3_min.map(|x| x.get()),
+            -1000.0,
+            1000.0,
+        ),
+        (
+            "spike_dm3_min",
+            fault.spike_dm3_min.map(|x| x.get()),
+            -1000.0,
+            1000.0,
+        ),
+        ("gain", fault.gain.map(|x| x.get()), -1.0, 10.0),
+        ("area_mm2", fault.area_mm2.map(|x| x.get()), 0.0, 1000.0),
+        ("delay_s", fault.delay_s.map(|x| x.get()), 0.0, 10.0),
+    ];
+    for (name, value, lo, hi) in bounds {
+        if let Some(v) = value
+            && !(lo..=hi).contains(&v)
+        {
+            let shown = if v.abs() < 1e6 {
+                v.to_string()
+            } else {
+                format!("{v:e}")
+            };
+            return bad(field(name), format!("{shown} is outside {lo}..={hi}"));
+        }
+    }
+    if let Some(every) = fault.every_s
+        && every.get() < period_s
+    {
+        return bad(
+            field("every_s"),
+            format!(
+                "spikes {} s apart are closer than the control period ({} s): the box reads once a period",
+                every.get(),
+                period_s
+            ),
+        );
+    }
+    if let Some(f) = fault.inflow_fraction
+        && f.get() > 1.0
+    {
+        return bad(
+            field("inflow_fraction"),
+            format!("a part of the valve's inflow, at most 1; got {}", f.get()),
+        );
+    }
+    Ok(())
+}
+
 fn check_closed_form(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,

@@ -3,7 +3,7 @@
 //! each fault changed (to tell a missed fault from one that changed nothing).
 
 use softleg_actuator::fault::{FaultyReading, ReadingFault, ValveFault};
-use softleg_actuator::monitor::{FaultMonitor, MonitorConfig, MonitorSample};
+use softleg_actuator::monitor::{FaultGuess, FaultMonitor, MonitorConfig, MonitorSample};
 use softleg_actuator::{ActuatorSignals, Estimate};
 use softleg_units::convert::m3_to_dm3;
 
@@ -34,16 +34,28 @@ pub(crate) struct ChannelFaults {
     pub monitor: FaultMonitor,
     pub injected: Vec<Injected>,
     /// When an injected fault first changed what the sensors read or what the plant does by
-    /// more than the sensors' noise (the simulation's knowledge).
+    /// more than a healthy device of its class could (the simulation's knowledge).
     pub effective_s: Option<f64>,
     pub responding: Option<Responding>,
     /// The box is off until then (a restart).
     pub off_until_s: Option<f64>,
-    /// Flow meter's and gauge's noise sd (dm^3/s, kPa) and resolutions, for the account.
-    noise: [f64; 2],
+    /// What a healthy device of this class may show, for the account.
+    band: Band,
     leaked_before_kg: f64,
     /// Consecutive periods a stuck reading has held.
     held_periods: usize,
+    /// The monitor's guess last told in an event.
+    told: Option<FaultGuess>,
+}
+
+/// What a healthy device of a channel's class may show: a reading off by up to `gain x
+/// |reading| + floor`, and a flow (a leak, a valve's error) up to the flow floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Band {
+    pub flow_gain: f64,
+    pub flow_floor_dm3_s: f64,
+    pub gauge_gain: f64,
+    pub gauge_floor_kpa: f64,
 }
 
 /// The default flow meter offset step, dm^3/min.
@@ -57,16 +69,9 @@ const EPS_S: f64 = 1e-9;
 
 impl ChannelFaults {
     /// A monitor with nothing injected.
-    pub fn new(config: MonitorConfig) -> ChannelFaults {
+    pub fn new((config, band): (MonitorConfig, Band)) -> ChannelFaults {
         ChannelFaults {
-            noise: [
-                config
-                    .flow_noise_dm3_s
-                    .max(10.0 * config.flow_resolution_dm3_s),
-                config
-                    .gauge_noise_kpa
-                    .max(10.0 * config.gauge_resolution_kpa),
-            ],
+            band,
             monitor: FaultMonitor::new(config),
             injected: Vec::new(),
             effective_s: None,
@@ -74,6 +79,7 @@ impl ChannelFaults {
             off_until_s: None,
             leaked_before_kg: 0.0,
             held_periods: 0,
+            told: None,
         }
     }
 
@@ -289,12 +295,13 @@ pub(crate) fn describe(spec: &FaultSpec) -> String {
 
 impl ChannelFaults {
     /// The simulation's account after channel `ch`'s sample at `t`: whether an injected fault
-    /// has by now changed a reading by more than the sensor's noise, let out air the meter
-    /// would have seen, or made the valve deliver other than commanded.
+    /// has by now changed a reading by more than a healthy sensor of its class may be off, let
+    /// out more air than a healthy device's flow band, made the valve deliver other than
+    /// commanded by more than that band, or frozen a noisy reading.
     pub fn note_effect(
         &mut self,
         t: f64,
-        deviation: [f64; 2],
+        deviation: [[f64; 2]; 2],
         leaked_kg: f64,
         valve_deviation_m3: f64,
         density_kg_m3: f64,
@@ -319,10 +326,12 @@ impl ChannelFaults {
         // A frozen reading has lost its noise: past the frozen test's persistence, it reads
         // unlike any healthy sensor of its class.
         let frozen = stuck && self.held_periods >= 4;
-        let changed = deviation[0] > 4.0 * self.noise[0]
-            || deviation[1] > 4.0 * self.noise[1]
-            || m3_to_dm3(leak_m3_s) > 4.0 * self.noise[0]
-            || m3_to_dm3(valve_deviation_m3 / period_s) > 4.0 * self.noise[0]
+        let b = &self.band;
+        let [flow, gauge] = deviation;
+        let changed = flow[0] > b.flow_gain * flow[1].abs() + b.flow_floor_dm3_s
+            || gauge[0] > b.gauge_gain * gauge[1].abs() + b.gauge_floor_kpa
+            || m3_to_dm3(leak_m3_s) > b.flow_floor_dm3_s
+            || m3_to_dm3(valve_deviation_m3 / period_s) > b.flow_floor_dm3_s
             || frozen;
         if changed {
             self.effective_s = Some(t);
@@ -363,24 +372,40 @@ impl ChannelFaults {
     /// Takes this period's estimate into the monitor; a detection starts the response and
     /// gives the run's ERROR event.
     pub fn observe(&mut self, joint: &str, est: &Estimate) -> Option<Event> {
-        let d = self.monitor.observe(MonitorSample {
+        let found = self.monitor.observe(MonitorSample {
             time_s: est.time_s,
             flow_m3_s: est.flow_m3_s,
             p_gauge_pa: est.p_gauge_pa,
             mass_kg: est.mass_kg,
             angle_deg: est.angle_deg,
-        })?;
-        self.responding = Some(Responding {
-            from_s: d.time_s,
-            torque_nm: est.torque_nm.max(0.0),
         });
-        let event = Event {
-            time_s: d.time_s,
+        let event = |what: String| Event {
+            time_s: est.time_s,
             joint: joint.to_string(),
             level: Level::Error,
-            what: format!("fault detected: {} ({})", d.guess.name(), d.why),
+            what,
         };
-        Some(event)
+        if let Some(d) = found {
+            self.responding = Some(Responding {
+                from_s: d.time_s,
+                torque_nm: est.torque_nm.max(0.0),
+            });
+            self.told = Some(d.guess);
+            return Some(event(match d.guess {
+                FaultGuess::FlowUnexplained => format!(
+                    "fault detected: {}; its kind is guessed from the next periods",
+                    d.why
+                ),
+                guess => format!("fault detected: {} ({})", guess.name(), d.why),
+            }));
+        }
+        // A flow fault's kind, once guessed.
+        let guess = self.monitor.detection().map(|d| d.guess)?;
+        if self.told == Some(guess) {
+            return None;
+        }
+        self.told = Some(guess);
+        Some(event(format!("fault identified: {}", guess.name())))
     }
 }
 
@@ -398,7 +423,7 @@ pub(crate) fn monitor_config(
     ),
     limits: (f64, f64, f64),
     start_rad: f64,
-) -> MonitorConfig {
+) -> (MonitorConfig, Band) {
     let ch_valve = actuator.valve().config();
     let relief_gauge_pa = actuator.config().relief_gauge_pa.get();
     let sensors = estimator.instruments();
@@ -410,7 +435,7 @@ pub(crate) fn monitor_config(
                  get: fn(&softleg_bench::sensors::SensorSpec) -> f64| {
         s.as_ref().map_or(0.0, get)
     };
-    MonitorConfig {
+    let config = MonitorConfig {
         period_s: f.control.period_s.get(),
         delay_s: ch_valve.delay_s.get(),
         max_inflow_m3_s: ch_valve.max_flow_m3_s.get(),
@@ -432,7 +457,23 @@ pub(crate) fn monitor_config(
         extension_stop_deg,
         angle_margin_deg: ANGLE_MARGIN_DEG,
         start_pressure_pa,
-    }
+    };
+    // A healthy device's band: the class's gain and offset bounds, four noise sd, and (for
+    // flow) the valve's tolerance of 2 % of its full scale.
+    let floor = |s: Option<softleg_bench::sensors::SensorSpec>| {
+        s.as_ref().map_or(0.0, |s| {
+            s.offset_bound.get() + 4.0 * s.noise_sd.get() + 10.0 * s.resolution.get()
+        })
+    };
+    let band = Band {
+        flow_gain: config.flow_gain_bound,
+        flow_floor_dm3_s: floor(flow) + 0.02 * m3_to_dm3(config.max_inflow_m3_s),
+        gauge_gain: gauge.map_or(0.0, |g| {
+            g.gain_bound.get() + g.gain.map_or(0.0, |x| x.get().abs())
+        }),
+        gauge_floor_kpa: floor(gauge),
+    };
+    (config, band)
 }
 
 /// The largest bend of the gauge's reading, beyond half what the measured air explains, that a
