@@ -294,7 +294,7 @@ fn draw_heatmap(table: &Table, metric: &str, layout: &Layout, path: &Path) -> Re
             cells[i][j] = value;
         }
     }
-    let width = (1000).max(160 + 70 * cols.len() as u32);
+    let width = (1000).max(320 + 120 * cols.len() as u32);
     let height = (800).max(160 + 40 * rows.len() as u32);
     softleg_record::figure::write_heatmap_png(
         path,

@@ -313,7 +313,16 @@ pub fn write_heatmap_png(
             .margin(16)
             .caption(title, (FONT, 20))
             .x_label_area_size(48)
-            .y_label_area_size(72)
+            // Room for the longest row label (a fault kind is longer than a payload).
+            .y_label_area_size(
+                72.max(
+                    24 + 8 * y_values
+                        .iter()
+                        .map(|v| v.chars().count())
+                        .max()
+                        .unwrap_or(0) as u32,
+                ),
+            )
             .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
             .map_err(draw_error)?;
         chart
