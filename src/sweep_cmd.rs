@@ -121,6 +121,9 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     print_summary(&table, &drawn)
 }
 
+/// The most rows or columns a heat map is drawn with.
+const MAX_HEATMAP_SIDE: usize = 200;
+
 /// Which axes a heat map's rows and columns are.
 struct Layout {
     /// The axis of the rows.
@@ -172,6 +175,31 @@ fn draw_heatmaps(
     out: &Path,
 ) -> Result<Vec<PathBuf>> {
     if !layout.fits(&table.columns) {
+        return Ok(Vec::new());
+    }
+    // A heat map of more cells than a screen shows is no figure (and its bitmap could exhaust
+    // the memory): the table has them.
+    let distinct = |axes: &[String]| {
+        let mut seen: Vec<Vec<&str>> = Vec::new();
+        for r in &table.rows {
+            let key: Vec<&str> = axes
+                .iter()
+                .map(|a| r.get(&table.columns, a).unwrap_or_default())
+                .collect();
+            if !seen.contains(&key) {
+                seen.push(key);
+            }
+        }
+        seen.len()
+    };
+    let (rows, cols) = (
+        distinct(std::slice::from_ref(&layout.rows)),
+        distinct(&layout.columns),
+    );
+    if rows > MAX_HEATMAP_SIDE || cols > MAX_HEATMAP_SIDE {
+        eprintln!(
+            "heat maps skipped: {rows} rows x {cols} columns, over {MAX_HEATMAP_SIDE} a side (the table has every value)"
+        );
         return Ok(Vec::new());
     }
     let mut drawn = Vec::new();

@@ -29,8 +29,8 @@
 //!    measured bends the pressure by at most its change at constant volume (`p_abs dm / m`),
 //!    of which the bag's compliance takes most up. Over [`MonitorConfig::pressure_jump_kpa`]
 //!    plus half that change, and away from the relief cap (whose opening bends the pressure),
-//!    it is a gauge fault: a step in offset if the next period bends back as far, a spike if
-//!    twice or half as far.
+//!    it is a gauge fault: a step in offset if the next period bends back as far (0.7 to 1.4
+//!    times), else a spike (twice or half as far is a spike's pattern).
 //! 5. **The estimate past the joint's range**: air the meter did not see leaving the bag (a
 //!    leak) leaves the integrated mass too high for the pressure, which the angle net reads as
 //!    a joint more open than it is; past the joint's extension stop by more than the net's
@@ -302,9 +302,18 @@ impl FaultMonitor {
     /// knows it restarted.
     pub fn restart(&mut self, time_s: f64) {
         let (config, detection, peaks) = (self.config, self.detection.take(), self.peaks);
+        let (classify_at_s, rise_s, flow) = (
+            self.classify_at_s,
+            self.rise_s,
+            std::mem::take(&mut self.flow),
+        );
         *self = FaultMonitor::new(config);
+        // A detection made before the restart keeps its evidence and its pending guess.
         self.detection = detection;
         self.peaks = peaks;
+        if classify_at_s.is_some() {
+            (self.classify_at_s, self.rise_s, self.flow) = (classify_at_s, rise_s, flow);
+        }
         self.restarted_at_s = Some(time_s);
     }
 
@@ -438,7 +447,7 @@ impl FaultMonitor {
             } else {
                 (
                     FaultGuess::GaugeSpikes,
-                    "and bent back twice or half as far (a spike)",
+                    "and did not bend back as far (taken for a spike)",
                 )
             };
             return Some(Detection {

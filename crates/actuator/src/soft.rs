@@ -206,6 +206,10 @@ pub struct SoftActuator {
     full: bool,
     /// A hole in the bag that the flow sensor does not see, m^2 (an injected fault).
     hole_area_m2: f64,
+    /// Air lost through the hole so far, kg (also in the ledger's `leaked_kg`): the mass
+    /// increment is linear in the flow, so the hole's share of the leak's increment is its share
+    /// of the leak's flow.
+    hole_leaked_kg: f64,
     /// |delivered - what a healthy valve would deliver| integrated since the last take, m^3.
     valve_deviation_m3: f64,
 }
@@ -233,6 +237,7 @@ impl SoftActuator {
             empty: false,
             full: false,
             hole_area_m2: 0.0,
+            hole_leaked_kg: 0.0,
             valve_deviation_m3: 0.0,
         }
     }
@@ -253,14 +258,25 @@ impl SoftActuator {
 
     /// The flow out through the leak the scenario gives and any hole, at gauge pressure `p`
     /// (Pa), as volume at the bag's pressure, m^3/s (>= 0).
-    fn leak_out_m3_s(&self, p: f64) -> f64 {
+    /// Also the part of it through the hole.
+    fn leak_out_m3_s(&self, p: f64) -> (f64, f64) {
         let mut out = self.config.leak_m3_s_per_pa.get() * p.max(0.0);
+        let mut hole = 0.0;
         if self.hole_area_m2 > 0.0 {
             let gas = self.plant.gas();
             let density = softleg_pneumatics::gas::density_kg_m3(p + gas.p_atm_pa, gas.temp_k);
-            out += crate::fault::orifice_flow_m3_s(self.hole_area_m2, p, density);
+            hole = crate::fault::orifice_flow_m3_s(self.hole_area_m2, p, density);
+            out += hole;
         }
-        out
+        (out, hole)
+    }
+
+    /// The hole's share (`hole_out` of `leak_out`, m^3/s) of the leak's mass increment
+    /// `dm_leak` (kg, <= 0) into its own account.
+    fn note_hole(&mut self, dm_leak: f64, hole_out: f64, leak_out: f64) {
+        if hole_out > 0.0 {
+            self.hole_leaked_kg -= dm_leak * hole_out / leak_out;
+        }
     }
 
     /// The valve's flow over the step from `time_s`, and a faulty valve's departure from a
@@ -271,6 +287,11 @@ impl SoftActuator {
             self.valve_deviation_m3 += (flow - self.valve.healthy_m3_s(time_s)).abs() * dt_s;
         }
         flow
+    }
+
+    /// Air lost through an injected hole so far, kg (part of [`AirLedger::leaked_kg`]).
+    pub fn hole_leaked_kg(&self) -> f64 {
+        self.hole_leaked_kg
     }
 
     /// The valve, to inject a fault into it or shut it.
@@ -425,8 +446,9 @@ impl SoftActuator {
         let previous = sample(0.0, self.previous_p_gauge_pa.unwrap_or(p));
         let reference = FlowReference::LinePressure;
         let mut dm_flow = mass_increment_kg(&previous, &sample(flow, p), dt_s, thermal, reference);
-        let leak_flow = -self.leak_out_m3_s(p);
-        let dm_leak = mass_increment_kg(&previous, &sample(leak_flow, p), dt_s, thermal, reference);
+        let (leak_out, hole_out) = self.leak_out_m3_s(p);
+        let dm_leak = mass_increment_kg(&previous, &sample(-leak_out, p), dt_s, thermal, reference);
+        self.note_hole(dm_leak, hole_out, leak_out);
         // The valve cannot draw out air that is not there: keep a tenth of the start mass.
         let floor = 0.1 * self.config.initial_mass_kg.get();
         let mut delivered = flow;

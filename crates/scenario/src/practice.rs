@@ -183,8 +183,13 @@ impl PracticeCache {
     ) -> Result<Vec<Practice>, ScenarioError> {
         let mut file = scenario.file.clone();
         file.faults.clear();
-        let key = serde_json::to_string(&(&file, conditions, &scenario.name))
-            .unwrap_or_else(|e| format!("unkeyed: {e}"));
+        // The key: the file but for its faults, the conditions, the name and where its assets
+        // are read from. A file that cannot be keyed is practised afresh.
+        let Ok(key) =
+            serde_json::to_string(&(&file, conditions, &scenario.name, &scenario.base_dir))
+        else {
+            return practise_all(scenario, assets, conditions, threads);
+        };
         let slot = match self.done.lock() {
             Ok(mut map) => Arc::clone(map.entry(key).or_default()),
             Err(_) => return practise_all(scenario, assets, conditions, threads),

@@ -353,7 +353,8 @@ pub struct SafetyReport {
     pub monitor: BTreeMap<String, softleg_actuator::monitor::MonitorPeaks>,
     /// Per leg joint, how far it went past its URDF limits, deg (0: it stayed in range).
     pub range_exceeded_deg: BTreeMap<String, f64>,
-    /// Air lost through holes the meter does not see, per actuator, g.
+    /// Air lost through injected holes (a leak, a puncture), per actuator, g (the scenario's
+    /// own `leak_dm3_min_per_kpa` is not in it; the ledger's `air_leaked_g` has both).
     pub leaked_g: BTreeMap<String, f64>,
 }
 

@@ -216,6 +216,11 @@ fn bad_fault_entries_are_refused_with_their_field() {
             "faults[0].inflow_fraction",
             "at most 1",
         ),
+        (
+            "joint = \"knee\"\nkind = \"leak\"\nonset_s = 2.0\n[[faults]]\njoint = \"knee\"\nkind = \"flow-stuck\"\nonset_s = 3.0",
+            "faults[1].joint",
+            "has a fault already",
+        ),
     ] {
         let err = Scenario::from_text(&with(entry), "bad", None, "bad.toml").unwrap_err();
         let text = softleg_units::toml_file::one_line(&err);

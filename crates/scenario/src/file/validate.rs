@@ -69,6 +69,15 @@ impl ScenarioFile {
                     ),
                 );
             }
+            if self.faults[..i].iter().any(|g| g.joint == fault.joint) {
+                return bad(
+                    field("joint"),
+                    format!(
+                        "joint '{}' has a fault already: one fault per actuator (run another as its own scenario or sweep point)",
+                        fault.joint
+                    ),
+                );
+            }
             match (fault.onset_s, fault.onset) {
                 (Some(_), Some(_)) => {
                     return bad(field("onset"), "give onset_s or onset, not both".into());
@@ -196,8 +205,6 @@ impl ScenarioFile {
     }
 }
 
-/// The closed-form joint's ranges: the upper stop above the start angle and the lower stop
-/// (the start angle unless `stop_deg` is given), and a load range that is one.
 /// A fault's sizes: only its own kind's, each within what a real part can show, spikes no
 /// closer than the control period.
 fn check_fault_sizes(
@@ -247,7 +254,7 @@ fn check_fault_sizes(
             -1000.0,
             1000.0,
         ),
-        ("gain", fault.gain.map(|x| x.get()), -1.0, 10.0),
+        ("gain", fault.gain.map(|x| x.get()), -0.99, 10.0),
         ("area_mm2", fault.area_mm2.map(|x| x.get()), 0.0, 1000.0),
         ("delay_s", fault.delay_s.map(|x| x.get()), 0.0, 10.0),
     ];
@@ -286,6 +293,8 @@ fn check_fault_sizes(
     Ok(())
 }
 
+/// The closed-form joint's ranges: the upper stop above the start angle and the lower stop
+/// (the start angle unless `stop_deg` is given), and a load range that is one.
 fn check_closed_form(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,

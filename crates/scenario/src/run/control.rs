@@ -285,7 +285,7 @@ fn watch(
         ch.faults.note_effect(
             t,
             ch.estimator.fault_deviation(),
-            ch.actuator.ledger().leaked_kg,
+            ch.actuator.hole_leaked_kg(),
             valve_deviation,
             density,
             period_s,

@@ -18,6 +18,8 @@ pub(crate) struct Injected {
     pub onset_s: f64,
     pub spec: FaultSpec,
     pub applied: bool,
+    /// Its onset has been marked with an event.
+    pub announced: bool,
 }
 
 /// What the box does after a detection.
@@ -56,6 +58,10 @@ pub(crate) struct Band {
     pub flow_floor_dm3_s: f64,
     pub gauge_gain: f64,
     pub gauge_floor_kpa: f64,
+    /// Whether each sensor's noise shows (over ten resolutions): a frozen reading of a
+    /// noiseless one changes nothing.
+    pub flow_noisy: bool,
+    pub gauge_noisy: bool,
 }
 
 /// The default flow meter offset step, dm^3/min.
@@ -109,11 +115,15 @@ impl ChannelFaults {
                 (Some(o), Some(d)) if d >= o - EPS_S => Some(d - o),
                 _ => None,
             },
+            // A detection before the onset is a false alarm, and leaves the fault unfound.
             guessed_right: match (first, detection) {
-                (Some(f), Some(d)) => Some(guess_matches(f.kind, d.guess.name())),
+                (Some(f), Some(d)) if d.time_s >= f.onset_s - EPS_S => {
+                    Some(guess_matches(f.kind, d.guess.name()))
+                }
                 _ => None,
             },
-            missed: effective && detected_s.is_none(),
+            missed: effective
+                && !detected_s.is_some_and(|d| onset_s.is_some_and(|o| d >= o - EPS_S)),
             false_alarm: detected_s.is_some_and(|d| onset_s.is_none_or(|o| d < o - EPS_S)),
             response: response.name().to_string(),
         })
@@ -206,6 +216,7 @@ pub(crate) fn inject(f: &ScenarioFile, onsets: &[f64], channels: &mut [Channel])
             onset_s,
             spec: fault.clone(),
             applied: reading.is_some(),
+            announced: false,
         });
     }
 }
@@ -221,7 +232,7 @@ pub(crate) fn apply_due(t: f64, ch: &mut Channel) -> Vec<Event> {
         if t < fault.onset_s - EPS_S {
             continue;
         }
-        if !fault.applied || (fault.onset_s - t).abs() < EPS_S {
+        if !fault.announced {
             events.push(Event {
                 time_s: t,
                 joint: joint.clone(),
@@ -229,10 +240,12 @@ pub(crate) fn apply_due(t: f64, ch: &mut Channel) -> Vec<Event> {
                 what: format!("fault injected: {}", describe(&fault.spec)),
             });
         }
-        if fault.applied {
+        let spec = fault.spec.clone();
+        let applied = fault.applied;
+        ch.faults.injected[k].announced = true;
+        if applied {
             continue;
         }
-        let spec = fault.spec.clone();
         let valve_max = ch.actuator.valve().config().max_flow_m3_s.get();
         match spec.kind {
             FaultKind::Leak | FaultKind::Puncture => {
@@ -316,15 +329,21 @@ impl ChannelFaults {
         if !started {
             return;
         }
+        let noisy = |k: FaultKind| match k {
+            FaultKind::GaugeStuck => self.band.gauge_noisy,
+            _ => self.band.flow_noisy,
+        };
         let stuck = self.injected.iter().any(|f| {
-            matches!(
-                f.kind,
-                FaultKind::FlowStuck | FaultKind::FlowZero | FaultKind::GaugeStuck
-            )
+            t >= f.onset_s - EPS_S
+                && matches!(
+                    f.kind,
+                    FaultKind::FlowStuck | FaultKind::FlowZero | FaultKind::GaugeStuck
+                )
+                && noisy(f.kind)
         });
         self.held_periods += usize::from(stuck);
-        // A frozen reading has lost its noise: past the frozen test's persistence, it reads
-        // unlike any healthy sensor of its class.
+        // A frozen reading of a noisy sensor has lost its noise: past the frozen test's
+        // persistence, it reads unlike any healthy sensor of its class.
         let frozen = stuck && self.held_periods >= 4;
         let b = &self.band;
         let [flow, gauge] = deviation;
@@ -472,6 +491,8 @@ pub(crate) fn monitor_config(
             g.gain_bound.get() + g.gain.map_or(0.0, |x| x.get().abs())
         }),
         gauge_floor_kpa: floor(gauge),
+        flow_noisy: config.flow_noise_dm3_s > 10.0 * config.flow_resolution_dm3_s,
+        gauge_noisy: config.gauge_noise_kpa > 10.0 * config.gauge_resolution_kpa,
     };
     (config, band)
 }

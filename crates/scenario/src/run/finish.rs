@@ -366,7 +366,7 @@ impl Simulation<'_> {
             .map(|ch| {
                 (
                     ch.spec.joint.clone(),
-                    softleg_units::convert::kg_to_g(ch.actuator.ledger().leaked_kg),
+                    softleg_units::convert::kg_to_g(ch.actuator.hole_leaked_kg()),
                 )
             })
             .collect();
