@@ -168,7 +168,7 @@ impl TorqueAssist {
                 self.warned = true;
                 self.warning = Some(format!(
                     "assist_ratio {} asks {command:.1} N m at {:.1} deg; the bag gives at most \
-                     {reach:.1} N m there (relief cap {:.1} kPa, or the nets' top): it holds a \
+                     {reach:.1} N m there (cap {:.1} kPa, or the nets' top): it holds a \
                      ratio of {:.2} of the load there",
                     self.config.assist_ratio,
                     theta.to_degrees(),

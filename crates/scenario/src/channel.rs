@@ -115,6 +115,8 @@ pub(crate) struct JointStats {
     /// The actuator's and the wearer's |torque| impulses on the joint, N m s.
     pub actuator_impulse_nm_s: f64,
     pub wearer_impulse_nm_s: f64,
+    /// Time the inflow was held back at the nets' top (the bag's data end before its cap), s.
+    pub at_nets_top_s: f64,
 }
 
 impl Default for JointStats {
@@ -127,6 +129,7 @@ impl Default for JointStats {
             wearer_work_j: 0.0,
             actuator_impulse_nm_s: 0.0,
             wearer_impulse_nm_s: 0.0,
+            at_nets_top_s: 0.0,
         }
     }
 }

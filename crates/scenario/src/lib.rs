@@ -35,10 +35,11 @@ pub mod shipped;
 pub mod summary;
 
 pub use file::{Condition, Feedback, LoadMode, PlantKind, ScenarioFile};
+pub use mechanics::HoldDemand;
 pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
 pub use protocol::{ConditionSummary, JointEffort, ProtocolOutput, Reduction};
 pub use run::{Simulation, Trial};
-pub use scenario::{Assets, NetAsset, RunOutput, Scenario, sha256_hex};
+pub use scenario::{Assets, NEAR_STRENGTH, NetAsset, RunOutput, Scenario, sha256_hex};
 pub use series::{Series, SeriesError};
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary};
@@ -85,6 +86,20 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+    /// A file's fields break a rule (the cause says which); `file` names the file. The message
+    /// is the file's name and the cause's, on one line.
+    #[error("{file}: {cause}")]
+    InFile {
+        /// The file (its path, or what it is).
+        file: String,
+        /// What is wrong.
+        cause: Box<ScenarioError>,
+    },
+    /// A typed quantity outside its physical or rated range (a unit slip, most often: a
+    /// pressure typed in Pa in a kPa field); the [`file::RangeError`] carries the field, the
+    /// value, the range and the unit it would fit in.
+    #[error(transparent)]
+    OutOfRange(Box<file::RangeError>),
     /// The actuator refused its set-up from a field (its nets do not fit the plant, no free
     /// state at the start angle, ...); the actuator's error is the cause.
     #[error("{field}")]

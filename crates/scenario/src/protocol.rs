@@ -279,7 +279,19 @@ impl Scenario {
         let (reductions, reductions_naive) = (against("assist"), against("assist_naive"));
         let habituation =
             practice::Habituation::of(self.file.habituation_trials(), &practice, &runs);
+        let strength = self.strength_warnings(&assets)?;
         if let Some((_, out)) = runs.get_mut(main) {
+            // Said before the run by `preflight`; kept with the run's own warnings.
+            out.summary.warnings += strength.len();
+            out.summary.events.splice(
+                0..0,
+                strength.into_iter().map(|what| crate::Event {
+                    time_s: 0.0,
+                    joint: String::new(),
+                    level: crate::Level::Warning,
+                    what,
+                }),
+            );
             out.summary.conditions = figures;
             out.summary.reductions = reductions;
             out.summary.reductions_naive = reductions_naive;

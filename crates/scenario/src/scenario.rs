@@ -40,6 +40,11 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// The part of the person's strength at the start squat past which a run is warned that the
+/// rise may be beyond them: on the shipped person the hip's hold takes 76 % at 45 kg, which
+/// they stand up with, and 88 % at 52.5 kg, where they give up mid-rise (the shipped sweep).
+pub const NEAR_STRENGTH: f64 = 0.85;
+
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
@@ -83,7 +88,7 @@ impl Scenario {
             field: "scenario".into(),
             message: format!(
                 "no shipped scenario '{name}' (there are: {})",
-                shipped::SCENARIOS.map(|s| s.0).join(", ")
+                shipped::scenario_names().join(", ")
             ),
         })?;
         Scenario::from_text(text, name, None, &format!("shipped scenario {name}"))
@@ -92,6 +97,46 @@ impl Scenario {
     /// The file.
     pub fn file(&self) -> &ScenarioFile {
         &self.file
+    }
+
+    /// What the run should be told before it starts: the file's cautions (older keys, values
+    /// the device or its nets cannot honour), and, with the human wearer on the leg, each joint
+    /// whose holding torque at the start squat with this payload is past the person's strength
+    /// there (without the device: the hip, which no bag reaches, or a joint the bags may help).
+    pub fn preflight(&self) -> Result<Vec<String>, ScenarioError> {
+        let mut notes = self.file.cautions();
+        notes.extend(self.strength_warnings(&self.assets()?)?);
+        Ok(notes)
+    }
+
+    /// The joints whose holding torque at the start squat is past, or near, the person's
+    /// strength there (see [`NEAR_STRENGTH`]).
+    pub(crate) fn strength_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
+        let payload = crate::file::shown(self.file.payload_kg.get());
+        Ok(crate::mechanics::hold_demands(&self.file, assets)?
+            .into_iter()
+            .filter(|d| d.ratio() > NEAR_STRENGTH)
+            .map(|d| {
+                let verdict = if d.ratio() > 1.0 {
+                    "unaided they cannot hold it, let alone rise"
+                } else {
+                    "the rise asks more than the hold, so it may be beyond them"
+                };
+                format!(
+                    "payload {payload} kg: holding the start squat takes the {} {:.0} N m, {:.0} % of this person's strength there ({:.0} N m, without the device): {verdict}",
+                    d.joint,
+                    d.holding_nm,
+                    100.0 * d.ratio(),
+                    d.strength_nm
+                )
+            })
+            .collect())
+    }
+
+    /// Each joint's holding torque and the person's strength at the human wearer's start squat
+    /// with this payload, without the device (empty without the human wearer on the leg).
+    pub fn hold_demands(&self) -> Result<Vec<crate::mechanics::HoldDemand>, ScenarioError> {
+        crate::mechanics::hold_demands(&self.file, &self.assets()?)
     }
 
     /// Changes the file (an override, a sweep point, a test's variant) and checks it again;

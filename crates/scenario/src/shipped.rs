@@ -10,6 +10,18 @@ pub const NET_A: &str = include_str!("../../../assets/nets/net_a.json");
 pub const NET_B: &str = include_str!("../../../assets/nets/net_b.json");
 /// `assets/nets/net_c.json`.
 pub const NET_C: &str = include_str!("../../../assets/nets/net_c.json");
+/// `assets/nets/net_d.json`.
+pub const NET_D: &str = include_str!("../../../assets/nets/net_d.json");
+/// `assets/bench/bench.csv`: the bench session the shipped nets were fitted to.
+pub const BENCH_CSV: &str = include_str!("../../../assets/bench/bench.csv");
+/// The shipped nets by file name (`net_a.json` ... `net_d.json`).
+pub const NETS: [(&str, &str); 4] = [
+    ("net_a.json", NET_A),
+    ("net_b.json", NET_B),
+    ("net_c.json", NET_C),
+    ("net_d.json", NET_D),
+];
+
 /// `assets/nets/sensors.json`: the errors the shipped bench session's sensors drew.
 pub const SENSORS: &str = include_str!("../../../assets/nets/sensors.json");
 
@@ -48,7 +60,27 @@ pub const SCENARIOS: [(&str, &str); 7] = [
 /// The scenario `softleg run` runs when given none.
 pub const DEFAULT_SCENARIO: &str = "squat_to_stand_45kg";
 
+/// Shipped scenarios that the fixtures and the false-alarm check do not run (faults are
+/// their own study): (name, file text).
+pub const MORE_SCENARIOS: [(&str, &str); 1] = [(
+    "faults_squat_45kg",
+    include_str!("../../../scenarios/faults_squat_45kg.toml"),
+)];
+
 /// A shipped scenario's text by name.
 pub fn scenario(name: &str) -> Option<&'static str> {
-    SCENARIOS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+    SCENARIOS
+        .iter()
+        .chain(&MORE_SCENARIOS)
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+}
+
+/// Every shipped scenario's name.
+pub fn scenario_names() -> Vec<&'static str> {
+    SCENARIOS
+        .iter()
+        .chain(&MORE_SCENARIOS)
+        .map(|s| s.0)
+        .collect()
 }

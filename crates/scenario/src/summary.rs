@@ -145,6 +145,9 @@ actuator_metrics! {
     at_target_pressure_kpa: Option<f64>, unit = "kPa", table = false, |r| r.at_target().map(|t| pa_to_kpa(t.p_pa));
     /// Highest gauge pressure over every physics step, kPa.
     peak_pressure_kpa: f64, unit = "kPa", table = true, |r| pa_to_kpa(r.stats.peak_p_pa);
+    /// Time the estimated mass and the air on its way were at the nets' top, so that the inflow
+    /// was held back there before the pressure reached the cap, s.
+    at_nets_top_s: f64, unit = "s", table = true, |r| r.stats.at_nets_top_s;
     /// Gauge pressure at the end, kPa.
     final_pressure_kpa: f64, unit = "kPa", table = false, |r| pa_to_kpa(r.last().p_pa);
     /// Air mass at the end, g.
@@ -285,6 +288,8 @@ pub struct Summary {
     pub wall_s: f64,
     /// Per actuator, keyed by joint name.
     pub actuators: BTreeMap<String, ActuatorSummary>,
+    /// How many of the events are warnings (`softleg run` prints them on stderr).
+    pub warnings: usize,
     /// Relief valve, confidence box and completion events, in time order.
     pub events: Vec<Event>,
     /// Versions and hashes.
@@ -360,7 +365,7 @@ pub struct SafetyReport {
 
 impl Summary {
     /// Net evaluations outside the confidence box, the plant's and the estimators' of every
-    /// actuator together (the sweep's "outside model range" outcome is any of them).
+    /// actuator together (the sweep's `outcome` cell names each net that had some).
     pub fn out_of_box_evals(&self) -> u64 {
         self.actuators
             .values()

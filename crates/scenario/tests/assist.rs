@@ -61,7 +61,7 @@ fn a_relief_cap_under_the_pre_load_is_reported_and_the_reduction_falls() {
         s.edit(|f| {
             f.protocol.conditions = vec![Condition::NoExo, Condition::Assist];
             for a in &mut f.actuators {
-                a.relief_kpa = softleg_units::Positive::new(relief_kpa).unwrap();
+                a.set_cap_kpa(softleg_units::Positive::new(relief_kpa).unwrap());
             }
         })
         .unwrap();

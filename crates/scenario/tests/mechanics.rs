@@ -132,7 +132,7 @@ fn a_run_accounts_for_all_its_air() {
         let mut s = Scenario::shipped(name).unwrap();
         s.edit(|f| f.load = softleg_scenario::LoadMode::ClosedForm)
             .unwrap();
-        s.edit(|f| f.actuators[0].relief_kpa = Positive::constant(40.0))
+        s.edit(|f| f.actuators[0].set_cap_kpa(Positive::constant(40.0)))
             .unwrap();
         s.edit(|f| f.actuators[0].leak_dm3_min_per_kpa = NonNegative::constant(0.05))
             .unwrap();
@@ -196,4 +196,37 @@ fn with_ideal_sensors_the_estimate_follows_the_plant() {
         a1.rms_estimate_error_deg > 2.0 * a0.rms_estimate_error_deg,
         "{a0:?} {a1:?}"
     );
+}
+
+/// The start squat's holding torques (the pre-run strength check): at a fixed posture statics
+/// is linear in the payload (the segments' share is the intercept; the balanced hip moves a
+/// little), the strength there does not depend on it, and the hip's part crosses
+/// `NEAR_STRENGTH` between the payloads the shipped sweep completes (45 kg) and does not
+/// (52.5 kg).
+#[test]
+fn the_start_squat_s_holding_torques_grow_linearly_with_the_payload() {
+    let demands = |p: f64| {
+        let mut s = softleg_scenario::Scenario::shipped("squat_to_stand_45kg").unwrap();
+        s.edit(|f| f.payload_kg = softleg_units::NonNegative::constant(p))
+            .unwrap();
+        s.hold_demands().unwrap()
+    };
+    let (d30, d60, d90) = (demands(30.0), demands(60.0), demands(90.0));
+    assert_eq!(d30.len(), 3);
+    for k in 0..3 {
+        let (a, b, c) = (d30[k].holding_nm, d60[k].holding_nm, d90[k].holding_nm);
+        // Equal steps of payload, equal steps of torque (the balance moves the hip a little).
+        assert!(
+            ((c - b) - (b - a)).abs() < 0.02 * (c - a),
+            "{}: {a} {b} {c}",
+            d30[k].joint
+        );
+        // The strength at the squat does not depend on the payload.
+        assert_eq!(d30[k].strength_nm, d90[k].strength_nm);
+    }
+    let hip =
+        |d: &[softleg_scenario::HoldDemand]| d.iter().find(|d| d.joint == "hip").unwrap().ratio();
+    assert!(hip(&demands(45.0)) < softleg_scenario::NEAR_STRENGTH);
+    assert!(hip(&demands(52.5)) > softleg_scenario::NEAR_STRENGTH);
+    assert!(hip(&d90) > 1.0);
 }

@@ -31,9 +31,14 @@ pub struct ActuatorSpec {
     /// The valve.
     #[serde(default)]
     pub valve: ValveSpec,
-    /// The relief valve's cap, gauge kPa (default 72, the top of the confidence range).
-    #[serde(default = "default_relief_kpa")]
-    pub relief_kpa: Positive,
+    /// The bag's pressure cap (its relief valve), gauge kPa, 2 to 100 (default 72, the top of
+    /// the nets' confidence range). The same name as a sweep's cap axis and `softleg run
+    /// --cap-kpa`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cap_kpa: Option<Positive>,
+    /// The older name of `cap_kpa`: still read, with a warning; not together with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relief_kpa: Option<Positive>,
     /// Leak to atmosphere that the flow sensor does not see, dm^3/min per kPa gauge.
     #[serde(default)]
     pub leak_dm3_min_per_kpa: NonNegative,
@@ -52,9 +57,8 @@ fn default_worn_mass_kg() -> NonNegative {
     NonNegative::constant(0.35)
 }
 
-fn default_relief_kpa() -> Positive {
-    Positive::constant(72.0)
-}
+/// The cap when a file gives none, gauge kPa: the top of the shipped nets' confidence range.
+pub const DEFAULT_CAP_KPA: f64 = 72.0;
 
 /// `command = { kind = ... }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -191,6 +195,20 @@ impl PidControlSpec {
 }
 
 impl ActuatorSpec {
+    /// The bag's pressure cap, gauge kPa: `cap_kpa`, its older name `relief_kpa`, or the
+    /// default.
+    pub fn cap_kpa(&self) -> Positive {
+        self.cap_kpa
+            .or(self.relief_kpa)
+            .unwrap_or(Positive::constant(DEFAULT_CAP_KPA))
+    }
+
+    /// Sets the cap under its current name (dropping the older one).
+    pub fn set_cap_kpa(&mut self, cap: Positive) {
+        self.cap_kpa = Some(cap);
+        self.relief_kpa = None;
+    }
+
     /// The controller, whichever form the file gave it in.
     pub fn control(&self) -> ControlSpec {
         match &self.control {

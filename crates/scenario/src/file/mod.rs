@@ -17,13 +17,16 @@ use crate::ScenarioError;
 
 mod actuator;
 mod fault;
+mod ranges;
 mod validate;
+
+pub use ranges::{RangeError, shown};
 
 pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 
 pub use actuator::{
-    ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, PidControlSpec,
-    PidSpec, TorqueAssistSpec, ValveSpec,
+    ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, DEFAULT_CAP_KPA,
+    PidControlSpec, PidSpec, TorqueAssistSpec, ValveSpec,
 };
 
 /// Where the actuator's load comes from.
@@ -581,7 +584,11 @@ impl ScenarioFile {
     /// messages.
     pub fn parse(text: &str, source: &str) -> Result<ScenarioFile, ScenarioError> {
         let file: ScenarioFile = from_toml(text, source)?;
-        file.check_consistency()?;
+        file.check_consistency()
+            .map_err(|cause| ScenarioError::InFile {
+                file: source.to_string(),
+                cause: Box::new(cause),
+            })?;
         Ok(file)
     }
 

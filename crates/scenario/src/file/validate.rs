@@ -14,6 +14,7 @@ impl ScenarioFile {
     /// one actuator per joint, a coupled command following the other of knee and ankle, and a
     /// controller given in one form only.
     pub(crate) fn check_consistency(&self) -> Result<(), ScenarioError> {
+        self.check_ranges()?;
         let (period_s, dt_s) = (self.control.period_s.get(), self.physics.dt_s.get());
         let steps = period_s / dt_s;
         if steps < 1.0 || (steps - steps.round()).abs() > 1e-6 * steps {
@@ -41,12 +42,40 @@ impl ScenarioFile {
                     ),
                 );
             }
+            if a.cap_kpa.is_some() && a.relief_kpa.is_some() {
+                return bad(
+                    field("relief_kpa"),
+                    "relief_kpa is the older name of cap_kpa: give one of them".into(),
+                );
+            }
             check_control_given_once(a, &field)?;
             check_closed_form(a, &field)?;
         }
         self.check_learning()?;
         self.check_faults()?;
         self.check_protocol()
+    }
+
+    /// What a run of this file should be told before it starts: older keys still read, and
+    /// values that are legal but that the device or its nets cannot honour.
+    pub fn cautions(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        for (i, a) in self.actuators.iter().enumerate() {
+            if a.relief_kpa.is_some() {
+                notes.push(format!(
+                    "actuators[{i}].relief_kpa is the older name of cap_kpa; it is still read, but rename it"
+                ));
+            }
+            let cap = a.cap_kpa().get();
+            if cap > super::actuator::DEFAULT_CAP_KPA {
+                notes.push(format!(
+                    "actuators[{i}].cap_kpa {} kPa is above {} kPa, the top of the pressures the paper's nets were fitted on: the bag may be asked for pressures the nets do not know",
+                    super::shown(cap),
+                    super::actuator::DEFAULT_CAP_KPA
+                ));
+            }
+        }
+        notes
     }
 
     /// Each fault on a joint with an actuator, with one onset inside the run, and only its own

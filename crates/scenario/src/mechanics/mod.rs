@@ -6,11 +6,14 @@ mod closed_form;
 mod effort;
 mod human;
 mod multibody;
+mod preflight;
 
 pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
 pub(crate) use effort::{EffortStats, OSCILLATION_HZ};
 pub(crate) use human::movement;
 pub(crate) use multibody::Multibody;
+pub use preflight::HoldDemand;
+pub(crate) use preflight::hold_demands;
 
 use softleg_actuator::Statics;
 use softleg_leg::Leg;

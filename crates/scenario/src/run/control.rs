@@ -206,6 +206,9 @@ impl Simulation<'_> {
             });
         }
         ch.state.at_mass_limit = at_top;
+        if at_top {
+            ch.stats.at_nets_top_s += period_s;
+        }
         note_out_of_box(&mut self.events, ch, t);
         ch.stats.peak_p_pa = ch.stats.peak_p_pa.max(p_true);
         ch.ticks.push(Tick {

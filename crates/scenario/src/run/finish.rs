@@ -315,6 +315,7 @@ impl Simulation<'_> {
             control_period_s: f.control.period_s.get(),
             wall_s,
             actuators,
+            warnings: events.iter().filter(|e| e.level == Level::Warning).count(),
             events,
             provenance: self.provenance(),
             condition,

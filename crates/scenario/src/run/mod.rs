@@ -182,10 +182,20 @@ impl<'a> Simulation<'a> {
             )?)),
         };
         let n = channels.len();
-        let events = match (f.load, condition.device()) {
-            (LoadMode::Multibody, Device::Assisting) => ignored_paper_options(f),
-            _ => Vec::new(),
-        };
+        // What the file's reader was told before the run stays in its summary.
+        let mut events: Vec<Event> = f
+            .cautions()
+            .into_iter()
+            .map(|what| Event {
+                time_s: 0.0,
+                joint: String::new(),
+                level: Level::Warning,
+                what,
+            })
+            .collect();
+        if (f.load, condition.device()) == (LoadMode::Multibody, Device::Assisting) {
+            events.extend(ignored_paper_options(f));
+        }
         Ok(Simulation {
             scenario,
             assets,

@@ -446,7 +446,7 @@ fn actuator(
             max_flow_m3_s: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
             min_flow_m3_s: flow_si(&field("valve.min_flow_dm3_min"), a.valve.min_flow_dm3_min)?,
         },
-        relief_gauge_pa: to_si(&field("relief_kpa"), a.relief_kpa, kpa_to_pa)?,
+        relief_gauge_pa: to_si(&field("cap_kpa"), a.cap_kpa(), kpa_to_pa)?,
         leak_m3_s_per_pa: to_si(
             &field("leak_dm3_min_per_kpa"),
             a.leak_dm3_min_per_kpa,
@@ -478,7 +478,7 @@ fn controller(
                     assist_ratio: spec.assist_ratio.get(),
                     gain_m3_s_per_nm: dm3_min_to_m3_s(spec.gain_dm3_min_per_nm.get()),
                     horizon_s: spec.horizon_s.get(),
-                    relief_gauge_pa: kpa_to_pa(a.relief_kpa.get()),
+                    relief_gauge_pa: kpa_to_pa(a.cap_kpa().get()),
                 },
                 Arc::clone(&assets.net_a.net),
                 Arc::clone(&assets.net_b.net),

@@ -1,0 +1,381 @@
+//! The ranges that catch a unit slip: every pressure, flow, mass, length and time a user types
+//! has a physical or rated range, and a value outside it is refused with the field, the value,
+//! the range, and the unit it would fit in had it been typed in another one (72000 in a kPa
+//! field reads as 72 kPa typed in Pa).
+//!
+//! A field's type (`softleg_units`) refuses what no physics can take (a negative mass); these
+//! ranges refuse what no device, person or planet gives. They are wide on purpose: a value
+//! inside one is legal, and where the run cannot honour it the run warns instead
+//! ([`super::ScenarioFile::cautions`]).
+
+use super::{CommandSpec, ControlSpec, ScenarioFile};
+use crate::ScenarioError;
+
+/// Another unit the number may have been typed in: `value_there = factor * value_here +
+/// offset`.
+#[derive(Debug, Clone, Copy)]
+struct Slip {
+    unit: &'static str,
+    factor: f64,
+    offset: f64,
+}
+
+const fn scaled(unit: &'static str, factor: f64) -> Slip {
+    Slip {
+        unit,
+        factor,
+        offset: 0.0,
+    }
+}
+
+/// A quantity's range, its unit, why the range is what it is, and the slips to suggest.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rated {
+    low: f64,
+    high: f64,
+    unit: &'static str,
+    why: &'static str,
+    slips: &'static [Slip],
+}
+
+const PRESSURE_SLIPS: &[Slip] = &[
+    scaled("Pa", 1000.0),
+    scaled("MPa", 1e-3),
+    scaled("bar", 0.01),
+    scaled("psi", 0.145_037_7),
+];
+const TIME_SLIPS: &[Slip] = &[scaled("ms", 1000.0), scaled("min", 1.0 / 60.0)];
+const MASS_KG_SLIPS: &[Slip] = &[scaled("g", 1000.0), scaled("N (a weight)", 9.81)];
+const MASS_G_SLIPS: &[Slip] = &[scaled("kg", 1e-3), scaled("mg", 1000.0)];
+const FLOW_SLIPS: &[Slip] = &[
+    scaled("cm^3/min (ml/min)", 1000.0),
+    scaled("dm^3/h", 60.0),
+    scaled("m^3/min", 1e-3),
+];
+const LENGTH_SLIPS: &[Slip] = &[
+    scaled("cm", 100.0),
+    scaled("mm", 1000.0),
+    scaled("ft", 3.280_84),
+    scaled("in", 39.370_08),
+];
+
+/// The bag's cap (relief valve, supply regulator), gauge kPa.
+pub(crate) const CAP_KPA: Rated = Rated {
+    low: 2.0,
+    high: 100.0,
+    unit: "kPa",
+    why: "gauge: above the bag's free-state pressure and at most the 100 kPa the paper's bench put in the bags",
+    slips: PRESSURE_SLIPS,
+};
+const P_ATM_KPA: Rated = Rated {
+    low: 50.0,
+    high: 110.0,
+    unit: "kPa",
+    why: "absolute: sea level to 5,500 m",
+    slips: &[
+        scaled("Pa", 1000.0),
+        scaled("bar", 0.01),
+        scaled("psi", 0.145_037_7),
+        scaled("mmHg", 7.500_62),
+    ],
+};
+const TEMP_C: Rated = Rated {
+    low: -40.0,
+    high: 80.0,
+    unit: "°C",
+    why: "what the TPU bag and the sensors are made for",
+    slips: &[
+        Slip {
+            unit: "K",
+            factor: 1.0,
+            offset: 273.15,
+        },
+        Slip {
+            unit: "°F",
+            factor: 1.8,
+            offset: 32.0,
+        },
+    ],
+};
+const PAYLOAD_KG: Rated = Rated {
+    low: 0.0,
+    high: 250.0,
+    unit: "kg",
+    why: "on one leg; no person stands up under more",
+    slips: MASS_KG_SLIPS,
+};
+const WORN_MASS_KG: Rated = Rated {
+    low: 0.0,
+    high: 10.0,
+    unit: "kg",
+    why: "a device strapped to a leg (the shipped bag: 0.35 kg)",
+    slips: MASS_KG_SLIPS,
+};
+const BODY_MASS_KG: Rated = Rated {
+    low: 20.0,
+    high: 250.0,
+    unit: "kg",
+    why: "a person's body mass",
+    slips: MASS_KG_SLIPS,
+};
+const HEIGHT_M: Rated = Rated {
+    low: 1.0,
+    high: 2.5,
+    unit: "m",
+    why: "a person's height",
+    slips: LENGTH_SLIPS,
+};
+const AIR_MASS_G: Rated = Rated {
+    low: 0.01,
+    high: 10.0,
+    unit: "g",
+    why: "air in one bag (the shipped nets: 0.4 to 4 g)",
+    slips: MASS_G_SLIPS,
+};
+const VALVE_FLOW_DM3_MIN: Rated = Rated {
+    low: 1.0,
+    high: 300.0,
+    unit: "dm^3/min",
+    why: "a proportional valve on a bag (the paper's: 30 to 62 dm^3/min)",
+    slips: FLOW_SLIPS,
+};
+const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
+    low: 0.0,
+    high: 5.0,
+    unit: "dm^3/min per kPa",
+    why: "5 empties a 72 kPa bag faster than the valve fills it",
+    slips: &[scaled("cm^3/min per kPa", 1000.0)],
+};
+const RUN_S: Rated = Rated {
+    low: 0.0,
+    high: 3600.0,
+    unit: "s",
+    why: "simulated time, at most an hour",
+    slips: TIME_SLIPS,
+};
+const DT_S: Rated = Rated {
+    low: 1e-5,
+    high: 0.05,
+    unit: "s",
+    why: "a physics step the leg's dynamics can take",
+    slips: TIME_SLIPS,
+};
+const PERIOD_S: Rated = Rated {
+    low: 1e-3,
+    high: 1.0,
+    unit: "s",
+    why: "a control box's sample period (the paper: 0.05 s)",
+    slips: TIME_SLIPS,
+};
+const DELAY_S: Rated = Rated {
+    low: 0.0,
+    high: 2.0,
+    unit: "s",
+    why: "a valve's dead time (the paper: 0.2 s)",
+    slips: TIME_SLIPS,
+};
+const HUMAN_DELAY_S: Rated = Rated {
+    low: 0.0,
+    high: 0.5,
+    unit: "s",
+    why: "a person's sensorimotor delay (30 to 150 ms)",
+    slips: TIME_SLIPS,
+};
+const MOVEMENT_S: Rated = Rated {
+    low: 0.1,
+    high: 60.0,
+    unit: "s",
+    why: "how long one movement lasts",
+    slips: TIME_SLIPS,
+};
+const GRAVITY_M_S2: Rated = Rated {
+    low: 0.1,
+    high: 30.0,
+    unit: "m/s^2",
+    why: "the solar system's planets",
+    slips: &[scaled("mm/s^2", 1000.0), scaled("g", 1.0 / 9.81)],
+};
+const RATIO: Rated = Rated {
+    low: 0.0,
+    high: 2.0,
+    unit: "of the load",
+    why: "a fraction of the joint's gravity load",
+    slips: &[scaled("%", 100.0)],
+};
+
+impl Rated {
+    /// The unit the value fits in had it been typed in another one, as a phrase.
+    fn slip(&self, value: f64) -> Option<String> {
+        self.slips.iter().find_map(|s| {
+            let here = (value - s.offset) / s.factor;
+            (self.low..=self.high).contains(&here).then(|| {
+                format!(
+                    "; was it typed in {}? {} {} is {} {}",
+                    s.unit,
+                    shown(value),
+                    s.unit,
+                    shown(here),
+                    self.unit
+                )
+            })
+        })
+    }
+
+    /// The value refused if outside the range, the field named.
+    pub(crate) fn check(&self, field: &str, value: f64) -> Result<(), ScenarioError> {
+        if (self.low..=self.high).contains(&value) {
+            return Ok(());
+        }
+        Err(ScenarioError::OutOfRange(Box::new(RangeError {
+            field: field.to_string(),
+            value,
+            low: self.low,
+            high: self.high,
+            unit: self.unit,
+            why: self.why,
+            slip: self.slip(value),
+        })))
+    }
+}
+
+/// A typed quantity outside its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {} {unit} is outside {}..={} {unit} ({why}){}", shown(*value), shown(*low), shown(*high), slip.as_deref().unwrap_or(""))]
+pub struct RangeError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// The value given.
+    pub value: f64,
+    /// The range's low end.
+    pub low: f64,
+    /// The range's high end.
+    pub high: f64,
+    /// The field's unit.
+    pub unit: &'static str,
+    /// Why the range is what it is.
+    pub why: &'static str,
+    /// `"; was it typed in Pa? ..."`, when another unit would fit.
+    pub slip: Option<String>,
+}
+
+/// A number as a person would write it: no trailing zeros, 4 significant digits.
+pub fn shown(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e7).contains(&v.abs()) {
+        let s = format!("{:.4}", v);
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s.is_empty() || s == "-" {
+            "0".into()
+        } else {
+            s.to_string()
+        }
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+impl ScenarioFile {
+    /// Every typed quantity within its range (see the module docs).
+    pub(crate) fn check_ranges(&self) -> Result<(), ScenarioError> {
+        for (field, value, rated) in self.rated_fields() {
+            rated.check(&field, value)?;
+        }
+        Ok(())
+    }
+
+    /// The quantities a user types, with their ranges.
+    fn rated_fields(&self) -> Vec<(String, f64, &'static Rated)> {
+        let w = &self.wearer;
+        let h = &w.human;
+        let mut v: Vec<(String, f64, &'static Rated)> = vec![
+            ("duration_s".into(), self.duration_s.get(), &RUN_S),
+            ("payload_kg".into(), self.payload_kg.get(), &PAYLOAD_KG),
+            ("physics.dt_s".into(), self.physics.dt_s.get(), &DT_S),
+            (
+                "physics.gravity_m_s2".into(),
+                self.physics.gravity_m_s2.get(),
+                &GRAVITY_M_S2,
+            ),
+            (
+                "control.period_s".into(),
+                self.control.period_s.get(),
+                &PERIOD_S,
+            ),
+            ("gas.temp_c".into(), self.gas.temp_c.get(), &TEMP_C),
+            ("gas.p_atm_kpa".into(), self.gas.p_atm_kpa.get(), &P_ATM_KPA),
+            ("wearer.movement_s".into(), w.movement_s.get(), &MOVEMENT_S),
+            (
+                "wearer.reaction_lag_s".into(),
+                w.reaction_lag_s.get(),
+                &DELAY_S,
+            ),
+            (
+                "wearer.human.body_mass_kg".into(),
+                h.body_mass_kg.get(),
+                &BODY_MASS_KG,
+            ),
+            ("wearer.human.height_m".into(), h.height_m.get(), &HEIGHT_M),
+            (
+                "wearer.human.delay_s".into(),
+                h.delay_s.get(),
+                &HUMAN_DELAY_S,
+            ),
+            (
+                "wearer.human.movement_start_s".into(),
+                h.movement_start_s.get(),
+                &RUN_S,
+            ),
+            (
+                "completion.hold_s".into(),
+                self.completion.hold_s.get(),
+                &RUN_S,
+            ),
+        ];
+        for (i, a) in self.actuators.iter().enumerate() {
+            let field = |name: &str| format!("actuators[{i}].{name}");
+            let cap_key = if a.relief_kpa.is_some() {
+                "relief_kpa"
+            } else {
+                "cap_kpa"
+            };
+            v.push((field(cap_key), a.cap_kpa().get(), &CAP_KPA));
+            v.push((field("mass_kg"), a.mass_kg.get(), &WORN_MASS_KG));
+            v.push((
+                field("leak_dm3_min_per_kpa"),
+                a.leak_dm3_min_per_kpa.get(),
+                &LEAK_DM3_MIN_PER_KPA,
+            ));
+            v.push((field("valve.delay_s"), a.valve.delay_s.get(), &DELAY_S));
+            v.push((
+                field("valve.max_flow_dm3_min"),
+                a.valve.max_flow_dm3_min.get(),
+                &VALVE_FLOW_DM3_MIN,
+            ));
+            // The outflow is negative; 0 is a valve that cannot vent.
+            let vent = -a.valve.min_flow_dm3_min.get();
+            if vent != 0.0 {
+                v.push((
+                    field("valve.min_flow_dm3_min (as outflow)"),
+                    vent,
+                    &VALVE_FLOW_DM3_MIN,
+                ));
+            }
+            if let Some(m) = a.initial_mass_g {
+                v.push((field("initial_mass_g"), m.get(), &AIR_MASS_G));
+            }
+            if let CommandSpec::Ramp {
+                start_s,
+                duration_s,
+                ..
+            } = &a.command
+            {
+                v.push((field("command.start_s"), start_s.get(), &RUN_S));
+                v.push((field("command.duration_s"), duration_s.get(), &RUN_S));
+            }
+            if let Some(ControlSpec::TorqueAssist(t)) = &a.control {
+                v.push((field("control.assist_ratio"), t.assist_ratio.get(), &RATIO));
+                v.push((field("control.horizon_s"), t.horizon_s.get(), &DELAY_S));
+            }
+        }
+        v
+    }
+}
