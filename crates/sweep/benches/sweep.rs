@@ -17,8 +17,8 @@ fn sweep(c: &mut Criterion) {
             "payload_kg = [45.0]",
         )
         .replace(
-            "pressure_cap_kpa = { from = 30.0, to = 72.0, steps = 8 }",
-            "pressure_cap_kpa = [30.0, 72.0]",
+            "cap_kpa = { from = 30.0, to = 72.0, steps = 8 }",
+            "cap_kpa = [30.0, 72.0]",
         );
     assert_ne!(
         text, SWEEP,

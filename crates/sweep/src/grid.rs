@@ -34,8 +34,9 @@ pub enum AxisSpec {
 pub struct SweepFile {
     /// The base scenario: a path relative to the sweep file, or a shipped scenario's name.
     pub base: String,
-    /// The axes, in order (the first varies slowest). `payload_kg` and `pressure_cap_kpa` (the
-    /// relief cap of every actuator) are the two main axes; any other key is a dotted path into
+    /// The axes, in order (the first varies slowest). `payload_kg` and `cap_kpa` (the pressure
+    /// cap of every actuator, [`CAP_AXIS`]; its older name `pressure_cap_kpa` is still read,
+    /// with a warning) are the two main axes; any other key is a dotted path into
     /// the scenario (`feedback`, `actuators.0.valve.delay_s`, ...).
     pub axes: toml::Table,
     /// The metrics drawn as heat maps over the two main axes.
@@ -82,11 +83,52 @@ pub struct Baseline {
 /// feedback, the plant and the sensors' seed (no device is worn in no-exo).
 pub fn device_only(axis: &str) -> bool {
     let head = axis.split('.').next().unwrap_or(axis);
-    axis == "pressure_cap_kpa"
+    axis == CAP_AXIS
         || matches!(
             head,
             "actuators" | "nets" | "sensors" | "faults" | "safety" | "feedback" | "plant" | "seed"
         )
+}
+
+/// The axis of every actuator's pressure cap, gauge kPa: the scenario's `cap_kpa` and
+/// `softleg run --cap-kpa`.
+pub const CAP_AXIS: &str = "cap_kpa";
+
+/// The cap axis's older name, still read with a warning.
+const OLD_CAP_AXIS: &str = "pressure_cap_kpa";
+
+/// The axes with the cap axis under its current name, in their order; the notes say what was
+/// renamed.
+fn rename_old_axes(file: &mut SweepFile) -> Result<Vec<String>, SweepError> {
+    if !file.axes.contains_key(OLD_CAP_AXIS) {
+        return Ok(Vec::new());
+    }
+    if file.axes.contains_key(CAP_AXIS) {
+        return Err(SweepError::Invalid {
+            field: format!("axes.{OLD_CAP_AXIS}"),
+            message: format!("the older name of {CAP_AXIS}: give one of them"),
+        });
+    }
+    let axes = std::mem::take(&mut file.axes);
+    file.axes = axes
+        .into_iter()
+        .map(|(k, v)| {
+            (
+                if k == OLD_CAP_AXIS {
+                    CAP_AXIS.to_string()
+                } else {
+                    k
+                },
+                v,
+            )
+        })
+        .collect();
+    if file.heatmap_rows.as_deref() == Some(OLD_CAP_AXIS) {
+        file.heatmap_rows = Some(CAP_AXIS.into());
+    }
+    Ok(vec![format!(
+        "axes.{OLD_CAP_AXIS} is the older name of axes.{CAP_AXIS}; it is still read, but rename it"
+    )])
 }
 
 /// A parsed sweep: the file, its hash, its base scenario and the grid.
@@ -109,6 +151,9 @@ pub struct Sweep {
     /// The no-exo runs of a protocol sweep, one per combination of the axes that are not
     /// device-only, in the order of their first point.
     pub baselines: Vec<Baseline>,
+    /// What the reader of the file should be told before it runs: older names still read,
+    /// and the base scenario's cautions.
+    pub cautions: Vec<String>,
 }
 
 /// The device's condition a sweep's points run, when the base scenario's protocol measures it
@@ -266,13 +311,20 @@ fn apply(
     tree: &mut toml::Value,
 ) -> Result<(), String> {
     upgrade_gain_keys(axis, tree);
-    if axis == "pressure_cap_kpa" {
+    if axis == CAP_AXIS {
         let n = base
             .get("actuators")
             .and_then(toml::Value::as_array)
             .map_or(0, Vec::len);
         for i in 0..n {
-            set_path(tree, &format!("actuators.{i}.relief_kpa"), value.clone())?;
+            if let Some(a) = tree
+                .get_mut("actuators")
+                .and_then(|a| a.get_mut(i))
+                .and_then(toml::Value::as_table_mut)
+            {
+                a.remove("relief_kpa");
+            }
+            set_path(tree, &format!("actuators.{i}.{CAP_AXIS}"), value.clone())?;
         }
         Ok(())
     } else {
@@ -328,7 +380,8 @@ impl Sweep {
 
     /// As [`Sweep::from_path`], from the text; `dir` is where relative paths start.
     pub fn from_text(text: &str, dir: Option<&Path>, source: &str) -> Result<Sweep, SweepError> {
-        let file: SweepFile = from_toml(text, source)?;
+        let mut file: SweepFile = from_toml(text, source)?;
+        let mut cautions = rename_old_axes(&mut file)?;
         let (base_text, base_name, base_dir) = match shipped::scenario(&file.base) {
             Some(t) => (t.to_string(), file.base.clone(), None),
             None => {
@@ -345,6 +398,7 @@ impl Sweep {
             }
         };
         let base = Scenario::from_text(&base_text, &base_name, base_dir.clone(), &file.base)?;
+        cautions.extend(base.file().cautions());
         let base_tree: toml::Value = from_toml(&base_text, &file.base)?;
         check_axes(&file)?;
         let axes: Vec<(String, Vec<toml::Value>)> = file
@@ -422,6 +476,7 @@ impl Sweep {
             points,
             protocol,
             baselines,
+            cautions,
         })
     }
 }

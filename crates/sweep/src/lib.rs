@@ -17,10 +17,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-pub use grid::{AxisSpec, Baseline, Point, Sweep, SweepFile, describe, device_only};
+pub use grid::{AxisSpec, Baseline, CAP_AXIS, Point, Sweep, SweepFile, describe, device_only};
 pub use table::{
-    BaselineResult, CapSummary, Heaviest, Outcome, Row, Table, WEARER_JOINTS, cap_summaries,
-    largest_payloads, protocol_columns, run_baseline,
+    BaselineResult, CapNeed, CapSummary, FULL_REDUCTION_POINTS, Heaviest, OUTSIDE_BOX, Outcome,
+    Row, Table, WEARER_JOINTS, cap_summaries, largest_payloads, lowest_caps, protocol_columns,
+    run_baseline,
 };
 
 /// What can go wrong with a sweep.

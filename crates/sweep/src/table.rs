@@ -56,26 +56,54 @@ fn weakest(c: &ConditionSummary) -> (Option<f64>, Option<String>) {
 /// How one run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
-    /// Completed, with every net evaluation inside its confidence box.
+    /// Completed.
     Completed,
     /// Ran to the end without completing.
     NotCompleted,
-    /// Some net evaluations were outside their confidence box: the numbers are extrapolation
-    /// (whether or not it completed; see the `completed` column).
-    OutsideModelRange,
     /// The run failed (the message is in the `error` column).
     Error,
 }
 
 impl Outcome {
-    /// The word in the table.
+    /// The word in the table (the `outcome` cell starts with it).
     pub fn as_str(self) -> &'static str {
         match self {
             Outcome::Completed => "completed",
             Outcome::NotCompleted => "not completed",
-            Outcome::OutsideModelRange => "outside model range",
             Outcome::Error => "error",
         }
+    }
+}
+
+/// The words the `outcome` cell adds after the outcome when some net was evaluated outside its
+/// confidence box: `"; outside the box: knee estimator 0.4 % + ankle plant 2.0 %"` (the parts
+/// of each net's evaluations; the numbers there are extrapolation or clamped).
+pub const OUTSIDE_BOX: &str = "; outside the box: ";
+
+/// Which nets left their box in a run, and for what part of their evaluations.
+fn outside_box(s: &Summary) -> String {
+    let mut parts = Vec::new();
+    for (joint, a) in &s.actuators {
+        for (part, n, pct) in [
+            ("plant", a.plant_outside_box_evals, a.plant_outside_box_pct),
+            (
+                "estimator",
+                a.estimator_outside_box_evals,
+                a.estimator_outside_box_pct,
+            ),
+        ] {
+            if n > 0 {
+                parts.push(match pct {
+                    Some(p) => format!("{joint} {part} {p:.1} %"),
+                    None => format!("{joint} {part}"),
+                });
+            }
+        }
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!("{OUTSIDE_BOX}{}", parts.join(" + "))
     }
 }
 
@@ -173,14 +201,12 @@ impl Row {
     /// The outcome, the error text, the run's and each actuator's metrics (the wall time
     /// apart).
     fn metric_cells(s: &Summary, joints: &[String], error: String) -> Vec<String> {
-        let outcome = if s.out_of_box_evals() > 0 {
-            Outcome::OutsideModelRange
-        } else if s.completed {
+        let outcome = if s.completed {
             Outcome::Completed
         } else {
             Outcome::NotCompleted
         };
-        let mut cells = vec![outcome.as_str().to_string(), error];
+        let mut cells = vec![format!("{}{}", outcome.as_str(), outside_box(s)), error];
         cells.extend(
             RUN_METRICS
                 .iter()
@@ -513,7 +539,7 @@ pub fn largest_payloads(table: &Table) -> Vec<(String, Option<f64>)> {
     let mut best: Vec<Option<f64>> = Vec::new();
     for r in &table.rows {
         let (Some(cap), Some(payload), Some(done)) = (
-            r.get(c, "pressure_cap_kpa"),
+            r.get(c, crate::CAP_AXIS),
             r.get(c, "payload_kg").and_then(|p| p.parse::<f64>().ok()),
             r.get(c, "completed"),
         ) else {
@@ -539,9 +565,14 @@ pub fn largest_payloads(table: &Table) -> Vec<(String, Option<f64>)> {
 pub struct Heaviest {
     /// The heaviest payload whose run completed, kg (`None`: none did).
     pub payload_kg: Option<f64>,
-    /// The wearer's limiting joint (smallest strength margin) at the lightest payload above it
-    /// that did not complete; when every payload completed, at the heaviest.
+    /// The lightest payload above it that did not complete, kg.
+    pub first_failed_kg: Option<f64>,
+    /// The wearer's limiting joint (smallest strength margin) there; `None` when every payload
+    /// completed (nothing limited the sweep's range) or the table does not say.
     pub limiting_joint: Option<String>,
+    /// Whether every payload of the sweep completed (the heaviest is the sweep's edge, not the
+    /// person's).
+    pub all_completed: bool,
 }
 
 /// What a protocol sweep says at one pressure cap: the heaviest payload the wearer stands up
@@ -562,13 +593,12 @@ pub struct CapSummary {
 fn heaviest(mut rows: Vec<(f64, bool, String)>) -> Heaviest {
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     let best = rows.iter().filter(|r| r.1).map(|r| r.0).next_back();
-    let above = rows
-        .iter()
-        .find(|r| !r.1 && best.is_none_or(|b| r.0 > b))
-        .or_else(|| rows.iter().rev().find(|r| r.1));
+    let above = rows.iter().find(|r| !r.1 && best.is_none_or(|b| r.0 > b));
     Heaviest {
         payload_kg: best,
+        first_failed_kg: above.map(|r| r.0),
         limiting_joint: above.map(|r| r.2.clone()).filter(|j| !j.is_empty()),
+        all_completed: !rows.is_empty() && rows.iter().all(|r| r.1),
     }
 }
 
@@ -581,7 +611,7 @@ pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
     }
     let mut caps: Vec<String> = Vec::new();
     for r in &table.rows {
-        if let Some(cap) = r.get(c, "pressure_cap_kpa")
+        if let Some(cap) = r.get(c, crate::CAP_AXIS)
             && !caps.iter().any(|x| x == cap)
         {
             caps.push(cap.to_string());
@@ -591,7 +621,7 @@ pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
         let rows = table
             .rows
             .iter()
-            .filter(|r| r.get(c, "pressure_cap_kpa") == Some(cap))
+            .filter(|r| r.get(c, crate::CAP_AXIS) == Some(cap))
             .filter_map(|r| {
                 let payload = r.get(c, "payload_kg")?.parse::<f64>().ok()?;
                 let completed = r.get(c, done)? == "true";
@@ -614,6 +644,97 @@ pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
         .collect()
 }
 
+/// How many percentage points under the best cap's reduction still count as the full one.
+pub const FULL_REDUCTION_POINTS: f64 = 2.0;
+
+/// At one payload, for one joint with a bag: what the cap buys in the person's peak moment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CapNeed {
+    /// The payload, as in the table, kg.
+    pub payload_kg: String,
+    /// The joint.
+    pub joint: String,
+    /// Each cap (as in the table, kPa) and the reduction of the joint's peak extension moment
+    /// there, percent; in the table's order of caps.
+    pub by_cap: Vec<(String, f64)>,
+    /// The lowest cap within [`FULL_REDUCTION_POINTS`] of the best reduction, and its
+    /// reduction.
+    pub lowest_full: (String, f64),
+    /// The lowest cap from which the bag's inflow was held back at the nets' top before the
+    /// pressure reached the cap (its `JOINT_at_nets_top_s` over 0): raising the cap past it
+    /// buys nothing the nets can show; with that time there, s.
+    pub nets_top_from: Option<(String, f64)>,
+}
+
+fn number(cell: Option<&str>) -> Option<f64> {
+    cell.and_then(|c| c.parse::<f64>().ok())
+        .filter(|v| v.is_finite())
+}
+
+/// Per payload and bagged joint, in the table's order, the lowest cap that gives the full
+/// reduction of a protocol sweep (empty without the cap axis or the reductions).
+pub fn lowest_caps(table: &Table, joints: &[String]) -> Vec<CapNeed> {
+    let c = &table.columns;
+    let cap_axis = crate::CAP_AXIS;
+    let mut payloads: Vec<&str> = Vec::new();
+    for r in &table.rows {
+        if let Some(p) = r.get(c, "payload_kg")
+            && !payloads.contains(&p)
+        {
+            payloads.push(p);
+        }
+    }
+    let mut needs = Vec::new();
+    for payload in payloads {
+        for joint in joints {
+            let reduction = format!("{joint}_peak_reduction_pct");
+            let top = format!("{joint}_at_nets_top_s");
+            let rows: Vec<(String, f64, Option<f64>)> = table
+                .rows
+                .iter()
+                .filter(|r| r.get(c, "payload_kg") == Some(payload))
+                .filter_map(|r| {
+                    Some((
+                        r.get(c, cap_axis)?.to_string(),
+                        number(r.get(c, &reduction))?,
+                        number(r.get(c, &top)),
+                    ))
+                })
+                .collect();
+            let Some(best) = rows.iter().map(|r| r.1).reduce(f64::max) else {
+                continue;
+            };
+            let by_cap_value = |r: &&(String, f64, Option<f64>)| number(Some(&r.0));
+            let lowest = rows
+                .iter()
+                .filter(|r| r.1 >= best - FULL_REDUCTION_POINTS)
+                .min_by(|a, b| {
+                    by_cap_value(a)
+                        .unwrap_or(f64::INFINITY)
+                        .total_cmp(&by_cap_value(b).unwrap_or(f64::INFINITY))
+                });
+            let Some(lowest) = lowest else { continue };
+            let nets_top_from = rows
+                .iter()
+                .filter(|r| r.2.is_some_and(|t| t > 0.0))
+                .min_by(|a, b| {
+                    by_cap_value(a)
+                        .unwrap_or(f64::INFINITY)
+                        .total_cmp(&by_cap_value(b).unwrap_or(f64::INFINITY))
+                })
+                .map(|r| (r.0.clone(), r.2.unwrap_or(0.0)));
+            needs.push(CapNeed {
+                payload_kg: payload.to_string(),
+                joint: joint.clone(),
+                by_cap: rows.iter().map(|r| (r.0.clone(), r.1)).collect(),
+                lowest_full: (lowest.0.clone(), lowest.1),
+                nets_top_from,
+            });
+        }
+    }
+    needs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -622,7 +743,7 @@ mod tests {
         let columns: Vec<String> = [
             "index",
             "payload_kg",
-            "pressure_cap_kpa",
+            crate::CAP_AXIS,
             "completed",
             "limiting_joint",
             "no_exo_completed",
@@ -666,9 +787,11 @@ mod tests {
             caps[0].without_device.limiting_joint.as_deref(),
             Some("ankle")
         );
-        // At 72 kPa everything completed: the heaviest's limiting joint.
+        // At 72 kPa everything completed: nothing limited it within the sweep.
         assert_eq!(caps[1].with_device.payload_kg, Some(120.0));
-        assert_eq!(caps[1].with_device.limiting_joint.as_deref(), Some("hip"));
+        assert_eq!(caps[1].with_device.limiting_joint, None);
+        assert!(caps[1].with_device.all_completed);
+        assert!(!caps[0].with_device.all_completed);
         // A table without the protocol's columns has no per-cap summary.
         let mut plain = t.clone();
         plain.columns[5] = "other".into();
@@ -684,5 +807,41 @@ mod tests {
         let c = &cap_summaries(&t)[0];
         assert_eq!(c.with_device.payload_kg, None);
         assert_eq!(c.with_device.limiting_joint.as_deref(), Some("ankle"));
+    }
+
+    #[test]
+    fn the_lowest_cap_within_two_points_of_the_best_and_where_the_nets_top_binds() {
+        let columns: Vec<String> = [
+            "payload_kg",
+            "cap_kpa",
+            "knee_peak_reduction_pct",
+            "knee_at_nets_top_s",
+        ]
+        .map(String::from)
+        .to_vec();
+        let rows = [
+            ("60", "20", "6.3", "0"),
+            ("60", "40", "18.9", "0"),
+            ("60", "60", "20.5", "1.2"),
+            ("60", "72", "20.4", "2.5"),
+            ("0", "20", "", "0"),
+        ]
+        .iter()
+        .enumerate()
+        .map(|(index, r)| Row {
+            index,
+            cells: [r.0, r.1, r.2, r.3].map(String::from).to_vec(),
+        })
+        .collect();
+        let t = Table { columns, rows };
+        let needs = lowest_caps(&t, &["knee".to_string()]);
+        // 0 kg has no reduction (blank): no line for it.
+        assert_eq!(needs.len(), 1);
+        let n = &needs[0];
+        assert_eq!(n.payload_kg, "60");
+        // 18.9 is 1.6 points under the best 20.5: 40 kPa gives the full reduction.
+        assert_eq!(n.lowest_full, ("40".to_string(), 18.9));
+        assert_eq!(n.nets_top_from, Some(("60".to_string(), 1.2)));
+        assert_eq!(n.by_cap.len(), 4);
     }
 }

@@ -13,7 +13,7 @@ const PROTOCOL: &str = r#"
 base = "squat_to_stand_45kg"
 [axes]
 payload_kg = [20.0, 45.0]
-pressure_cap_kpa = [10.0, 30.0, 72.0]
+cap_kpa = [10.0, 30.0, 72.0]
 "#;
 
 fn scratch(name: &str) -> PathBuf {
@@ -97,14 +97,14 @@ fn the_no_exo_baseline_runs_once_per_payload_and_the_rows_match_the_protocol_run
     // The per-cap summary reads the same table.
     let caps = cap_summaries(table);
     assert_eq!(caps.len(), 3);
-    assert_eq!(caps[0].cap_kpa, cell(table, 0, "pressure_cap_kpa"));
+    assert_eq!(caps[0].cap_kpa, cell(table, 0, "cap_kpa"));
 }
 
 #[test]
 fn device_only_axes_are_the_device_s() {
     for axis in [
-        "pressure_cap_kpa",
-        "actuators.0.relief_kpa",
+        "cap_kpa",
+        "actuators.0.cap_kpa",
         "actuators.1.control.assist_ratio",
         "feedback",
         "plant",

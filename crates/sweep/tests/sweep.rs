@@ -10,7 +10,7 @@ base = "ankle_45kg"
 [axes]
 load = ["closed-form"]
 payload_kg = [20.0, 45.0, 60.0]
-pressure_cap_kpa = { from = 30.0, to = 72.0, steps = 2 }
+cap_kpa = { from = 30.0, to = 72.0, steps = 2 }
 "#;
 
 fn scratch(name: &str) -> PathBuf {
@@ -42,7 +42,7 @@ fn the_grid_runs_in_order_with_its_parameters() {
         .map(|r| {
             (
                 r.get(c, "payload_kg").unwrap().into(),
-                r.get(c, "pressure_cap_kpa").unwrap().into(),
+                r.get(c, "cap_kpa").unwrap().into(),
             )
         })
         .collect();
@@ -143,10 +143,7 @@ fn bad_sweep_files_are_refused_naming_what_is_wrong() {
             SMALL.replace("load = [\"closed-form\"]", "warp = [1]"),
             "warp",
         ),
-        (
-            SMALL.replace("steps = 2", "steps = 0"),
-            "axes.pressure_cap_kpa",
-        ),
+        (SMALL.replace("steps = 2", "steps = 0"), "axes.cap_kpa"),
         (
             SMALL.replace("ankle_45kg", "no_such_scenario.toml"),
             "no_such_scenario.toml",
