@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use softleg_bench::calibration::calibration_table;
@@ -103,7 +103,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         Some(BenchAction::Check { data }) => check(&data),
         None => {
             let Some(out) = args.out else {
-                bail!("--out FILE.csv is required")
+                usage!("--out FILE.csv is required")
             };
             let mut config = match &args.protocol {
                 Some(path) => {

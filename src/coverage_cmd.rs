@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
-use softleg_bench::BenchLog;
 use softleg_fit::FitAllConfig;
 use softleg_fit::coverage::{Coverage, JointCoverage, JointStates, TrainingHulls};
 use softleg_scenario::Series;
@@ -16,10 +15,11 @@ pub struct CoverageArgs {
     /// The run's time series (the NAME.csv that `softleg run` writes).
     #[arg(long, value_name = "RUN.csv")]
     run: PathBuf,
-    /// The bench log the nets were fitted to (CSV; see `softleg bench`). Its training rows are
-    /// those `softleg fit` trains on.
+    /// The bench log the nets were fitted to (CSV; see `softleg bench`; default: the built-in
+    /// assets/bench/bench.csv, the shipped nets' session). Its training rows are those
+    /// `softleg fit` trains on.
     #[arg(long, value_name = "BENCH.csv")]
-    data: PathBuf,
+    data: Option<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -38,9 +38,9 @@ struct CoverageReport {
 }
 
 pub fn run(args: CoverageArgs) -> Result<()> {
-    let log = BenchLog::read_csv(&args.data)?;
+    let (log, data_name) = crate::assets::bench_log(args.data.as_deref())?;
     let hulls = TrainingHulls::of_log(&log, &FitAllConfig::default())
-        .with_context(|| format!("{}: its training rows", args.data.display()))?;
+        .with_context(|| format!("{data_name}: its training rows"))?;
     let series = Series::read_csv(&args.run)?;
     let joints: Vec<&str> = series
         .columns()
@@ -56,7 +56,7 @@ pub fn run(args: CoverageArgs) -> Result<()> {
     let report = CoverageReport {
         run: args.run.display().to_string(),
         states: series.rows().len(),
-        data: args.data.display().to_string(),
+        data: data_name,
         training_rows: hulls.training_rows,
         hull_vertices_mass_pressure: hulls.mass_pressure.vertices().len(),
         hull_vertices_mass_angle: hulls.mass_angle.vertices().len(),

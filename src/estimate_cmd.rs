@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use softleg_actuator::Estimator;
 use softleg_bench::BenchLog;
-use softleg_nets::{Net, NetFile, OutsidePolicy};
+use softleg_nets::{Net, OutsidePolicy};
 use softleg_pneumatics::Thermal;
 
 #[derive(Debug, Args)]
@@ -18,9 +18,9 @@ pub struct EstimateArgs {
     /// Bench log (the CSV schema of `softleg bench`).
     #[arg(long)]
     data: PathBuf,
-    /// Directory with net_b.json and net_c.json (default: assets/nets).
-    #[arg(long, default_value = "assets/nets")]
-    nets: PathBuf,
+    /// Directory with net_b.json and net_c.json (default: the built-in assets/nets).
+    #[arg(long, value_name = "DIR")]
+    nets: Option<PathBuf>,
     /// Output CSV.
     #[arg(long)]
     out: PathBuf,
@@ -29,9 +29,8 @@ pub struct EstimateArgs {
     isothermal_c: Option<TemperatureC>,
 }
 
-fn load(dir: &std::path::Path, file: &str) -> Result<Arc<Net>> {
-    let path = dir.join(file);
-    Ok(Arc::new(NetFile::load(&path)?.1))
+fn load(dir: Option<&std::path::Path>, file: &str) -> Result<Arc<Net>> {
+    Ok(Arc::new(crate::assets::net(dir, file)?.1))
 }
 
 pub fn run(args: EstimateArgs) -> Result<()> {
@@ -40,8 +39,8 @@ pub fn run(args: EstimateArgs) -> Result<()> {
         bail!("{}: the log has no rows", args.data.display());
     };
     let (net_b, net_c) = (
-        load(&args.nets, "net_b.json")?,
-        load(&args.nets, "net_c.json")?,
+        load(args.nets.as_deref(), "net_b.json")?,
+        load(args.nets.as_deref(), "net_c.json")?,
     );
     let thermal = match args.isothermal_c {
         Some(c) => Thermal::Isothermal { temp_k: c.kelvin() },

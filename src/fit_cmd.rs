@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
 use softleg_bench::BenchLog;
@@ -12,7 +12,6 @@ use softleg_bench::sensors::SessionSensors;
 use softleg_fit::evaluate::{Metrics, metrics};
 use softleg_fit::paper::{PAPER_NETS, Quantity, ReportRow, dataset};
 use softleg_fit::{FitAllConfig, FitProgress, fit_all_observed};
-use softleg_nets::NetFile;
 use softleg_scenario::sha256_hex;
 
 #[derive(Debug, Args)]
@@ -65,9 +64,9 @@ pub struct FitArgs {
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Directory holding net_a.json ... net_d.json.
+    /// Directory holding net_a.json ... net_d.json (default: the built-in assets/nets).
     #[arg(long, value_name = "DIR")]
-    nets: PathBuf,
+    nets: Option<PathBuf>,
     /// Bench log to evaluate on (all its rows).
     #[arg(long, value_name = "FILE.csv")]
     data: PathBuf,
@@ -78,10 +77,10 @@ pub struct EvalArgs {
 
 pub fn fit(args: FitArgs) -> Result<()> {
     if args.restarts == 0 {
-        bail!("--restarts must be at least 1");
+        usage!("--restarts must be at least 1");
     }
     if args.folds == 1 {
-        bail!("--folds must be 0 (none) or at least 2");
+        usage!("--folds must be 0 (none) or at least 2");
     }
     // Read once: the bytes that are hashed are the bytes that are parsed.
     let bytes = std::fs::read(&args.data)
@@ -101,7 +100,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
     for spec in &args.hidden {
         let (name, sizes) = parse_hidden(spec)?;
         let Some(k) = PAPER_NETS.iter().position(|n| n.name == name) else {
-            bail!("--hidden {spec}: unknown net '{name}' (net_a, net_b, net_c or net_d)");
+            usage!("--hidden {spec}: unknown net '{name}' (net_a, net_b, net_c or net_d)");
         };
         config.hidden[k] = sizes;
     }
@@ -193,13 +192,13 @@ fn copy_session_sensors(data: &Path, out: &Path) -> Result<Option<PathBuf>> {
 /// `net_d=20x20` -> ("net_d", [20, 20]).
 fn parse_hidden(spec: &str) -> Result<(&str, Vec<usize>)> {
     let Some((name, sizes)) = spec.split_once('=') else {
-        bail!("--hidden {spec}: expected NAME=SIZES, e.g. net_a=10 or net_d=20x20");
+        usage!("--hidden {spec}: expected NAME=SIZES, e.g. net_a=10 or net_d=20x20");
     };
     let sizes = sizes
         .split('x')
         .map(|n| match n.trim().parse::<usize>() {
             Ok(v) if (1..=softleg_nets::MAX_WIDTH).contains(&v) => Ok(v),
-            _ => bail!(
+            _ => usage!(
                 "--hidden {spec}: '{n}' is not a layer size from 1 to {}",
                 softleg_nets::MAX_WIDTH
             ),
@@ -275,18 +274,15 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     let log = BenchLog::read_csv(&args.data)?;
     let mut rows = Vec::new();
     for spec in &PAPER_NETS {
-        let path = args.nets.join(format!("{}.json", spec.name));
-        let (_, net) = NetFile::load(&path)?;
+        let file = format!("{}.json", spec.name);
+        let path = crate::assets::net_source(args.nets.as_deref(), &file);
+        let (_, net) = crate::assets::net(args.nets.as_deref(), &file)?;
         let quantities = |signals: &[softleg_nets::Signal]| -> Result<Vec<Quantity>> {
             signals
                 .iter()
                 .map(|s| {
                     Quantity::from_name(&s.name).with_context(|| {
-                        format!(
-                            "{}: signal {} is not a bench-log quantity",
-                            path.display(),
-                            s.name
-                        )
+                        format!("{path}: signal {} is not a bench-log quantity", s.name)
                     })
                 })
                 .collect()
@@ -296,7 +292,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             &quantities(net.inputs())?,
             &quantities(net.outputs())?,
         );
-        let m = metrics(&net, &data).with_context(|| format!("evaluating {}", path.display()))?;
+        let m = metrics(&net, &data).with_context(|| format!("evaluating {path}"))?;
         rows.push(EvalRow {
             name: spec.name.to_string(),
             metrics: m,

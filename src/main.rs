@@ -11,11 +11,13 @@ use clap::Parser;
 #[macro_use]
 mod out;
 
+mod assets;
 mod bench_cmd;
 mod coverage_cmd;
 mod estimate_cmd;
 mod fit_cmd;
 mod run_cmd;
+mod run_print;
 mod statics_cmd;
 mod sweep_cmd;
 
@@ -48,7 +50,8 @@ enum Command {
     /// The torques that hold the leg still at a posture (the hip balancing the payload over
     /// the paper's line of gravity), from the multibody, beside the paper's closed-form loads.
     Statics(statics_cmd::StaticsArgs),
-    /// Runs a scenario: the soft actuators on the leg under sensorless PID control.
+    /// Runs a scenario: the soft actuators on the leg (or the paper's closed-form joints) under
+    /// their sensorless controllers, with the person's protocol conditions it lists.
     Run(run_cmd::RunArgs),
     /// Replays a bench log through the sensorless estimator (angle and torque from flow and
     /// pressure) and writes the estimates beside the measured values.
@@ -83,6 +86,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // The reader has what it wanted: no error line.
         Err(err) if out::is_closed(&err) => ExitCode::SUCCESS,
+        Err(err) if out::is_usage(&err) => {
+            eprintln!("error: {err:#} (see 'softleg --help')");
+            ExitCode::from(2)
+        }
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE

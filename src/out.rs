@@ -33,6 +33,31 @@ pub fn write_fmt(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
         })
 }
 
+/// A malformed command line found after clap parsed it (a flag's value that only the command
+/// can judge, a flag a mode needs): `main` exits 2 for it, as for clap's own refusals.
+#[derive(Debug)]
+pub struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// Returns early with a [`Usage`] error: `usage!("--folds must be ...")`.
+macro_rules! usage {
+    ($($arg:tt)*) => {
+        return Err(anyhow::Error::new($crate::out::Usage(format!($($arg)*))))
+    };
+}
+
+/// Whether an error is a malformed command line.
+pub fn is_usage(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| e.is::<Usage>())
+}
+
 /// Whether an error is (or was caused by) a closed stdout.
 pub fn is_closed(err: &anyhow::Error) -> bool {
     err.chain().any(|e| e.is::<Closed>())

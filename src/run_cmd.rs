@@ -2,17 +2,36 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use softleg_record::{RecordConfig, RrdRecorder};
+use softleg_scenario::file::ControlSpec;
 use softleg_scenario::{Condition, Feedback, LoadMode, PlantKind, Scenario, shipped};
-use softleg_units::convert::{ms_to_s, s_to_ms};
-use softleg_units::{Positive, Quantity};
+use softleg_units::convert::ms_to_s;
+use softleg_units::{NonNegative, Positive, Quantity};
+
+use crate::run_print;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario file (TOML). Without one, the built-in squat_to_stand_45kg.
-    scenario: Option<PathBuf>,
+    /// The scenario: a file (TOML), or a shipped scenario's name (knee_45kg, ...; see
+    /// scenarios/). Without one, the built-in squat_to_stand_45kg.
+    #[arg(value_name = "SCENARIO")]
+    scenario: Option<String>,
+    /// Payload on the leg, kg; overrides the file.
+    #[arg(long, allow_negative_numbers = true)]
+    payload_kg: Option<NonNegative>,
+    /// The torque-assist controllers' ratio (the part of the joint's gravity load the bag
+    /// carries): RATIO for every torque-assist actuator, or JOINT=RATIO; overrides the file.
+    #[arg(long, value_name = "[JOINT=]RATIO", value_delimiter = ',')]
+    assist_ratio: Vec<JointValue>,
+    /// The bags' pressure cap (relief valve), gauge kPa: KPA for every actuator, or JOINT=KPA;
+    /// overrides the file's cap_kpa.
+    #[arg(long, value_name = "[JOINT=]KPA", value_delimiter = ',')]
+    cap_kpa: Vec<JointValue>,
+    /// Simulated time, s; overrides the file.
+    #[arg(long, allow_negative_numbers = true)]
+    duration_s: Option<Positive>,
     /// Close the loop on the true (measured) or the estimated angle; overrides the file.
     #[arg(long, value_enum)]
     feedback: Option<Feedback>,
@@ -38,12 +57,24 @@ pub struct RunArgs {
     /// file's [protocol] habituation_trials (0: everyone on first contact).
     #[arg(long)]
     habituation_trials: Option<u32>,
-    /// Output directory for NAME.csv and NAME.summary.json.
+    /// The leg model (URDF); overrides the file's physics.urdf (default: the built-in
+    /// assets/leg.urdf).
+    #[arg(long, value_name = "FILE")]
+    urdf: Option<PathBuf>,
+    /// Directory with net_a.json, net_b.json, net_c.json; overrides the file's nets.dir
+    /// (default: the built-in assets/nets).
+    #[arg(long, value_name = "DIR")]
+    nets: Option<PathBuf>,
+    /// Output directory for NAME.csv, NAME.summary.json, NAME.rrd and NAME.png.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Print the summary JSON instead of the short table.
+    /// Print the summary JSON instead of the tables.
     #[arg(long)]
     json: bool,
+    /// Print the tables only: no legends, no warnings on stderr, no list of files written
+    /// (errors are still printed).
+    #[arg(long, short)]
+    quiet: bool,
     /// Do not write the Rerun recording (DIR/NAME.rrd).
     #[arg(long)]
     no_rrd: bool,
@@ -62,12 +93,71 @@ pub struct RunArgs {
     rrd_period_ms: Positive,
 }
 
-pub fn run(args: RunArgs) -> Result<()> {
-    let mut scenario = match &args.scenario {
-        Some(path) => Scenario::from_path(path)?,
-        None => Scenario::shipped(shipped::DEFAULT_SCENARIO)?,
+/// `VALUE` for every actuator, or `JOINT=VALUE` for one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointValue {
+    joint: Option<String>,
+    value: f64,
+}
+
+impl std::str::FromStr for JointValue {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<JointValue, String> {
+        let (joint, number) = match s.split_once('=') {
+            Some((j, v)) if !j.trim().is_empty() => (Some(j.trim().to_string()), v),
+            Some(_) => return Err(format!("'{s}' has no joint before '='")),
+            None => (None, s),
+        };
+        let value: f64 = number
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{}' is not a number", number.trim()))?;
+        if !value.is_finite() {
+            return Err(format!("'{}' is not a finite number", number.trim()));
+        }
+        Ok(JointValue { joint, value })
+    }
+}
+
+impl std::fmt::Display for JointValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.joint {
+            Some(j) => write!(f, "{j}={}", self.value),
+            None => write!(f, "{}", self.value),
+        }
+    }
+}
+
+/// The scenario the argument names: a file if there is one at that path, else a shipped
+/// scenario of that name, else the built-in default.
+fn load(arg: Option<&str>) -> Result<Scenario> {
+    let Some(arg) = arg else {
+        return Ok(Scenario::shipped(shipped::DEFAULT_SCENARIO)?);
     };
+    let path = std::path::Path::new(arg);
+    if path.exists() {
+        return Ok(Scenario::from_path(path)?);
+    }
+    let name = arg.strip_suffix(".toml").unwrap_or(arg);
+    if shipped::scenario(name).is_some() && !arg.contains(['/', '\\']) {
+        return Ok(Scenario::shipped(name)?);
+    }
+    bail!(
+        "no scenario file {arg} and no shipped scenario of that name (shipped: {})",
+        shipped::scenario_names().join(", ")
+    )
+}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    let mut scenario = load(args.scenario.as_deref())?;
     apply_overrides(&mut scenario, &args)?;
+    let cautions = scenario.preflight()?;
+    if !args.quiet && !args.json {
+        for c in &cautions {
+            eprintln!("warning: {c}");
+        }
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let rrd = args.out.join(format!("{}.rrd", scenario.name));
@@ -108,19 +198,94 @@ pub fn run(args: RunArgs) -> Result<()> {
         outln!("{}", out.summary.to_json())?;
         return Ok(());
     }
-    print_table(&out.summary)?;
-    let order: Vec<Condition> = protocol.runs.iter().map(|(c, _)| *c).collect();
-    print_conditions(&out.summary, &order)?;
-    print_faults(&out.summary)?;
     if !args.no_rrd && args.connect.is_none() {
         written.insert(2, rrd.display().to_string());
     }
-    outln!("wrote {}", written.join(", "))?;
+    let report = run_print::Report {
+        scenario: &scenario,
+        protocol: &protocol,
+        legends: !args.quiet,
+    };
+    report.print()?;
+    if !args.quiet {
+        let warnings = run_print::print_warnings(&out.summary, &protocol, &cautions);
+        if warnings > 0 {
+            outln!(
+                "warnings: {warnings} (on stderr; every event is in {}.summary.json)",
+                scenario.name
+            )?;
+        }
+        outln!("wrote {}", shortened(&written))?;
+    }
     Ok(())
 }
 
-/// The command line's overrides of the file.
+/// The files written, each after the first without the part it shares with the first
+/// (`out/run.csv, .summary.json, .rrd`).
+fn shortened(written: &[String]) -> String {
+    let Some(first) = written.first() else {
+        return String::new();
+    };
+    let stem = first.strip_suffix(".csv").unwrap_or(first);
+    let rest = written[1..]
+        .iter()
+        .map(|w| w.strip_prefix(stem).unwrap_or(w).to_string());
+    std::iter::once(first.clone())
+        .chain(rest)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The command line's overrides of the file, each refused under its flag's name.
 fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
+    let edit =
+        |s: &mut Scenario, flag: &str, change: &dyn Fn(&mut softleg_scenario::ScenarioFile)| {
+            s.edit(change).with_context(|| flag.to_string())
+        };
+    if let Some(p) = args.payload_kg {
+        edit(scenario, &format!("--payload-kg {}", p.get()), &|f| {
+            f.payload_kg = p
+        })?;
+    }
+    if let Some(d) = args.duration_s {
+        edit(scenario, &format!("--duration-s {}", d.get()), &|f| {
+            f.duration_s = d
+        })?;
+    }
+    for jv in &args.cap_kpa {
+        let flag = format!("--cap-kpa {jv}");
+        let targets = actuators_for(scenario, jv, &flag, |_| true)?;
+        let cap = Positive::new(jv.value).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        edit(scenario, &flag, &|f| {
+            for &i in &targets {
+                f.actuators[i].set_cap_kpa(cap);
+            }
+        })?;
+    }
+    for jv in &args.assist_ratio {
+        let flag = format!("--assist-ratio {jv}");
+        let targets = actuators_for(scenario, jv, &flag, |a| {
+            matches!(a.control, Some(ControlSpec::TorqueAssist(_)))
+        })?;
+        let ratio = NonNegative::new(jv.value).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        edit(scenario, &flag, &|f| {
+            for &i in &targets {
+                if let Some(ControlSpec::TorqueAssist(t)) = &mut f.actuators[i].control {
+                    t.assist_ratio = ratio;
+                }
+            }
+        })?;
+    }
+    let urdf = args
+        .urdf
+        .as_deref()
+        .map(crate::assets::absolute)
+        .transpose()?;
+    let nets = args
+        .nets
+        .as_deref()
+        .map(crate::assets::absolute)
+        .transpose()?;
     scenario
         .edit(|f| {
             f.feedback = args.feedback.unwrap_or(f.feedback);
@@ -134,8 +299,62 @@ fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
             if let Some(n) = args.habituation_trials {
                 f.protocol.habituation_trials = Some(n);
             }
+            if let Some(u) = &urdf {
+                f.physics.urdf = Some(u.clone());
+            }
+            if let Some(n) = &nets {
+                f.nets.dir = Some(n.clone());
+            }
         })
         .context("the command line's overrides")
+}
+
+/// The indices of the actuators a `[JOINT=]VALUE` flag sets: the joint's, or every one that
+/// `takes` the setting; refused when there is none.
+fn actuators_for(
+    scenario: &Scenario,
+    jv: &JointValue,
+    flag: &str,
+    takes: impl Fn(&softleg_scenario::file::ActuatorSpec) -> bool,
+) -> Result<Vec<usize>> {
+    let actuators = &scenario.file().actuators;
+    let joints: Vec<&str> = actuators.iter().map(|a| a.joint.as_str()).collect();
+    let listed = || {
+        if joints.is_empty() {
+            "none".to_string()
+        } else {
+            joints.join(", ")
+        }
+    };
+    match &jv.joint {
+        Some(joint) => {
+            let Some(i) = actuators.iter().position(|a| &a.joint == joint) else {
+                bail!(
+                    "{flag}: no actuator on '{joint}' (actuators on: {})",
+                    listed()
+                );
+            };
+            if !takes(&actuators[i]) {
+                bail!(
+                    "{flag}: the actuator on '{joint}' has no such setting (its controller is not kind = \"torque-assist\")"
+                );
+            }
+            Ok(vec![i])
+        }
+        None => {
+            let all: Vec<usize> = (0..actuators.len())
+                .filter(|&i| takes(&actuators[i]))
+                .collect();
+            if all.is_empty() {
+                bail!(
+                    "{flag}: scenario {} has no actuator that takes it (actuators on: {})",
+                    scenario.name,
+                    listed()
+                );
+            }
+            Ok(all)
+        }
+    }
 }
 
 /// The recorder the flags ask for: a file, a stream to a viewer, or none.
@@ -159,7 +378,7 @@ fn recorder(args: &RunArgs, rrd: &std::path::Path) -> Result<Option<RrdRecorder>
     })
 }
 
-fn mode_names(s: &softleg_scenario::Summary) -> Result<[String; 3]> {
+pub fn mode_names(s: &softleg_scenario::Summary) -> Result<[String; 3]> {
     let name = |v: serde_json::Value| v.as_str().unwrap_or("?").to_string();
     Ok([
         name(serde_json::to_value(s.load)?),
@@ -213,182 +432,4 @@ fn write_outputs(
         written.push(png.display().to_string());
     }
     Ok(written)
-}
-
-/// The short table: one line for the run, one per actuator.
-fn print_table(s: &softleg_scenario::Summary) -> Result<()> {
-    let [load, feedback, plant] = mode_names(s)?;
-    outln!(
-        "{}: {load} load, {feedback} feedback, {plant} plant; {} steps of {} s in {:.1} ms; completed: {}{}",
-        s.name,
-        s.steps,
-        s.physics_dt_s,
-        s_to_ms(s.wall_s),
-        s.completed,
-        s.completed_at_s
-            .map_or(String::new(), |t| format!(" (at {t:.2} s)"))
-    )?;
-    outln!(
-        "{:<6} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8} {:>8} {:>9} {:>9}",
-        "joint",
-        "start",
-        "target",
-        "final",
-        "t95 s",
-        "overshoot",
-        "peak kPa",
-        "end kPa",
-        "end g",
-        "flow max",
-        "flow min"
-    )?;
-    for (joint, a) in &s.actuators {
-        outln!(
-            "{:<6} {:>8.2} {:>8.2} {:>8.2} {:>8} {:>9.2} {:>8.2} {:>8.2} {:>8.3} {:>9.1} {:>9.1}",
-            joint,
-            a.start_deg,
-            a.target_deg,
-            a.final_angle_deg,
-            a.time_to_95_s.map_or("-".into(), |t| format!("{t:.2}")),
-            a.overshoot_deg,
-            a.peak_pressure_kpa,
-            a.final_pressure_kpa,
-            a.final_mass_g,
-            a.max_flow_dm3_min,
-            a.min_flow_dm3_min
-        )?;
-    }
-    Ok(())
-}
-
-/// The protocol's table: per condition (in the order run) its outcome, then per wearer joint
-/// the wearer's peak moments, positive work, strength margin, time at its strength, torque
-/// above 2 Hz and tracking error; then the reductions against no-exo.
-fn print_conditions(s: &softleg_scenario::Summary, order: &[Condition]) -> Result<()> {
-    if s.conditions.is_empty() {
-        return Ok(());
-    }
-    if let Some(h) = &s.habituation {
-        outln!(
-            "practice: {} trials of the movement in each condition before its recorded trial (assist-naive: the first assisted one)",
-            h.trials
-        )?;
-    }
-    outln!(
-        "{:<12} {:<6} {:>10} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8}",
-        "condition",
-        "joint",
-        "peak ext",
-        "peak flex",
-        "pos work",
-        "margin",
-        "saturated",
-        "osc >2Hz",
-        "rms err"
-    )?;
-    for c in order {
-        let Some(cs) = s.conditions.get(c.key()) else {
-            continue;
-        };
-        let outcome = match (&cs.failure, cs.completed_at_s) {
-            (None, Some(t)) => format!("completed (standing from {t:.2} s)"),
-            (Some(f), _) => format!(
-                "not completed: {} at {:.2} s: {}",
-                f.joint, f.time_s, f.what
-            ),
-            (None, None) => "not completed".into(),
-        };
-        outln!(
-            "{:<12} {outcome}; limiting joint: {}",
-            c.name(),
-            cs.limiting_joint.as_deref().unwrap_or("-")
-        )?;
-        for (j, e) in &cs.joints {
-            let err = cs.rms_tracking_error_deg.get(j).copied().flatten();
-            outln!(
-                "{:<12} {:<6} {:>8.1}Nm {:>7.1}Nm {:>8.1}J {:>8} {:>8.2}s {:>6}Nm {:>5}deg",
-                "",
-                j,
-                e.peak_extension_nm,
-                e.peak_flexion_nm,
-                e.positive_work_j,
-                e.strength_margin.map_or("-".into(), |m| format!("{m:.2}")),
-                e.saturated_s,
-                e.oscillation_rms_nm
-                    .map_or("-".into(), |v| format!("{v:.1}")),
-                err.map_or("-".into(), |v| format!("{v:.2}"))
-            )?;
-        }
-    }
-    let pct = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1} %"));
-    for (label, reductions) in [
-        ("reduction (assist against no-exo)", &s.reductions),
-        (
-            "reduction (assist-naive against no-exo)",
-            &s.reductions_naive,
-        ),
-    ] {
-        for (j, r) in reductions {
-            outln!(
-                "{label} {:<6} peak extension {}, positive work {}",
-                j,
-                pct(r.peak_extension_pct),
-                pct(r.positive_work_pct)
-            )?;
-        }
-    }
-    Ok(())
-}
-
-/// The faults injected and found, one line each, and every ERROR event (a fault found, a fault
-/// missed) to standard error as well.
-fn print_faults(s: &softleg_scenario::Summary) -> Result<()> {
-    for e in &s.events {
-        if e.level == softleg_scenario::Level::Error {
-            eprintln!("error: {} at {:.2} s: {}", e.joint, e.time_s, e.what);
-        }
-    }
-    let Some(safety) = &s.safety else {
-        return Ok(());
-    };
-    let time = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.2} s"));
-    for (joint, f) in &safety.faults {
-        let injected = match (&f.kind, f.onset_s) {
-            (Some(kind), Some(onset)) => format!(
-                "{kind} injected at {onset:.2} s, changed the device from {}",
-                time(f.effective_s)
-            ),
-            _ => "no fault injected".to_string(),
-        };
-        let found = match (f.detected_s, &f.kind_guess) {
-            (Some(d), Some(guess)) => format!(
-                "found at {d:.2} s{} as {guess}{}",
-                f.latency_s
-                    .map_or(String::new(), |l| format!(" ({l:.2} s after onset)")),
-                match f.guessed_right {
-                    Some(true) => " (right)",
-                    Some(false) => " (wrong kind)",
-                    None => "",
-                }
-            ),
-            _ if f.missed => "MISSED by the control box".to_string(),
-            _ => "not found (it changed nothing)".to_string(),
-        };
-        let alarm = if f.false_alarm { " FALSE ALARM;" } else { "" };
-        outln!(
-            "fault {joint}: {injected}; {found};{alarm} response {}",
-            f.response
-        )?;
-    }
-    if !safety.faults.is_empty() {
-        let exceeded = safety
-            .range_exceeded_deg
-            .iter()
-            .map(|(j, d)| format!("{j} {d:.2} deg"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let leaked: f64 = safety.leaked_g.values().sum();
-        outln!("past the joints' limits: {exceeded}; air leaked {leaked:.3} g")?;
-    }
-    Ok(())
 }

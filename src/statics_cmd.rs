@@ -24,9 +24,9 @@ pub struct StaticsArgs {
     /// Give every segment 1e-3 of the payload's mass, as the paper's formulas assume none.
     #[arg(long)]
     massless_segments: bool,
-    /// The leg model.
-    #[arg(long, default_value = "assets/leg.urdf")]
-    urdf: PathBuf,
+    /// The leg model (default: the built-in assets/leg.urdf).
+    #[arg(long)]
+    urdf: Option<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -42,7 +42,13 @@ pub fn run(args: StaticsArgs) -> Result<()> {
         limits: false,
         ..LegConfig::default()
     };
-    let description = softleg_leg::read_urdf(&args.urdf)?;
+    let description = crate::assets::leg(args.urdf.as_deref())?;
+    let urdf_name = args
+        .urdf
+        .as_ref()
+        .map_or("the built-in assets/leg.urdf".to_string(), |p| {
+            p.display().to_string()
+        });
     // The posture must be inside the URDF's joint limits, though the stops are off for statics.
     let (q_ankle, q_knee) = (
         ThetaMap::ANKLE.q_from_deg(ankle_deg),
@@ -54,14 +60,11 @@ pub fn run(args: StaticsArgs) -> Result<()> {
     ] {
         let joint = description
             .joint(name)
-            .with_context(|| format!("{}: no joint named '{name}'", args.urdf.display()))?;
+            .with_context(|| format!("{urdf_name}: no joint named '{name}'"))?;
         if let Some([lo, hi]) = joint.limits
             && (q < lo - 1e-9 || q > hi + 1e-9)
         {
-            bail!(
-                "{flag} {value} is outside the {name}'s range in {}",
-                args.urdf.display()
-            );
+            bail!("{flag} {value} is outside the {name}'s range in {urdf_name}");
         }
     }
     let mut leg = Leg::new(description, &config).context("building the leg")?;

@@ -4,7 +4,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use softleg_sweep::{Heaviest, Key, Shard, Sweep, Table, cap_summaries, largest_payloads};
+use softleg_sweep::{
+    FULL_REDUCTION_POINTS, Heaviest, Key, OUTSIDE_BOX, Shard, Sweep, Table, cap_summaries,
+    largest_payloads, lowest_caps,
+};
 use softleg_units::format::{plain, plain_cell};
 
 #[derive(Debug, Args)]
@@ -37,10 +40,14 @@ pub struct MergeArgs {
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
     let sweep = Sweep::from_path(&args.sweep)?;
+    for c in &sweep.cautions {
+        eprintln!("warning: {c}");
+    }
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s)
-            .map_err(anyhow::Error::msg)
-            .context("--shard")?,
+        Some(s) => match Shard::parse(s) {
+            Ok(shard) => shard,
+            Err(e) => usage!("--shard: {e}"),
+        },
         None => Shard::ALL,
     };
     let mine = sweep.points.iter().filter(|p| shard.has(p.index)).count();
@@ -149,7 +156,7 @@ impl Layout {
             }
             None => Layout {
                 rows: "payload_kg".into(),
-                columns: vec!["pressure_cap_kpa".into()],
+                columns: vec![softleg_sweep::CAP_AXIS.into()],
                 labels: (
                     "pressure cap (kPa)".into(),
                     "payload on one leg (kg)".into(),
@@ -214,26 +221,29 @@ fn draw_heatmaps(
 /// The printed summary of a complete table, and the heat maps drawn.
 fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
     let c = &table.columns;
-    let count = |outcome: &str| {
+    let starts = |outcome: &str| {
         table
             .rows
             .iter()
-            .filter(|r| r.get(c, "outcome") == Some(outcome))
+            .filter(|r| {
+                r.get(c, "outcome").is_some_and(|o| {
+                    o == outcome || o.starts_with(&format!("{outcome}{OUTSIDE_BOX}"))
+                })
+            })
             .count()
     };
-    let completed = table
+    let outside = table
         .rows
         .iter()
-        .filter(|r| r.get(c, "completed") == Some("true"))
+        .filter(|r| r.get(c, "outcome").is_some_and(|o| o.contains(OUTSIDE_BOX)))
         .count();
     outln!(
-        "{} runs: {completed} completed ({} of them with every net inside its box), {} outside \
-         the model range in all, {} not completed, {} errors",
+        "{} runs: {} completed, {} not completed, {} errors; {outside} with some net outside its \
+         confidence box (the outcome column names which)",
         table.rows.len(),
-        count("completed"),
-        count("outside model range"),
-        count("not completed"),
-        count("error"),
+        starts("completed"),
+        starts("not completed"),
+        starts("error"),
     )?;
     let per_cap = cap_summaries(table);
     let caps = largest_payloads(table);
@@ -242,9 +252,14 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
             let payload = h
                 .payload_kg
                 .map_or("none".to_string(), |p| format!("{} kg", plain(p, 6)));
-            match &h.limiting_joint {
-                Some(j) => format!("{payload} ({j} limits)"),
-                None => payload,
+            let weakest = h
+                .limiting_joint
+                .as_ref()
+                .map_or(String::new(), |j| format!("; weakest joint there: {j}"));
+            match (h.first_failed_kg, h.all_completed) {
+                (_, true) => format!("{payload} (every payload completed)"),
+                (Some(f), false) => format!("{payload} (fails from {} kg{weakest})", plain(f, 6)),
+                (None, false) => payload,
             }
         };
         outln!("heaviest payload the wearer stands up with, at each pressure cap:")?;
@@ -259,6 +274,7 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
                 say(&c.without_device)
             )?;
         }
+        print_cap_needs(table)?;
     } else if !caps.is_empty() {
         outln!("largest payload lifted (completed) at each pressure cap:")?;
         for (cap, best) in &caps {
@@ -271,6 +287,53 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
     }
     for path in drawn {
         outln!("heat map: {}", path.display())?;
+    }
+    Ok(())
+}
+
+/// Per payload, what the cap buys each bagged joint: the lowest cap with the full reduction
+/// of its peak moment, the reduction at every cap, and where the nets' top binds first.
+fn print_cap_needs(table: &Table) -> Result<()> {
+    let joints: Vec<String> = table
+        .columns
+        .iter()
+        .filter_map(|c| c.strip_suffix("_at_nets_top_s"))
+        .map(String::from)
+        .collect();
+    let needs = lowest_caps(table, &joints);
+    if needs.is_empty() {
+        return Ok(());
+    }
+    outln!(
+        "what the cap buys, per payload: the lowest cap within {} points of the best reduction of the person's peak moment (against no-exo)",
+        plain(FULL_REDUCTION_POINTS, 3)
+    )?;
+    for n in &needs {
+        let lowest = n.lowest_full.0.parse::<f64>().unwrap_or(f64::NEG_INFINITY);
+        let below: Vec<String> = n
+            .by_cap
+            .iter()
+            .filter(|(cap, _)| cap.parse::<f64>().is_ok_and(|c| c < lowest))
+            .map(|(cap, pct)| format!("{} kPa {pct:.1} %", plain_cell(cap)))
+            .collect();
+        let below = if below.is_empty() {
+            " (the sweep's lowest cap)".to_string()
+        } else {
+            format!(" (below it: {})", below.join(", "))
+        };
+        let top = n.nets_top_from.as_ref().map_or(String::new(), |(cap, t)| {
+            format!(
+                "; from {} kPa the nets' top holds the inflow back before the cap ({t:.2} s there)",
+                plain_cell(cap)
+            )
+        });
+        outln!(
+            "  {} kg {}: {:.1} % from {} kPa{below}{top}",
+            plain_cell(&n.payload_kg),
+            n.joint,
+            n.lowest_full.1,
+            plain_cell(&n.lowest_full.0),
+        )?;
     }
     Ok(())
 }

@@ -80,7 +80,7 @@ heatmaps = ["completed", "peak_pressure_kpa"]
 [axes]
 load = ["closed-form"]
 payload_kg = [10.0, 45.0]
-pressure_cap_kpa = [40.0, 72.0]
+cap_kpa = [40.0, 72.0]
 "#,
     )
     .expect("sweep file");

@@ -508,7 +508,7 @@ fn sweep_runs_a_small_grid_and_refuses_a_bad_file() {
     let file = dir.join("small.toml");
     std::fs::write(
         &file,
-        "base = \"ankle_45kg\"\n[axes]\nload = [\"closed-form\"]\npayload_kg = [20.0, 45.0]\npressure_cap_kpa = [30.0, 72.0]\n",
+        "base = \"ankle_45kg\"\n[axes]\nload = [\"closed-form\"]\npayload_kg = [20.0, 45.0]\ncap_kpa = [30.0, 72.0]\n",
     )
     .unwrap();
     let out = dir.join("out");
