@@ -45,7 +45,8 @@ enum Command {
     /// Train the paper's four nets (Bayesian-regularized Levenberg-Marquardt) on a bench log,
     /// write them as model files, and report their errors and trends.
     Fit(fit_cmd::FitArgs),
-    /// Evaluate a directory of nets on a bench log: MSE, R-squared and largest error per net.
+    /// Evaluate nets (the built-in ones, or a directory's) on a bench log: MSE, R-squared and
+    /// largest error per net.
     Eval(fit_cmd::EvalArgs),
     /// The torques that hold the leg still at a posture (the hip balancing the payload over
     /// the paper's line of gravity), from the multibody, beside the paper's closed-form loads.
@@ -56,7 +57,8 @@ enum Command {
     /// Replays a bench log through the sensorless estimator (angle and torque from flow and
     /// pressure) and writes the estimates beside the measured values.
     Estimate(estimate_cmd::EstimateArgs),
-    /// Runs a payload x pressure sweep (a grid of scenario runs) on every core.
+    /// Runs a sweep: a grid of runs of one scenario over any of its fields (payload x pressure
+    /// cap, fault kinds, ...), on every core or as one shard of many.
     Sweep(sweep_cmd::SweepArgs),
     /// Merges the outputs of sweep shards into one table.
     SweepMerge(sweep_cmd::MergeArgs),
