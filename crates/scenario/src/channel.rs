@@ -115,7 +115,8 @@ pub(crate) struct JointStats {
     /// The actuator's and the wearer's |torque| impulses on the joint, N m s.
     pub actuator_impulse_nm_s: f64,
     pub wearer_impulse_nm_s: f64,
-    /// Time the inflow was held back at the nets' top (the bag's data end before its cap), s.
+    /// Time the inflow was held back at the nets' top with the pressure at least 1 kPa under
+    /// the cap (the bag's data end binding before its cap), s.
     pub at_nets_top_s: f64,
 }
 

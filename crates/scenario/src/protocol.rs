@@ -279,7 +279,7 @@ impl Scenario {
         let (reductions, reductions_naive) = (against("assist"), against("assist_naive"));
         let habituation =
             practice::Habituation::of(self.file.habituation_trials(), &practice, &runs);
-        let strength = self.strength_warnings(&assets)?;
+        let strength = self.physical_warnings(&assets)?;
         if let Some((_, out)) = runs.get_mut(main) {
             // Said before the run by `preflight`; kept with the run's own warnings.
             out.summary.warnings += strength.len();

@@ -105,13 +105,33 @@ impl Scenario {
     /// there (without the device: the hip, which no bag reaches, or a joint the bags may help).
     pub fn preflight(&self) -> Result<Vec<String>, ScenarioError> {
         let mut notes = self.file.cautions();
-        notes.extend(self.strength_warnings(&self.assets()?)?);
+        notes.extend(self.physical_warnings(&self.assets()?)?);
+        Ok(notes)
+    }
+
+    /// The pre-run warnings that need the leg and the nets: the start squat against the
+    /// person's strength, and each torque-assist bag against its share of the load at the
+    /// movement's end.
+    pub(crate) fn physical_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
+        let mut notes = self.strength_warnings(assets)?;
+        for s in crate::mechanics::short_reaches(&self.file, assets)? {
+            notes.push(format!(
+                "actuators[{}] ({}): assist_ratio asks {:.1} N m at the movement's end ({:.1} deg); under its {} kPa cap (or the nets' top) the bag gives at most {:.1} N m there, {:.2} of the load: the person carries the rest",
+                s.index,
+                s.joint,
+                s.asked_nm,
+                s.angle_deg,
+                crate::file::shown(self.file.actuators[s.index].cap_kpa().get()),
+                s.reach_nm,
+                s.holdable_ratio
+            ));
+        }
         Ok(notes)
     }
 
     /// The joints whose holding torque at the start squat is past, or near, the person's
     /// strength there (see [`NEAR_STRENGTH`]).
-    pub(crate) fn strength_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
+    fn strength_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
         let payload = crate::file::shown(self.file.payload_kg.get());
         Ok(crate::mechanics::hold_demands(&self.file, assets)?
             .into_iter()

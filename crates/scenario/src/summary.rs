@@ -146,7 +146,7 @@ actuator_metrics! {
     /// Highest gauge pressure over every physics step, kPa.
     peak_pressure_kpa: f64, unit = "kPa", table = true, |r| pa_to_kpa(r.stats.peak_p_pa);
     /// Time the estimated mass and the air on its way were at the nets' top, so that the inflow
-    /// was held back there before the pressure reached the cap, s.
+    /// was held back there, with the pressure still at least 1 kPa under the cap, s.
     at_nets_top_s: f64, unit = "s", table = true, |r| r.stats.at_nets_top_s;
     /// Gauge pressure at the end, kPa.
     final_pressure_kpa: f64, unit = "kPa", table = false, |r| pa_to_kpa(r.last().p_pa);

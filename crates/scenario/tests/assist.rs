@@ -112,3 +112,69 @@ fn a_relief_cap_under_the_pre_load_is_reported_and_the_reduction_falls() {
     assert_eq!(warned(&capped), 1);
     assert!(warned(&open) <= 1);
 }
+
+/// The number after `key` in `text` (`asks 11.7 N m`: 11.7).
+fn number_after(text: &str, key: &str) -> f64 {
+    let rest = &text[text
+        .find(key)
+        .unwrap_or_else(|| panic!("'{key}' in: {text}"))
+        + key.len()..];
+    rest.split_whitespace().next().unwrap().parse().unwrap()
+}
+
+/// The warning before the run that a bag cannot give its share at the movement's end: with a
+/// 20 kPa cap and a ratio of 1.2 the ankle's bag falls short at standing (82 deg), and the most
+/// it gives there, by its nets, agrees with the calibrated surrogate the nets were fitted to
+/// (an independent model of the same bag) within the nets' error. The knee, whose holding
+/// torque at standing is about zero, is not warned of.
+#[test]
+fn the_pre_run_reach_warning_names_the_bag_that_falls_short_at_standing() {
+    let mut s = Scenario::shipped("squat_to_stand_45kg").unwrap();
+    s.edit(|f| {
+        for a in &mut f.actuators {
+            a.set_cap_kpa(softleg_units::Positive::constant(20.0));
+            if let Some(ControlSpec::TorqueAssist(spec)) = &mut a.control {
+                spec.assist_ratio = NonNegative::constant(1.2);
+            }
+        }
+    })
+    .unwrap();
+    let before = s.preflight().unwrap();
+    let ankle = before
+        .iter()
+        .find(|w| w.starts_with("actuators[1] (ankle): assist_ratio asks"))
+        .unwrap_or_else(|| panic!("no reach warning for the ankle in {before:?}"));
+    assert!(
+        !before.iter().any(|w| w.contains("(knee): assist_ratio")),
+        "{before:?}"
+    );
+    let (asked, reach) = (
+        number_after(ankle, "asks "),
+        number_after(ankle, "at most "),
+    );
+    assert!(asked > reach, "{ankle}");
+    let theta = number_after(ankle, "end (").to_radians();
+    let gas = softleg_bench::GasConditions {
+        temp_k: 298.15,
+        p_atm_pa: 101_325.0,
+    };
+    let bag = softleg_bench::Actuator::default_calibrated();
+    let surrogate = bag
+        .state(bag.mass_kg(theta, 20_000.0, gas), theta, gas)
+        .unwrap()
+        .torque_nm;
+    assert!(
+        (reach - surrogate).abs() < 0.15 * surrogate,
+        "the nets' {reach} N m against the surrogate's {surrogate} N m at 20 kPa"
+    );
+    // Before the run and in its summary, counted.
+    let out = s.run_protocol(&mut softleg_scenario::Unobserved).unwrap();
+    let summary = &out.main().summary;
+    assert!(summary.events.iter().any(|e| e.what == *ankle));
+    let warnings = summary
+        .events
+        .iter()
+        .filter(|e| e.level == softleg_scenario::Level::Warning)
+        .count();
+    assert_eq!(summary.warnings, warnings);
+}

@@ -652,6 +652,8 @@ pub const FULL_REDUCTION_POINTS: f64 = 2.0;
 pub struct CapNeed {
     /// The payload, as in the table, kg.
     pub payload_kg: String,
+    /// The values of the sweep's other axes (not the payload, not the cap) these rows share.
+    pub others: Vec<(String, String)>,
     /// The joint.
     pub joint: String,
     /// Each cap (as in the table, kPa) and the reduction of the joint's peak extension moment
@@ -671,28 +673,56 @@ fn number(cell: Option<&str>) -> Option<f64> {
         .filter(|v| v.is_finite())
 }
 
-/// Per payload and bagged joint, in the table's order, the lowest cap that gives the full
-/// reduction of a protocol sweep (empty without the cap axis or the reductions).
+/// Per payload (and combination of the other axes) and bagged joint, in the table's order, the
+/// lowest cap that gives the full reduction of a protocol sweep (empty without the cap axis or
+/// the reductions). The axes are the columns between `index` and `outcome`.
 pub fn lowest_caps(table: &Table, joints: &[String]) -> Vec<CapNeed> {
     let c = &table.columns;
     let cap_axis = crate::CAP_AXIS;
-    let mut payloads: Vec<&str> = Vec::new();
+    let end = c.iter().position(|x| x == "outcome").unwrap_or(0);
+    let group_axes: Vec<&String> = c
+        .iter()
+        .take(end)
+        .skip(1)
+        .filter(|a| *a != cap_axis)
+        .collect();
+    let key = |r: &Row| -> Vec<String> {
+        group_axes
+            .iter()
+            .map(|a| r.get(c, a).unwrap_or_default().to_string())
+            .collect()
+    };
+    let mut groups: Vec<Vec<String>> = Vec::new();
     for r in &table.rows {
-        if let Some(p) = r.get(c, "payload_kg")
-            && !payloads.contains(&p)
-        {
-            payloads.push(p);
+        let k = key(r);
+        if !groups.contains(&k) {
+            groups.push(k);
         }
     }
     let mut needs = Vec::new();
-    for payload in payloads {
+    for group in groups {
+        let value_of = |axis: &str| {
+            group_axes
+                .iter()
+                .position(|a| *a == axis)
+                .map(|i| group[i].clone())
+        };
+        let Some(payload) = value_of("payload_kg") else {
+            continue;
+        };
+        let others: Vec<(String, String)> = group_axes
+            .iter()
+            .zip(&group)
+            .filter(|(a, _)| a.as_str() != "payload_kg")
+            .map(|(a, v)| (a.to_string(), v.clone()))
+            .collect();
         for joint in joints {
             let reduction = format!("{joint}_peak_reduction_pct");
             let top = format!("{joint}_at_nets_top_s");
             let rows: Vec<(String, f64, Option<f64>)> = table
                 .rows
                 .iter()
-                .filter(|r| r.get(c, "payload_kg") == Some(payload))
+                .filter(|r| key(r) == group)
                 .filter_map(|r| {
                     Some((
                         r.get(c, cap_axis)?.to_string(),
@@ -724,7 +754,8 @@ pub fn lowest_caps(table: &Table, joints: &[String]) -> Vec<CapNeed> {
                 })
                 .map(|r| (r.0.clone(), r.2.unwrap_or(0.0)));
             needs.push(CapNeed {
-                payload_kg: payload.to_string(),
+                payload_kg: payload.clone(),
+                others: others.clone(),
                 joint: joint.clone(),
                 by_cap: rows.iter().map(|r| (r.0.clone(), r.1)).collect(),
                 lowest_full: (lowest.0.clone(), lowest.1),
@@ -812,33 +843,51 @@ mod tests {
     #[test]
     fn the_lowest_cap_within_two_points_of_the_best_and_where_the_nets_top_binds() {
         let columns: Vec<String> = [
+            "index",
             "payload_kg",
+            "feedback",
             "cap_kpa",
+            "outcome",
             "knee_peak_reduction_pct",
             "knee_at_nets_top_s",
         ]
         .map(String::from)
         .to_vec();
         let rows = [
-            ("60", "20", "6.3", "0"),
-            ("60", "40", "18.9", "0"),
-            ("60", "60", "20.5", "1.2"),
-            ("60", "72", "20.4", "2.5"),
-            ("0", "20", "", "0"),
+            ("60", "estimated", "20", "6.3", "0"),
+            ("60", "measured", "20", "30.0", "0"),
+            ("60", "estimated", "40", "18.9", "0"),
+            ("60", "measured", "40", "31.0", "0"),
+            ("60", "estimated", "60", "20.5", "1.2"),
+            ("60", "measured", "60", "12.0", "0"),
+            ("60", "estimated", "72", "20.4", "2.5"),
+            ("60", "measured", "72", "12.0", "0"),
+            ("0", "estimated", "20", "", "0"),
         ]
         .iter()
         .enumerate()
         .map(|(index, r)| Row {
             index,
-            cells: [r.0, r.1, r.2, r.3].map(String::from).to_vec(),
+            cells: [&index.to_string(), r.0, r.1, r.2, "completed", r.3, r.4]
+                .map(|x| x.to_string())
+                .to_vec(),
         })
         .collect();
         let t = Table { columns, rows };
         let needs = lowest_caps(&t, &["knee".to_string()]);
-        // 0 kg has no reduction (blank): no line for it.
-        assert_eq!(needs.len(), 1);
+        // One line per payload and feedback; 0 kg has no reduction (blank): no line for it.
+        assert_eq!(needs.len(), 2);
+        let measured = &needs[1];
+        assert_eq!(
+            measured.others,
+            vec![("feedback".to_string(), "measured".to_string())]
+        );
+        // Its own best (31.0 at 40 kPa) within 2 points from its lowest cap: 20 kPa, 30.0.
+        assert_eq!(measured.lowest_full, ("20".to_string(), 30.0));
+        assert_eq!(measured.nets_top_from, None);
         let n = &needs[0];
         assert_eq!(n.payload_kg, "60");
+        assert_eq!(n.others[0].1, "estimated");
         // 18.9 is 1.6 points under the best 20.5: 40 kPa gives the full reduction.
         assert_eq!(n.lowest_full, ("40".to_string(), 18.9));
         assert_eq!(n.nets_top_from, Some(("60".to_string(), 1.2)));

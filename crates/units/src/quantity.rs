@@ -4,12 +4,24 @@ use serde::{Deserialize, Serialize};
 
 /// A number refused by a quantity's rule.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("must be {rule}, got {value}")]
+#[error("{}", self.message())]
 pub struct QuantityError {
     /// The rule, as a user reads it ("> 0", "within 0..=180 deg").
     pub rule: &'static str,
     /// The number given.
     pub value: f64,
+}
+
+impl QuantityError {
+    /// `must be > 0, got -1`; for a number that is not finite, `must be a finite number > 0,
+    /// got inf` (infinity is above zero, yet refused).
+    fn message(&self) -> String {
+        if self.value.is_finite() || !self.rule.starts_with(['>', '<']) {
+            format!("must be {}, got {}", self.rule, self.value)
+        } else {
+            format!("must be a finite number {}, got {}", self.rule, self.value)
+        }
+    }
 }
 
 /// What every checked quantity offers, for code generic over them (a unit change that keeps
@@ -227,6 +239,21 @@ mod tests {
         assert!(BendingDeg::new(f64::NAN).is_err());
         assert!(TemperatureC::new(-273.15).is_err());
         assert!(TemperatureC::new(-273.0).is_ok());
+    }
+
+    #[test]
+    fn an_infinite_number_is_refused_as_not_finite() {
+        // Infinity is above zero: the message must not read as if it were not.
+        let e = NonNegative::new(f64::INFINITY).unwrap_err().to_string();
+        assert_eq!(e, "must be a finite number >= 0, got inf");
+        assert_eq!(
+            Positive::new(-1.0).unwrap_err().to_string(),
+            "must be > 0, got -1"
+        );
+        assert_eq!(
+            Finite::new(f64::NAN).unwrap_err().to_string(),
+            "must be finite, got NaN"
+        );
     }
 
     #[test]

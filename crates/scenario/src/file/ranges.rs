@@ -28,11 +28,13 @@ const fn scaled(unit: &'static str, factor: f64) -> Slip {
     }
 }
 
-/// A quantity's range, its unit, why the range is what it is, and the slips to suggest.
+/// A quantity's range, its unit, why the range is what it is, a typical value, and the slips
+/// to suggest (the one whose reading lands nearest the typical value, on a log scale, first).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Rated {
+pub struct Rated {
     low: f64,
     high: f64,
+    typical: f64,
     unit: &'static str,
     why: &'static str,
     slips: &'static [Slip],
@@ -60,16 +62,19 @@ const LENGTH_SLIPS: &[Slip] = &[
 ];
 
 /// The bag's cap (relief valve, supply regulator), gauge kPa.
-pub(crate) const CAP_KPA: Rated = Rated {
+pub const CAP_KPA: Rated = Rated {
     low: 2.0,
     high: 100.0,
+    typical: 50.0,
     unit: "kPa",
     why: "gauge: above the bag's free-state pressure and at most the 100 kPa the paper's bench put in the bags",
     slips: PRESSURE_SLIPS,
 };
-const P_ATM_KPA: Rated = Rated {
+/// The atmosphere, absolute kPa.
+pub const P_ATM_KPA: Rated = Rated {
     low: 50.0,
     high: 110.0,
+    typical: 101.3,
     unit: "kPa",
     why: "absolute: sea level to 5,500 m",
     slips: &[
@@ -79,9 +84,11 @@ const P_ATM_KPA: Rated = Rated {
         scaled("mmHg", 7.500_62),
     ],
 };
-const TEMP_C: Rated = Rated {
+/// The air's temperature, °C.
+pub const TEMP_C: Rated = Rated {
     low: -40.0,
     high: 80.0,
+    typical: 25.0,
     unit: "°C",
     why: "what the TPU bag and the sensors are made for",
     slips: &[
@@ -97,9 +104,11 @@ const TEMP_C: Rated = Rated {
         },
     ],
 };
-const PAYLOAD_KG: Rated = Rated {
+/// The payload on one leg, kg.
+pub const PAYLOAD_KG: Rated = Rated {
     low: 0.0,
     high: 250.0,
+    typical: 45.0,
     unit: "kg",
     why: "on one leg; no person stands up under more",
     slips: MASS_KG_SLIPS,
@@ -107,6 +116,7 @@ const PAYLOAD_KG: Rated = Rated {
 const WORN_MASS_KG: Rated = Rated {
     low: 0.0,
     high: 10.0,
+    typical: 0.35,
     unit: "kg",
     why: "a device strapped to a leg (the shipped bag: 0.35 kg)",
     slips: MASS_KG_SLIPS,
@@ -114,6 +124,7 @@ const WORN_MASS_KG: Rated = Rated {
 const BODY_MASS_KG: Rated = Rated {
     low: 20.0,
     high: 250.0,
+    typical: 75.0,
     unit: "kg",
     why: "a person's body mass",
     slips: MASS_KG_SLIPS,
@@ -121,6 +132,7 @@ const BODY_MASS_KG: Rated = Rated {
 const HEIGHT_M: Rated = Rated {
     low: 1.0,
     high: 2.5,
+    typical: 1.75,
     unit: "m",
     why: "a person's height",
     slips: LENGTH_SLIPS,
@@ -128,6 +140,7 @@ const HEIGHT_M: Rated = Rated {
 const AIR_MASS_G: Rated = Rated {
     low: 0.01,
     high: 10.0,
+    typical: 2.0,
     unit: "g",
     why: "air in one bag (the shipped nets: 0.4 to 4 g)",
     slips: MASS_G_SLIPS,
@@ -135,6 +148,7 @@ const AIR_MASS_G: Rated = Rated {
 const VALVE_FLOW_DM3_MIN: Rated = Rated {
     low: 1.0,
     high: 300.0,
+    typical: 70.0,
     unit: "dm^3/min",
     why: "a proportional valve on a bag (the paper's: 30 to 62 dm^3/min)",
     slips: FLOW_SLIPS,
@@ -142,6 +156,7 @@ const VALVE_FLOW_DM3_MIN: Rated = Rated {
 const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
     low: 0.0,
     high: 5.0,
+    typical: 0.05,
     unit: "dm^3/min per kPa",
     why: "5 empties a 72 kPa bag faster than the valve fills it",
     slips: &[scaled("cm^3/min per kPa", 1000.0)],
@@ -149,6 +164,7 @@ const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
 const RUN_S: Rated = Rated {
     low: 0.0,
     high: 3600.0,
+    typical: 10.0,
     unit: "s",
     why: "simulated time, at most an hour",
     slips: TIME_SLIPS,
@@ -156,6 +172,7 @@ const RUN_S: Rated = Rated {
 const DT_S: Rated = Rated {
     low: 1e-5,
     high: 0.05,
+    typical: 0.002,
     unit: "s",
     why: "a physics step the leg's dynamics can take",
     slips: TIME_SLIPS,
@@ -163,6 +180,7 @@ const DT_S: Rated = Rated {
 const PERIOD_S: Rated = Rated {
     low: 1e-3,
     high: 1.0,
+    typical: 0.05,
     unit: "s",
     why: "a control box's sample period (the paper: 0.05 s)",
     slips: TIME_SLIPS,
@@ -170,6 +188,7 @@ const PERIOD_S: Rated = Rated {
 const DELAY_S: Rated = Rated {
     low: 0.0,
     high: 2.0,
+    typical: 0.2,
     unit: "s",
     why: "a valve's dead time (the paper: 0.2 s)",
     slips: TIME_SLIPS,
@@ -177,6 +196,7 @@ const DELAY_S: Rated = Rated {
 const HUMAN_DELAY_S: Rated = Rated {
     low: 0.0,
     high: 0.5,
+    typical: 0.1,
     unit: "s",
     why: "a person's sensorimotor delay (30 to 150 ms)",
     slips: TIME_SLIPS,
@@ -184,6 +204,7 @@ const HUMAN_DELAY_S: Rated = Rated {
 const MOVEMENT_S: Rated = Rated {
     low: 0.1,
     high: 60.0,
+    typical: 3.0,
     unit: "s",
     why: "how long one movement lasts",
     slips: TIME_SLIPS,
@@ -191,24 +212,39 @@ const MOVEMENT_S: Rated = Rated {
 const GRAVITY_M_S2: Rated = Rated {
     low: 0.1,
     high: 30.0,
+    typical: 9.81,
     unit: "m/s^2",
     why: "the solar system's planets",
-    slips: &[scaled("mm/s^2", 1000.0), scaled("g", 1.0 / 9.81)],
+    slips: &[
+        scaled("cm/s^2", 100.0),
+        scaled("mm/s^2", 1000.0),
+        scaled("g", 1.0 / 9.81),
+    ],
 };
 const RATIO: Rated = Rated {
     low: 0.0,
     high: 2.0,
+    typical: 0.8,
     unit: "of the load",
     why: "a fraction of the joint's gravity load",
     slips: &[scaled("%", 100.0)],
 };
 
 impl Rated {
-    /// The unit the value fits in had it been typed in another one, as a phrase.
+    /// The unit the value fits in had it been typed in another one, as a phrase: of the units
+    /// that fit, the one whose reading is nearest the typical value.
     fn slip(&self, value: f64) -> Option<String> {
-        self.slips.iter().find_map(|s| {
-            let here = (value - s.offset) / s.factor;
-            (self.low..=self.high).contains(&here).then(|| {
+        let distance = |x: f64| {
+            (x.abs().max(1e-12) / self.typical.abs().max(1e-12))
+                .ln()
+                .abs()
+        };
+        self.slips
+            .iter()
+            .map(|s| (s, (value - s.offset) / s.factor))
+            .filter(|(_, here)| (self.low..=self.high).contains(here))
+            .min_by(|a, b| distance(a.1).total_cmp(&distance(b.1)))
+            .map(|(s, here)| {
                 format!(
                     "; was it typed in {}? {} {} is {} {}",
                     s.unit,
@@ -218,11 +254,10 @@ impl Rated {
                     self.unit
                 )
             })
-        })
     }
 
-    /// The value refused if outside the range, the field named.
-    pub(crate) fn check(&self, field: &str, value: f64) -> Result<(), ScenarioError> {
+    /// The value refused if outside the range, the field (or flag) named.
+    pub fn check(&self, field: &str, value: f64) -> Result<(), ScenarioError> {
         if (self.low..=self.high).contains(&value) {
             return Ok(());
         }
@@ -258,18 +293,33 @@ pub struct RangeError {
     pub slip: Option<String>,
 }
 
-/// A number as a person would write it: no trailing zeros, 4 significant digits.
+/// A number as a person would write it: at most 4 decimals and no trailing zeros from 0.001 to
+/// 10 million, else in exponent form with at most 4 significant digits (`1e-5`, `2.5e9`).
 pub fn shown(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e7).contains(&v.abs()) {
-        let s = format!("{:.4}", v);
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s.is_empty() || s == "-" {
-            "0".into()
+    let trim = |s: String| -> String {
+        let (mantissa, exponent) = match s.split_once('e') {
+            Some((m, e)) => (m.to_string(), format!("e{e}")),
+            None => (s, String::new()),
+        };
+        let m = if mantissa.contains('.') {
+            mantissa
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string()
         } else {
-            s.to_string()
-        }
+            mantissa
+        };
+        let m = if m.is_empty() || m == "-" || m == "-0" {
+            "0".to_string()
+        } else {
+            m
+        };
+        format!("{m}{exponent}")
+    };
+    if v == 0.0 || (1e-3..1e7).contains(&v.abs()) {
+        trim(format!("{v:.4}"))
     } else {
-        format!("{v:.3e}")
+        trim(format!("{v:.3e}"))
     }
 }
 

@@ -60,6 +60,20 @@ impl ScenarioFile {
     /// values that are legal but that the device or its nets cannot honour.
     pub fn cautions(&self) -> Vec<String> {
         let mut notes = Vec::new();
+        // A run that ends before the person can have stood and held still.
+        if self.wearer.kind == WearerKind::Human
+            && let Ok(m) = crate::mechanics::movement(self)
+        {
+            let needed_s = m.end_s() + self.completion.hold_s.get();
+            if self.duration_s.get() < needed_s {
+                notes.push(format!(
+                    "duration_s {} s ends before the movement does (at {} s) and the {} s hold that completes it: no condition can complete",
+                    super::shown(self.duration_s.get()),
+                    super::shown(m.end_s()),
+                    super::shown(self.completion.hold_s.get())
+                ));
+            }
+        }
         for (i, a) in self.actuators.iter().enumerate() {
             if a.relief_kpa.is_some() {
                 notes.push(format!(

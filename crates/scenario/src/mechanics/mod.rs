@@ -13,7 +13,7 @@ pub(crate) use effort::{EffortStats, OSCILLATION_HZ};
 pub(crate) use human::movement;
 pub(crate) use multibody::Multibody;
 pub use preflight::HoldDemand;
-pub(crate) use preflight::hold_demands;
+pub(crate) use preflight::{hold_demands, short_reaches};
 
 use softleg_actuator::Statics;
 use softleg_leg::Leg;

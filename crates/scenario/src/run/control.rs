@@ -9,6 +9,10 @@ use crate::channel::{Channel, Setpoint, Tick};
 use crate::file::{CouplingSource, Feedback};
 use crate::summary::{Event, Level};
 
+/// How far under the cap the pressure must be for time at the nets' top to count as the top
+/// binding before the cap, Pa.
+const NETS_TOP_MARGIN_PA: f64 = 1000.0;
+
 /// What every channel's set-point may draw on this period: each channel's own set-point now,
 /// the angle it fed back last period, and the wearer's intent now.
 struct Leads {
@@ -206,7 +210,9 @@ impl Simulation<'_> {
             });
         }
         ch.state.at_mass_limit = at_top;
-        if at_top {
+        // The nets' top binds before the cap: the inflow held back while the pressure is still
+        // a step's worth (1 kPa) under what the relief valve would let it reach.
+        if at_top && p_true < ch.actuator.config().relief_gauge_pa.get() - NETS_TOP_MARGIN_PA {
             ch.stats.at_nets_top_s += period_s;
         }
         note_out_of_box(&mut self.events, ch, t);
