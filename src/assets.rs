@@ -18,6 +18,13 @@ pub fn leg(urdf: Option<&Path>) -> Result<LegDescription> {
     })
 }
 
+/// How the leg is named in messages: the path, or the built-in copy.
+pub fn urdf_name(urdf: Option<&Path>) -> String {
+    urdf.map_or("the built-in assets/leg.urdf".to_string(), |p| {
+        p.display().to_string()
+    })
+}
+
 /// A net by file name (`net_b.json`): from `--nets DIR`, or built in.
 pub fn net(dir: Option<&Path>, file: &str) -> Result<(NetFile, Net)> {
     match dir {

@@ -171,6 +171,15 @@ fn generate(
 }
 
 fn point(angle_deg: f64, torque_nm: f64, temp_c: f64, p_atm_kpa: f64, json: bool) -> Result<()> {
+    // The same ranges as a scenario's gas (a unit slip named).
+    for (rated, flag, value) in [
+        (&softleg_scenario::file::TEMP_C, "--temp-c", temp_c),
+        (&softleg_scenario::file::P_ATM_KPA, "--p-atm-kpa", p_atm_kpa),
+    ] {
+        if let Err(e) = rated.check(flag, value) {
+            usage!("{e}");
+        }
+    }
     let gas = GasConditions {
         temp_k: celsius_to_kelvin(temp_c),
         p_atm_pa: kpa_to_pa(p_atm_kpa),

@@ -23,11 +23,21 @@ pub struct RunArgs {
     payload_kg: Option<NonNegative>,
     /// The torque-assist controllers' ratio (the part of the joint's gravity load the bag
     /// carries): RATIO for every torque-assist actuator, or JOINT=RATIO; overrides the file.
-    #[arg(long, value_name = "[JOINT=]RATIO", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "[JOINT=]RATIO",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     assist_ratio: Vec<JointValue>,
     /// The bags' pressure cap (relief valve), gauge kPa: KPA for every actuator, or JOINT=KPA;
     /// overrides the file's cap_kpa.
-    #[arg(long, value_name = "[JOINT=]KPA", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "[JOINT=]KPA",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     cap_kpa: Vec<JointValue>,
     /// Simulated time, s; overrides the file.
     #[arg(long, allow_negative_numbers = true)]
@@ -129,31 +139,46 @@ impl std::fmt::Display for JointValue {
     }
 }
 
-/// The scenario the argument names: a file if there is one at that path, else a shipped
-/// scenario of that name, else the built-in default.
+/// The scenario the argument names: a shipped scenario's bare name (no folder, no `.toml`)
+/// unless a file of that name is here, else a file; without one, the built-in default.
 fn load(arg: Option<&str>) -> Result<Scenario> {
     let Some(arg) = arg else {
         return Ok(Scenario::shipped(shipped::DEFAULT_SCENARIO)?);
     };
     let path = std::path::Path::new(arg);
-    if path.exists() {
-        return Ok(Scenario::from_path(path)?);
+    let bare = !arg.contains(['/', '\\', '.']);
+    if bare && !path.is_file() {
+        if shipped::scenario(arg).is_some() {
+            return Ok(Scenario::shipped(arg)?);
+        }
+        bail!(
+            "no shipped scenario '{arg}' and no file of that name here (shipped: {})",
+            shipped::scenario_names().join(", ")
+        );
     }
-    let name = arg.strip_suffix(".toml").unwrap_or(arg);
-    if shipped::scenario(name).is_some() && !arg.contains(['/', '\\']) {
-        return Ok(Scenario::shipped(name)?);
+    if !path.is_file() {
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default();
+        let hint = if shipped::scenario(stem).is_some() {
+            format!(" (the shipped scenario of that name is '{stem}', without folder or .toml)")
+        } else {
+            String::new()
+        };
+        bail!("cannot read scenario file {arg}: not a file{hint}");
     }
-    bail!(
-        "no scenario file {arg} and no shipped scenario of that name (shipped: {})",
-        shipped::scenario_names().join(", ")
-    )
+    Ok(Scenario::from_path(path)?)
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
     let mut scenario = load(args.scenario.as_deref())?;
-    apply_overrides(&mut scenario, &args)?;
+    // A flag's value the scenario refuses is a malformed command line (exit 2).
+    if let Err(e) = apply_overrides(&mut scenario, &args) {
+        usage!("{e:#}");
+    }
     let cautions = scenario.preflight()?;
-    if !args.quiet && !args.json {
+    if !args.quiet {
         for c in &cautions {
             eprintln!("warning: {c}");
         }
@@ -208,10 +233,17 @@ pub fn run(args: RunArgs) -> Result<()> {
     };
     report.print()?;
     if !args.quiet {
-        let warnings = run_print::print_warnings(&out.summary, &protocol, &cautions);
-        if warnings > 0 {
+        let count = run_print::print_warnings(&out.summary, &protocol, &cautions);
+        let main = protocol.runs[protocol.main].0.name();
+        let others = if count.others > 0 {
+            format!(", {} in the other conditions", count.others)
+        } else {
+            String::new()
+        };
+        if count.main + count.others > 0 {
             outln!(
-                "warnings: {warnings} (on stderr; every event is in {}.summary.json)",
+                "warnings (on stderr): {} in the {main} run, counted with its events in {}.summary.json{others}",
+                count.main,
                 scenario.name
             )?;
         }
@@ -238,10 +270,6 @@ fn shortened(written: &[String]) -> String {
 
 /// The command line's overrides of the file, each refused under its flag's name.
 fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
-    let edit =
-        |s: &mut Scenario, flag: &str, change: &dyn Fn(&mut softleg_scenario::ScenarioFile)| {
-            s.edit(change).with_context(|| flag.to_string())
-        };
     if let Some(p) = args.payload_kg {
         edit(scenario, &format!("--payload-kg {}", p.get()), &|f| {
             f.payload_kg = p
@@ -276,6 +304,20 @@ fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
             }
         })?;
     }
+    apply_settings(scenario, args)
+}
+
+/// A flag's change of the file, refused under the flag's name.
+fn edit(
+    s: &mut Scenario,
+    flag: &str,
+    change: &dyn Fn(&mut softleg_scenario::ScenarioFile),
+) -> Result<()> {
+    s.edit(change).with_context(|| flag.to_string())
+}
+
+/// The modes, the step, the seed, the protocol and the assets from the flags.
+fn apply_settings(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
     let urdf = args
         .urdf
         .as_deref()
@@ -286,27 +328,43 @@ fn apply_overrides(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
         .as_deref()
         .map(crate::assets::absolute)
         .transpose()?;
-    scenario
-        .edit(|f| {
-            f.feedback = args.feedback.unwrap_or(f.feedback);
-            f.load = args.load.unwrap_or(f.load);
-            f.plant = args.plant.unwrap_or(f.plant);
-            f.physics.dt_s = args.dt_s.unwrap_or(f.physics.dt_s);
-            f.seed = args.seed.unwrap_or(f.seed);
-            if let Some(c) = &args.conditions {
+    // The modes together: each is legal alone, and a rule between them (the human wearer needs
+    // the leg) is theirs jointly.
+    edit(scenario, "--feedback, --load, --plant", &|f| {
+        f.feedback = args.feedback.unwrap_or(f.feedback);
+        f.load = args.load.unwrap_or(f.load);
+        f.plant = args.plant.unwrap_or(f.plant);
+    })?;
+    if let Some(dt) = args.dt_s {
+        edit(scenario, &format!("--dt-s {}", dt.get()), &|f| {
+            f.physics.dt_s = dt
+        })?;
+    }
+    if let Some(seed) = args.seed {
+        edit(scenario, &format!("--seed {seed}"), &|f| f.seed = seed)?;
+    }
+    if let Some(c) = &args.conditions {
+        let names: Vec<&str> = c.iter().map(|c| c.name()).collect();
+        edit(
+            scenario,
+            &format!("--conditions {}", names.join(",")),
+            &|f| {
                 f.protocol.conditions = c.clone();
-            }
-            if let Some(n) = args.habituation_trials {
-                f.protocol.habituation_trials = Some(n);
-            }
-            if let Some(u) = &urdf {
-                f.physics.urdf = Some(u.clone());
-            }
-            if let Some(n) = &nets {
-                f.nets.dir = Some(n.clone());
-            }
-        })
-        .context("the command line's overrides")
+            },
+        )?;
+    }
+    if let Some(n) = args.habituation_trials {
+        edit(scenario, &format!("--habituation-trials {n}"), &|f| {
+            f.protocol.habituation_trials = Some(n);
+        })?;
+    }
+    if let Some(u) = &urdf {
+        edit(scenario, "--urdf", &|f| f.physics.urdf = Some(u.clone()))?;
+    }
+    if let Some(n) = &nets {
+        edit(scenario, "--nets", &|f| f.nets.dir = Some(n.clone()))?;
+    }
+    Ok(())
 }
 
 /// The indices of the actuators a `[JOINT=]VALUE` flag sets: the joint's, or every one that

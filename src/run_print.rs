@@ -137,8 +137,13 @@ impl Report<'_> {
     /// The person, per condition in the order run: one `completed` line, then per joint.
     fn print_conditions(&self, s: &Summary) -> Result<()> {
         if let Some(h) = &s.habituation {
+            let naive = if s.conditions.contains_key(Condition::AssistNaive.key()) {
+                " (assist-naive is the first assisted trial)"
+            } else {
+                ""
+            };
             outln!(
-                "practice: {} trials in each condition before its recorded one (assist-naive is the first assisted trial)",
+                "practice: {} trials in each condition before its recorded one{naive}",
                 h.trials
             )?;
         }
@@ -331,35 +336,54 @@ fn print_faults(s: &Summary) -> Result<()> {
     Ok(())
 }
 
-/// The run's warnings on stderr, each distinct one once with how often and when first, the
-/// cautions printed before the run left out; returns how many there were in all.
-pub fn print_warnings(s: &Summary, protocol: &ProtocolOutput, cautions: &[String]) -> usize {
-    // Every condition's warnings (the main run's summary holds the main run's only).
-    let mut distinct: Vec<(String, String, f64, usize)> = Vec::new();
-    let mut total = 0;
-    for (c, run) in &protocol.runs {
+/// A warning's kind: its text with the numbers taken out (`inflow limited (3.85 g)` and
+/// `(3.92 g)` are one kind).
+fn kind_of(what: &str) -> String {
+    what.chars()
+        .filter(|c| !c.is_ascii_digit() && *c != '.')
+        .collect()
+}
+
+/// What the warnings count: the main run's (its summary's `warnings`) and the other
+/// conditions' (their events are not saved).
+pub struct WarningCount {
+    /// The main run's, as its summary counts them.
+    pub main: usize,
+    /// The other conditions' runs', the cautions before the run left out.
+    pub others: usize,
+}
+
+/// The run's warnings on stderr, each kind once (per condition and joint) with how often and
+/// when first, the cautions printed before the run left out.
+pub fn print_warnings(s: &Summary, protocol: &ProtocolOutput, cautions: &[String]) -> WarningCount {
+    let mut distinct: Vec<(String, String, String, f64, usize)> = Vec::new();
+    let mut others = 0;
+    for (k, (c, run)) in protocol.runs.iter().enumerate() {
         for e in &run.summary.events {
             if e.level != Level::Warning || cautions.contains(&e.what) {
                 continue;
             }
-            total += 1;
+            if k != protocol.main {
+                others += 1;
+            }
             let label = if protocol.runs.len() > 1 {
                 format!("{} {}", c.name(), e.joint)
             } else {
                 e.joint.clone()
             };
+            let kind = kind_of(&e.what);
             match distinct
                 .iter_mut()
-                .find(|(l, w, _, _)| *l == label && *w == e.what)
+                .find(|(l, w, _, _, _)| *l == label && *w == kind)
             {
-                Some(d) => d.3 += 1,
-                None => distinct.push((label, e.what.clone(), e.time_s, 1)),
+                Some(d) => d.4 += 1,
+                None => distinct.push((label, kind, e.what.clone(), e.time_s, 1)),
             }
         }
     }
-    for (label, what, t, n) in distinct.iter().take(MAX_WARNING_LINES) {
+    for (label, _, what, t, n) in distinct.iter().take(MAX_WARNING_LINES) {
         let times = if *n > 1 {
-            format!(" ({n} times, first at {t:.2} s)")
+            format!(" ({n} times, the first at {t:.2} s)")
         } else {
             format!(" (at {t:.2} s)")
         };
@@ -372,5 +396,8 @@ pub fn print_warnings(s: &Summary, protocol: &ProtocolOutput, cautions: &[String
             s.name
         );
     }
-    total + cautions.len()
+    WarningCount {
+        main: s.warnings,
+        others,
+    }
 }

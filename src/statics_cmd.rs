@@ -33,6 +33,11 @@ pub struct StaticsArgs {
 }
 
 pub fn run(args: StaticsArgs) -> Result<()> {
+    if let Some(p) = args.payload_kg
+        && let Err(e) = softleg_scenario::file::PAYLOAD_KG.check("--payload-kg", p.get())
+    {
+        usage!("{e}");
+    }
     let (knee_deg, ankle_deg) = (args.knee_deg.get(), args.ankle_deg.get());
     let config = LegConfig {
         payload_kg: args.payload_kg,
@@ -43,12 +48,7 @@ pub fn run(args: StaticsArgs) -> Result<()> {
         ..LegConfig::default()
     };
     let description = crate::assets::leg(args.urdf.as_deref())?;
-    let urdf_name = args
-        .urdf
-        .as_ref()
-        .map_or("the built-in assets/leg.urdf".to_string(), |p| {
-            p.display().to_string()
-        });
+    let urdf_name = crate::assets::urdf_name(args.urdf.as_deref());
     // The posture must be inside the URDF's joint limits, though the stops are off for statics.
     let (q_ankle, q_knee) = (
         ThetaMap::ANKLE.q_from_deg(ankle_deg),

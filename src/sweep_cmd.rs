@@ -327,8 +327,18 @@ fn print_cap_needs(table: &Table) -> Result<()> {
                 plain_cell(cap)
             )
         });
+        let others = if n.others.is_empty() {
+            String::new()
+        } else {
+            let pairs: Vec<String> = n
+                .others
+                .iter()
+                .map(|(a, v)| format!("{a} = {}", plain_cell(v)))
+                .collect();
+            format!(" ({})", pairs.join(", "))
+        };
         outln!(
-            "  {} kg {}: {:.1} % from {} kPa{below}{top}",
+            "  {} kg{others} {}: {:.1} % from {} kPa{below}{top}",
             plain_cell(&n.payload_kg),
             n.joint,
             n.lowest_full.1,

@@ -174,7 +174,7 @@ fn the_everyday_knobs_are_flags() {
     );
     assert_refused(
         &["run", "no_such_scenario"],
-        "no shipped scenario of that name",
+        "no shipped scenario 'no_such_scenario' and no file of that name here",
     );
 }
 
@@ -240,18 +240,35 @@ fn warnings_are_printed_and_counted_and_quiet_keeps_the_table() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("knee_45kg.summary.json")).unwrap())
             .unwrap();
     let counted = summary["warnings"].as_u64().unwrap();
-    let listed = summary["events"]
+    assert!(counted >= 1, "the cap above the nets' top is one");
+    assert!(
+        stdout.contains(&format!(
+            "warnings (on stderr): {counted} in the assist run"
+        )),
+        "{stdout}"
+    );
+    // Each warning printed after the run is one of the summary's events (its text with its
+    // numbers; repeats of a kind are folded into one line with their count).
+    let events: Vec<String> = summary["events"]
         .as_array()
         .unwrap()
         .iter()
         .filter(|e| e["level"] == "warning")
-        .count() as u64;
-    assert_eq!(counted, listed);
-    assert!(counted >= 1, "the cap above the nets' top is one");
-    assert!(
-        stdout.contains(&format!("warnings: {counted} (on stderr")),
-        "{stdout}"
-    );
+        .map(|e| e["what"].as_str().unwrap().to_string())
+        .collect();
+    for line in stderr.lines() {
+        let what = line.strip_prefix("warning: ").unwrap();
+        // After the joint's name, if the warning has one.
+        let what = match what.split_once(": ") {
+            Some((joint, rest)) if !joint.contains(' ') => rest,
+            _ => what,
+        };
+        let what = what.rsplit_once(" (").map_or(what, |(w, _)| w);
+        assert!(
+            events.iter().any(|e| e.starts_with(what)),
+            "'{what}' is not among the summary's warnings {events:?}"
+        );
+    }
     // Every warning printed is one of the summary's, or the caution before the run.
     assert!(
         stderr.lines().all(|l| l.starts_with("warning: ")),
@@ -320,6 +337,17 @@ fn the_main_job_fits_on_a_screen_and_says_who_completed() {
         })
         .collect();
     assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+    // The count line: the main run's warnings are its summary's; the other conditions' apart.
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("squat_to_stand_45kg.summary.json")).unwrap(),
+    )
+    .unwrap();
+    let main = summary["warnings"].as_u64().unwrap();
+    assert!(
+        stdout.contains(&format!("warnings (on stderr): {main} in the assist run")),
+        "{stdout}"
+    );
+
     assert!(
         stdout.contains("in short: the person stood up in"),
         "{stdout}"
@@ -384,9 +412,21 @@ fn commands_in(help: &str) -> Vec<String> {
         .collect()
 }
 
-/// The `--long` flags of a help text.
+/// The `--long` flags a help text's option lines declare (not those its prose mentions).
 fn flags_in(help: &str) -> Vec<String> {
-    let mut flags: Vec<String> = help
+    let declared: Vec<&str> = help
+        .lines()
+        .map(str::trim_start)
+        .filter(|l| l.starts_with('-'))
+        // The option's own column ends where its description starts (two spaces).
+        .map(|l| l.split("  ").next().unwrap_or(l))
+        .collect();
+    tokens(&declared.join(" "))
+}
+
+/// The `--long` flags named anywhere in a text.
+fn tokens(text: &str) -> Vec<String> {
+    let mut flags: Vec<String> = text
         .split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']')
         .filter(|w| w.starts_with("--") && w.len() > 2)
         .map(|w| {
@@ -417,7 +457,7 @@ fn the_command_reference_and_the_binary_agree() {
             .filter(|l| l.starts_with(&format!("softleg {sub} ")))
             .collect();
         assert!(!lines.is_empty(), "the reference has no line for '{sub}'");
-        let documented = flags_in(&lines.join(" "));
+        let documented = tokens(&lines.join(" "));
         // The subcommand's flags and those of its own subcommands (`bench point`, ...).
         let help = text(&softleg(&[sub, "--help"]).stdout);
         let mut known: Vec<String> = flags_in(&help);
