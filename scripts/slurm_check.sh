@@ -124,7 +124,7 @@ heatmaps = ["completed", "peak_pressure_kpa"]
 [axes]
 load = ["closed-form"]
 payload_kg = [20.0, 45.0]
-pressure_cap_kpa = [40.0, 72.0]
+cap_kpa = [40.0, 72.0]
 EOF
 out=$dir/out
 PATH="$(dirname "$softleg"):$PATH" bash scripts/sweep_submit.sh "$sweep" "$out" 2 --cpus-per-task=1 \
