@@ -279,13 +279,13 @@ impl Scenario {
         let (reductions, reductions_naive) = (against("assist"), against("assist_naive"));
         let habituation =
             practice::Habituation::of(self.file.habituation_trials(), &practice, &runs);
-        let strength = self.physical_warnings(&assets)?;
+        let before_run = self.physical_warnings(&assets)?;
         if let Some((_, out)) = runs.get_mut(main) {
             // Said before the run by `preflight`; kept with the run's own warnings.
-            out.summary.warnings += strength.len();
+            out.summary.warnings += before_run.len();
             out.summary.events.splice(
                 0..0,
-                strength.into_iter().map(|what| crate::Event {
+                before_run.into_iter().map(|what| crate::Event {
                     time_s: 0.0,
                     joint: String::new(),
                     level: crate::Level::Warning,

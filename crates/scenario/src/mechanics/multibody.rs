@@ -169,17 +169,28 @@ const ONE_GRAM_KG: Positive = Positive::constant(1e-3);
 /// The start posture of the knee and ankle, deg: actuated joints at their start angles, a
 /// joint without an actuator where the coupling puts it, (40, 60) with no actuator.
 fn start_posture_deg(channels: &[Channel]) -> (f64, f64) {
-    let start = |name: &str| {
-        channels
-            .iter()
-            .find(|c| c.spec.joint == name)
-            .map(|c| c.spec.start_rad.to_degrees())
-    };
-    match (start("knee"), start("ankle")) {
+    knee_ankle_deg(
+        |name| {
+            channels
+                .iter()
+                .find(|c| c.spec.joint == name)
+                .map(|c| c.spec.start_rad.to_degrees())
+        },
+        (40.0, 60.0),
+    )
+}
+
+/// The knee and ankle angles, deg, from the angles `given` for some of them: a joint not
+/// given where the coupling puts it from the other, `neither` when none is.
+pub(crate) fn knee_ankle_deg(
+    given: impl Fn(&str) -> Option<f64>,
+    neither: (f64, f64),
+) -> (f64, f64) {
+    match (given("knee"), given("ankle")) {
         (Some(k), Some(a)) => (k, a),
         (Some(k), None) => (k, Coupling::AnkleFollowsKnee.follower_deg(k)),
         (None, Some(a)) => (Coupling::KneeFollowsAnkle.follower_deg(a), a),
-        (None, None) => (40.0, 60.0),
+        (None, None) => neither,
     }
 }
 

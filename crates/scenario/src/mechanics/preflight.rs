@@ -114,19 +114,16 @@ fn end_posture_deg(f: &ScenarioFile) -> Result<(f64, f64), ScenarioError> {
             .to_degrees();
         return Ok((knee, Coupling::AnkleFollowsKnee.follower_deg(knee)));
     }
-    let target = |joint: &str| {
-        f.actuators
-            .iter()
-            .find(|a| a.joint == joint)
-            .and_then(|a| a.command.own_target())
-            .map(|(deg, _)| deg)
-    };
-    Ok(match (target("knee"), target("ankle")) {
-        (Some(k), Some(a)) => (k, a),
-        (Some(k), None) => (k, Coupling::AnkleFollowsKnee.follower_deg(k)),
-        (None, Some(a)) => (Coupling::KneeFollowsAnkle.follower_deg(a), a),
-        (None, None) => (180.0, 90.0),
-    })
+    Ok(super::multibody::knee_ankle_deg(
+        |joint| {
+            f.actuators
+                .iter()
+                .find(|a| a.joint == joint)
+                .and_then(|a| a.command.own_target())
+                .map(|(deg, _)| deg)
+        },
+        (180.0, 90.0),
+    ))
 }
 
 /// A torque-assist bag that cannot give its share of the load at the movement's end under its
