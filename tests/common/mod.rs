@@ -38,3 +38,34 @@ pub fn assert_refused(args: &[&str], expected: &str) {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// A scenario fragment of the guide (a plain `toml` block) made a whole file: the two required
+/// top-level keys put in front where it has none, and a knee actuator after it where it has no
+/// `[[actuators]]` (a fault or a controller needs one).
+pub fn scenario_from_fragment(fragment: &str) -> String {
+    let top: Vec<&str> = fragment
+        .lines()
+        .take_while(|l| !l.trim_start().starts_with('['))
+        .collect();
+    let has = |key: &str| {
+        top.iter().any(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
+    };
+    let mut text = String::new();
+    if !has("duration_s") {
+        text.push_str("duration_s = 1.0\n");
+    }
+    if !has("payload_kg") {
+        text.push_str("payload_kg = 45.0\n");
+    }
+    text.push_str(fragment);
+    if !fragment.contains("[[actuators]]") {
+        text.push_str(
+            "\n[[actuators]]\njoint = \"knee\"\nstart_deg = 40.0\ncommand = { kind = \"step\", target_deg = 157.1 }\n",
+        );
+    }
+    text
+}

@@ -20,7 +20,7 @@ mod fault;
 mod ranges;
 mod validate;
 
-pub use ranges::{CAP_KPA, P_ATM_KPA, PAYLOAD_KG, RangeError, Rated, TEMP_C, shown};
+pub use ranges::{CAP_KPA, FieldRange, P_ATM_KPA, PAYLOAD_KG, RangeError, Rated, TEMP_C, shown};
 
 pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 

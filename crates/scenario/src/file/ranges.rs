@@ -323,7 +323,41 @@ pub fn shown(v: f64) -> String {
     }
 }
 
+/// A field's rated range, as the scenario file reference gives it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldRange {
+    /// Dotted path of the field, with the actuator's index (`actuators[0].cap_kpa`).
+    pub field: String,
+    /// The range's low end.
+    pub low: f64,
+    /// The range's high end.
+    pub high: f64,
+    /// The field's unit.
+    pub unit: &'static str,
+}
+
+impl FieldRange {
+    /// `2..=100 kPa`, as the reference and the refusals write it.
+    pub fn text(&self) -> String {
+        format!("{}..={} {}", shown(self.low), shown(self.high), self.unit)
+    }
+}
+
 impl ScenarioFile {
+    /// The rated range of every typed quantity this file holds (the fields of optional parts,
+    /// such as a ramp's times, only where the file has them).
+    pub fn ranges(&self) -> Vec<FieldRange> {
+        self.rated_fields()
+            .into_iter()
+            .map(|(field, _, rated)| FieldRange {
+                field,
+                low: rated.low,
+                high: rated.high,
+                unit: rated.unit,
+            })
+            .collect()
+    }
+
     /// Every typed quantity within its range (see the module docs).
     pub(crate) fn check_ranges(&self) -> Result<(), ScenarioError> {
         for (field, value, rated) in self.rated_fields() {
