@@ -444,13 +444,19 @@ fn tokens(text: &str) -> Vec<String> {
 
 #[test]
 fn the_command_reference_and_the_binary_agree() {
-    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
-    let start = readme.find("## Commands").expect("a Commands section");
-    let block = &readme[start..];
-    let block = &block[block.find("```sh").unwrap()..];
-    let block = &block[..block[5..].find("```").unwrap() + 5];
+    let reference = std::fs::read_to_string(repo("docs/commands.md")).unwrap();
+    let block = &reference[reference.find("```text").expect("a synopsis block")..];
+    let block = &block[..block[7..].find("```").unwrap() + 7];
     let subcommands = commands_in(&text(&softleg(&["--help"]).stdout));
     assert!(subcommands.len() >= 9, "{subcommands:?}");
+    // The README's table of commands names every one.
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    for sub in &subcommands {
+        assert!(
+            readme.contains(&format!("| `softleg {sub}")),
+            "the README's table of commands has no row for 'softleg {sub}'"
+        );
+    }
     for sub in &subcommands {
         let lines: Vec<&str> = block
             .lines()
@@ -474,7 +480,7 @@ fn the_command_reference_and_the_binary_agree() {
         for f in &known {
             assert!(
                 documented.contains(f),
-                "'softleg {sub} {f}' is missing from the README's command reference"
+                "'softleg {sub} {f}' is missing from the command reference (docs/commands.md)"
             );
         }
         for f in &documented {

@@ -51,6 +51,11 @@ use softleg_leg::ThetaMap;
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+/// The guide's Rust examples (a controller of your own), run as doctests.
+#[doc = include_str!("../../../docs/07-controllers.md")]
+#[cfg(doctest)]
+pub struct GuideControllersDoctests;
+
 /// The bending-angle map of a joint of the shipped leg.
 pub fn theta_map(joint: &str) -> Option<ThetaMap> {
     match joint {
