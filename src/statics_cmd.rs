@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde_json::json;
-use softleg_leg::wearer::Balance;
 use softleg_leg::{Leg, LegConfig, ThetaMap, paper, statics};
+use softleg_wearer::Balance;
 
 #[derive(Debug, Args)]
 pub struct StaticsArgs {

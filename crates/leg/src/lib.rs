@@ -8,9 +8,9 @@
 //! * [`JointTorque`] (re-exported from `softleg-plugin`): the joint-torque plugin trait and the
 //!   map from a joint coordinate to an actuator's bending angle; [`Leg::step_with_plugins`]
 //!   drives plugins.
-//! * [`wearer`]: the [`wearer::Wearer`] seam (implicit joint drives plus explicit torques, called
-//!   once per step) and the cooperative wearer: the balance rule for the hip, the coupling on a
-//!   joint no actuator drives, the assist on the actuated ones.
+//! * Implicit joint drives ([`Leg::set_joint_spring`], [`Leg::set_joint_damping`]) and explicit
+//!   torques, through which the person wearing the device (`softleg-wearer`, a crate above this
+//!   one) moves the leg.
 //! * [`statics`]: the torques that hold a posture, from the multibody's own dynamics, beside the
 //!   paper's closed-form loads.
 //!
@@ -21,7 +21,6 @@ pub mod description;
 mod leg;
 pub mod paper;
 pub mod statics;
-pub mod wearer;
 
 pub use description::{LegDescription, parse_urdf, read_urdf};
 pub use leg::{JointId, Leg, LegConfig, LinkId};
@@ -113,7 +112,4 @@ pub enum LegError {
     /// The torque response of the posture is singular.
     #[error("the torque response is singular")]
     SingularResponse,
-    /// A posture the wearer cannot balance.
-    #[error("balance: {0}")]
-    Balance(String),
 }

@@ -1,12 +1,12 @@
 //! Practice before a protocol's condition is recorded: the human wearer repeats the movement
-//! in the condition, learning from each trial for the next (`softleg_leg::wearer::adaptation`),
+//! in the condition, learning from each trial for the next (`softleg_wearer::adaptation`),
 //! as exoskeleton studies habituate their participants before they measure them.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use serde::Serialize;
-use softleg_leg::wearer::Adaptation;
+use softleg_wearer::Adaptation;
 
 use crate::file::Condition;
 use crate::run::Trial;

@@ -12,7 +12,7 @@ use crate::practice;
 use crate::run::Trial;
 use crate::scenario::{Assets, RunOutput, Scenario};
 use crate::{ScenarioError, Simulation, observe::Observer};
-pub use softleg_leg::wearer::Failure;
+pub use softleg_wearer::Failure;
 
 /// The wearer's effort on one joint over one condition's movement (from when the human wearer
 /// starts it; the whole run for the cooperative wearer). Torques are the wearer's own

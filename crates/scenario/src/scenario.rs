@@ -306,5 +306,5 @@ pub struct RunOutput {
     pub summary: Summary,
     /// What a human wearer knows after this trial, for the next trial of the same movement
     /// (`None` for a wearer that does not learn).
-    pub learned: Option<softleg_leg::wearer::Adaptation>,
+    pub learned: Option<softleg_wearer::Adaptation>,
 }

@@ -6,9 +6,9 @@
 #[path = "../../leg/tests/planar/mod.rs"]
 mod planar;
 
-use softleg_leg::wearer::margin::DelayedLoop;
 use softleg_scenario::{Condition, ConditionSummary, Frame, Observer, Scenario, Start, Summary};
 use softleg_units::NonNegative;
+use softleg_wearer::margin::DelayedLoop;
 
 fn human(conditions: &[Condition], strength_scale: f64) -> Scenario {
     let mut s = Scenario::shipped("squat_human_45kg").unwrap();

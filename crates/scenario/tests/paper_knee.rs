@@ -21,7 +21,7 @@
 //!   `a T < 1`. At 155.1-157.1 deg `a T` is 1.6-1.7. So no gains of any PID hold the linearised
 //!   knee there, whether the bag pushes only or pulls too. This is a limit on PIDs: a controller
 //!   that predicts across the delay is not bound by it.
-//! - [`softleg_leg::wearer::margin`]'s root count confirms the bound over a grid of gains. As a
+//! - [`softleg_wearer::margin`]'s root count confirms the bound over a grid of gains. As a
 //!   control, it finds stable gains once `c` is raised so that `a T` is 0.2.
 //! - The runs agree: every reading below leaves 157.1 deg, except the stop at the range's end.
 //!   That one holds the angle by construction, and so keeps the air the bag arrived with.
@@ -34,12 +34,12 @@ use softleg_actuator::{Prediction, TorqueSign};
 use softleg_bench::actuator::GasConditions;
 use softleg_bench::solve::{Ends, Method, increasing_root};
 use softleg_leg::paper;
-use softleg_leg::wearer::margin::DelayedLoop;
 use softleg_nets::Net;
 use softleg_pneumatics::gas::density_kg_m3;
 use softleg_scenario::{ActuatorSummary, LoadMode, RunOutput, Scenario, ScenarioFile};
 use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, kpa_to_pa};
 use softleg_units::{BendingDeg, NonNegative, Positive};
+use softleg_wearer::margin::DelayedLoop;
 
 /// The paper's knee run: 45 kg on one leg, c and k of Sec. 4.4, the valve's transport delay.
 const PAYLOAD_KG: f64 = 45.0;

@@ -333,12 +333,12 @@ impl Default for Gas {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WearerKind {
-    /// The cooperative stand-in for a person (`softleg_leg::wearer::Cooperative`): it balances
+    /// The cooperative stand-in for a person (`softleg_wearer::Cooperative`): it balances
     /// at the hip, follows the coupling on a joint no actuator drives, and steers the actuated
     /// joints toward its intent with the assist PD below.
     #[default]
     Cooperative,
-    /// A person (`softleg_leg::wearer::Human`): torque generators of limited strength at the
+    /// A person (`softleg_wearer::Human`): torque generators of limited strength at the
     /// ankle, knee and hip, a sensorimotor delay, tissue stiffness and damping, and an
     /// internal model that misjudges the payload; it moves along its own intended movement
     /// (`[wearer.human]`).
@@ -410,7 +410,7 @@ pub struct HumanSpec {
 
 /// `[wearer.human.pacing]`: the person slows the movement when a joint nears its strength,
 /// stops when it is over, and gives up when it cannot hold where it stopped (see
-/// `softleg_leg::wearer::Pacing`).
+/// `softleg_wearer::Pacing`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PacingSpec {
@@ -443,7 +443,7 @@ impl Default for PacingSpec {
 }
 
 /// `[wearer.human.learning]`: the two-state model of trial-to-trial adaptation (Smith,
-/// Ghazizadeh & Shadmehr 2006), per trial; see `softleg_leg::wearer::adaptation`.
+/// Ghazizadeh & Shadmehr 2006), per trial; see `softleg_wearer::adaptation`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearningSpec {
@@ -467,7 +467,7 @@ pub struct LearningSpec {
 
 impl Default for LearningSpec {
     fn default() -> Self {
-        let r = softleg_leg::wearer::LearningRates::SMITH_2006;
+        let r = softleg_wearer::LearningRates::SMITH_2006;
         LearningSpec {
             fast_retention: NonNegative::constant(r.fast_retention),
             fast_rate: NonNegative::constant(r.fast_rate),

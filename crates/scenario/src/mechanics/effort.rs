@@ -1,7 +1,7 @@
 //! What the wearer did on one joint over a run: the figures the exoskeleton field compares
 //! across the protocol's conditions.
 
-use softleg_leg::wearer::Effort;
+use softleg_wearer::Effort;
 
 /// Running statistics of the wearer's torque on one joint, step by step.
 #[derive(Debug, Clone, PartialEq)]

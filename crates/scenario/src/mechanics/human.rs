@@ -2,13 +2,13 @@
 //! wearer built from `[wearer.human]`.
 
 use softleg_leg::paper::Coupling;
-use softleg_leg::wearer::strength::Subject;
-use softleg_leg::wearer::{
+use softleg_leg::{Leg, LegConfig, LegDescription, ThetaMap};
+use softleg_units::Positive;
+use softleg_wearer::strength::Subject;
+use softleg_wearer::{
     Adaptation, FeedbackGains, Human, HumanConfig, HumanJoint, Intrinsic, LearningConfig,
     LearningRates, Movement, Pacing,
 };
-use softleg_leg::{Leg, LegConfig, LegDescription, ThetaMap};
-use softleg_units::Positive;
 
 use crate::ScenarioError;
 use crate::file::{CommandSpec, HumanJointSpec, ScenarioFile};

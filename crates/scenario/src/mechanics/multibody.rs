@@ -5,12 +5,12 @@ use std::cell::RefCell;
 use softleg_actuator::{ActuatorError, Statics};
 use softleg_bench::Actuator;
 use softleg_leg::paper::Coupling;
-use softleg_leg::wearer::strength::BodyJoint;
-use softleg_leg::wearer::{
-    Adaptation, Balance, Cooperative, CooperativeConfig, Movement, Servo, Wearer,
-};
 use softleg_leg::{JointId, Leg, LegConfig, LegDescription, LegError, ThetaMap};
 use softleg_plugin::JointTorque;
+use softleg_wearer::strength::BodyJoint;
+use softleg_wearer::{
+    Adaptation, Balance, Cooperative, CooperativeConfig, Movement, Servo, Wearer,
+};
 
 use softleg_units::{NonNegative, Positive};
 
@@ -128,7 +128,7 @@ pub(crate) struct Multibody {
     /// The vented bags of the Zero-Torque condition.
     vented: Vec<VentedBag>,
     /// The human wearer's intended movement.
-    pub movement: Option<softleg_leg::wearer::Movement>,
+    pub movement: Option<softleg_wearer::Movement>,
     /// Every joint of the leg, in tree order, and what the wearer and the device did on each
     /// (multibody): the figures of the protocol.
     pub all_joints: Vec<JointId>,

@@ -7,12 +7,12 @@ use std::sync::Arc;
 use softleg_actuator::{Plant, PlantModel, Prediction};
 use softleg_bench::GasConditions;
 use softleg_leg::paper::Coupling;
-use softleg_leg::wearer::Balance;
-use softleg_leg::wearer::strength::{BodyJoint, JointStrength, Subject};
 use softleg_leg::{Leg, LegConfig, ThetaMap, statics};
 use softleg_nets::{OutOfBoxCount, OutsidePolicy};
 use softleg_units::Positive;
 use softleg_units::convert::{g_to_kg, kpa_to_pa};
+use softleg_wearer::Balance;
+use softleg_wearer::strength::{BodyJoint, JointStrength, Subject};
 
 use crate::ScenarioError;
 use crate::file::{ControlSpec, LoadMode, ScenarioFile, WearerKind};

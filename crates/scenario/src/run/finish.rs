@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use softleg_actuator::ActuatorEvent;
 
 use softleg_leg::ThetaMap;
-use softleg_leg::wearer::Movement;
+use softleg_wearer::Movement;
 
 use super::Simulation;
 use crate::ScenarioError;

@@ -17,8 +17,8 @@ pub(crate) use faults::ChannelFaults;
 use std::time::Instant;
 
 use softleg_actuator::{ActuatorSignals, Controller, TorqueSign};
-use softleg_leg::wearer::Adaptation;
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
+use softleg_wearer::Adaptation;
 
 use crate::ScenarioError;
 use crate::channel::Channel;

@@ -4,7 +4,7 @@
 // The fixtures are valid loops: a helper failing to analyse or simulate one fails the test.
 #![allow(clippy::unwrap_used)]
 
-use softleg_leg::wearer::margin::{DelayedLoop, MarginError, Margins};
+use softleg_wearer::margin::{DelayedLoop, MarginError, Margins};
 
 /// A loop on a pure inertia: no intrinsic damping or stiffness, no gravity.
 fn inertia(inertia_kg_m2: f64, kp: f64, kd: f64, delay_s: f64) -> DelayedLoop {

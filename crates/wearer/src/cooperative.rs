@@ -6,9 +6,21 @@
 //! compensation is an explicit torque. It has no effort limit (implicit springs cannot be
 //! clamped).
 
-use super::{Balance, Servo, Wearer};
-use crate::paper::Coupling;
-use crate::{JointId, Leg, LegError};
+use softleg_leg::paper::Coupling;
+use softleg_leg::{JointId, Leg, LegError};
+
+use crate::balance::Balance;
+use crate::seam::Wearer;
+
+/// A PD servo's gains: stiffness toward its target and damping. The cooperative wearer's servos
+/// are implicit joint drives (Rapier integrates them), which cannot be clamped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    /// Stiffness, N m/rad.
+    pub kp: f64,
+    /// Damping, N m s/rad.
+    pub kd: f64,
+}
 
 /// A wearer servo on a joint that no actuator drives: it follows the paper's ankle-knee
 /// coupling from the other joint's angle (or the wearer's intent for it), with the weight beyond

@@ -9,8 +9,8 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use softleg_leg::wearer::{Cooperative, CooperativeConfig, Servo, Wearer};
 use softleg_leg::{JointState, JointTorque, Leg, LegConfig};
+use softleg_wearer::{Cooperative, CooperativeConfig, Servo, Wearer};
 
 fn servo(kp: f64, kd: f64) -> Servo {
     Servo { kp, kd }

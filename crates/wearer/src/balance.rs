@@ -5,7 +5,7 @@
 //! leans the payload (the upper body) until the combined centre of mass of everything the foot
 //! carries is over the line.
 
-use crate::{JointId, Leg, LegError, LinkId};
+use softleg_leg::{JointId, Leg, LegError, LinkId};
 
 /// A trunk that can move the combined centre of mass by less than this (m) at its furthest
 /// lean is taken as massless by the balance rule (the scenarios floor the payload at 1 g).
@@ -34,18 +34,18 @@ impl Balance {
             trunk: leg.link("payload")?,
             ankle: leg.joint("ankle")?,
             shank: leg.link("tibia")?,
-            line_forward_of_ankle_m: crate::paper::GRAVITY_LINE_X1_M,
+            line_forward_of_ankle_m: softleg_leg::paper::GRAVITY_LINE_X1_M,
         })
     }
 
     /// The hip angle that puts the combined centre of mass over the line, for the leg's current
     /// ankle and knee angles (the hip's own current angle does not matter). Errors when the
     /// trunk cannot lean far enough, or the angle is outside the hip's limits.
-    pub fn hip_q(&self, leg: &Leg) -> Result<f64, LegError> {
+    pub fn hip_q(&self, leg: &Leg) -> Result<f64, BalanceError> {
         let target = self.hip_target(leg);
         match target.shortfall {
             None => Ok(target.q_rad),
-            Some(message) => Err(LegError::Balance(message)),
+            Some(shortfall) => Err(BalanceError { shortfall }),
         }
     }
 
@@ -141,4 +141,12 @@ pub struct HipTarget {
     pub q_rad: f64,
     /// Why the centre of mass cannot be put over the line, if it cannot.
     pub shortfall: Option<String>,
+}
+
+/// A posture the wearer cannot balance: what fell short ([`HipTarget::shortfall`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("balance: {shortfall}")]
+pub struct BalanceError {
+    /// Why the centre of mass cannot be put over the line.
+    pub shortfall: String,
 }

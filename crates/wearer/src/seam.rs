@@ -1,4 +1,5 @@
-//! The wearer: the person inside the device, who moves and balances the leg.
+//! The seam between a person and the leg: the [`Wearer`] trait, called once per physics step
+//! before the step, and the [`Effort`] it reports of its muscles.
 //!
 //! A [`Wearer`] acts on the leg each physics step in two ways:
 //!
@@ -11,27 +12,11 @@
 //!
 //! It reports its whole torque on any joint ([`Wearer::torque_nm`]) so a run can account for
 //! its work and its share of each joint's torque.
-//!
-//! The implementations here: [`Cooperative`], today's stand-in for a person (it balances at the
-//! hip with [`Balance`], follows the paper's ankle-knee coupling on a joint no actuator drives,
-//! and steers the actuated joints toward its intent).
 
-pub mod adaptation;
-mod balance;
-mod cooperative;
-mod human;
-pub mod margin;
-pub mod strength;
+use softleg_leg::{JointId, Leg};
 
-pub use adaptation::{Adaptation, LearningConfig, LearningRates, TrialFeedback};
-pub use balance::{Balance, HipTarget};
-pub use cooperative::{Cooperative, CooperativeConfig, CouplingServo};
-pub use human::{
-    Failure, FeedbackGains, Human, HumanConfig, HumanJoint, Intrinsic, Movement, MovementError,
-    Pacing,
-};
-
-use crate::{JointId, Leg};
+use crate::adaptation::Adaptation;
+use crate::human::Failure;
 
 /// Someone who moves the leg: called once per physics step, before the step.
 pub trait Wearer {
@@ -93,14 +78,4 @@ pub struct Effort {
     pub limit_nm: f64,
     /// Whether the torque it wanted was cut to the strength.
     pub saturated: bool,
-}
-
-/// A PD servo's gains: stiffness toward its target and damping. The cooperative wearer's servos
-/// are implicit joint drives (Rapier integrates them), which cannot be clamped.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Servo {
-    /// Stiffness, N m/rad.
-    pub kp: f64,
-    /// Damping, N m s/rad.
-    pub kd: f64,
 }

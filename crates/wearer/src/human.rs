@@ -20,7 +20,7 @@
 //!   [`HumanConfig::model_period_s`] at the middle of the period (its gravity torques every
 //!   period, its mass matrix every fourth). It leaves out the velocity terms; the feedback
 //!   takes them up.
-//! - The strength is [`super::strength`]'s, at the current angle and speed (a muscle's
+//! - The strength is [`crate::strength`]'s, at the current angle and speed (a muscle's
 //!   force-length-velocity is not delayed). The integral stops while the torque is at the limit.
 //! - The intended movement ([`Movement`]) is minimum-jerk at the knee between its points; the ankle follows it
 //!   through the paper's coupling; the hip keeps the internal model's centre of mass over the
@@ -28,12 +28,14 @@
 
 use std::collections::VecDeque;
 
-use super::adaptation::{Adaptation, LearningConfig, TrialFeedback};
-use super::strength::{BodyJoint, JointStrength, Limits, Subject};
-use super::{Balance, Effort, Wearer};
-use crate::paper::{COUPLING_S, Coupling};
-use crate::statics::inverse_dynamics_at_rest;
-use crate::{JointId, Leg, LegError};
+use softleg_leg::paper::{COUPLING_S, Coupling};
+use softleg_leg::statics::inverse_dynamics_at_rest;
+use softleg_leg::{JointId, Leg, LegError, ThetaMap};
+
+use crate::adaptation::{Adaptation, LearningConfig, TrialFeedback};
+use crate::balance::Balance;
+use crate::seam::{Effort, Wearer};
+use crate::strength::{BodyJoint, JointStrength, Limits, Subject};
 
 /// The internal model's mass matrix is taken afresh every this many model updates (0.2 s at the
 /// paper's 0.05 s period); its gravity torques every update.
@@ -558,7 +560,7 @@ impl Human {
                 d.limits.toward(d.wanted_nm),
                 d.wanted_nm.abs(),
                 self.config.pacing.give_up_s,
-                crate::ThetaMap::KNEE.theta(knee_now).to_degrees(),
+                ThetaMap::KNEE.theta(knee_now).to_degrees(),
             ),
         });
     }
