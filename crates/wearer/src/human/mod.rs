@@ -26,262 +26,27 @@
 //!   through the paper's coupling; the hip keeps the internal model's centre of mass over the
 //!   paper's line of gravity ([`Balance`]) at the intended knee and ankle.
 
+mod config;
+mod movement;
+mod pacing;
+
+pub use config::{FeedbackGains, HumanConfig, HumanJoint, Intrinsic};
+pub use movement::{Movement, MovementError};
+pub use pacing::{Failure, Pacing};
+
 use std::collections::VecDeque;
 
-use softleg_leg::paper::{COUPLING_S, Coupling};
 use softleg_leg::statics::inverse_dynamics_at_rest;
 use softleg_leg::{JointId, Leg, LegError, ThetaMap};
 
-use crate::adaptation::{Adaptation, LearningConfig, TrialFeedback};
+use crate::adaptation::{Adaptation, TrialFeedback};
 use crate::balance::Balance;
 use crate::seam::{Effort, Wearer};
-use crate::strength::{BodyJoint, JointStrength, Limits, Subject};
+use crate::strength::{BodyJoint, JointStrength, Limits};
 
 /// The internal model's mass matrix is taken afresh every this many model updates (0.2 s at the
 /// paper's 0.05 s period); its gravity torques every update.
 const MASS_MATRIX_EVERY: u64 = 4;
-
-/// The delayed feedback's gains on one joint, as accelerations: the feedback asks each joint
-/// for `kp e + kd e' + ki integral of e` (rad/s^2) and the internal model's mass matrix at the
-/// intended posture turns the three into torques. The gains so follow the load, as a person's
-/// stiffen with it, and one set keeps the loop's margins over the whole squat, where the
-/// knee's inertia goes from 4 to 34 kg m^2.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FeedbackGains {
-    /// On the delayed angle error, 1/s^2 (N m/rad per kg m^2).
-    pub kp_per_s2: f64,
-    /// On the delayed rate error, 1/s.
-    pub kd_per_s: f64,
-    /// On the integral of the delayed angle error, 1/s^3.
-    pub ki_per_s3: f64,
-}
-
-/// Undelayed joint stiffness and damping of muscle and tissue on one joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Intrinsic {
-    /// Stiffness toward the intended angle, N m/rad.
-    pub stiffness_nm_per_rad: f64,
-    /// Viscous damping, N m s/rad.
-    pub damping_nm_s_per_rad: f64,
-}
-
-/// One joint's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HumanJoint {
-    /// Its delayed feedback.
-    pub feedback: FeedbackGains,
-    /// Its tissue.
-    pub intrinsic: Intrinsic,
-}
-
-/// The intended movement: the knee through `(time_s, q_rad)` points, minimum-jerk from each
-/// point to the next (at rest at every point), held before the first and after the last. A
-/// squat to stand is two points; squat cycles are many.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Movement {
-    knee_points: Vec<(f64, f64)>,
-}
-
-/// Points that are not a [`Movement`].
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum MovementError {
-    /// No point at all.
-    #[error("a movement needs at least one point")]
-    Empty,
-    /// A point out of order or not finite.
-    #[error(
-        "movement point {index}: times must be increasing and values finite, got ({time_s} s, {q_rad} rad)"
-    )]
-    Order {
-        /// Position of the point (0-based).
-        index: usize,
-        /// Its time, s.
-        time_s: f64,
-        /// Its knee coordinate, rad.
-        q_rad: f64,
-    },
-}
-
-impl Movement {
-    /// The knee through `points` (time s, coordinate rad), times increasing.
-    pub fn through(points: Vec<(f64, f64)>) -> Result<Movement, MovementError> {
-        if points.is_empty() {
-            return Err(MovementError::Empty);
-        }
-        let mut last = f64::NEG_INFINITY;
-        for (index, &(time_s, q_rad)) in points.iter().enumerate() {
-            if !(time_s.is_finite() && q_rad.is_finite() && time_s > last) {
-                return Err(MovementError::Order {
-                    index,
-                    time_s,
-                    q_rad,
-                });
-            }
-            last = time_s;
-        }
-        Ok(Movement {
-            knee_points: points,
-        })
-    }
-
-    /// One minimum-jerk segment from `from_q_rad` to `to_q_rad`, starting at `start_s` and
-    /// taking `duration_s` (> 0).
-    pub fn ramp(
-        from_q_rad: f64,
-        to_q_rad: f64,
-        start_s: f64,
-        duration_s: f64,
-    ) -> Result<Movement, MovementError> {
-        Movement::through(vec![
-            (start_s, from_q_rad),
-            (start_s + duration_s, to_q_rad),
-        ])
-    }
-
-    /// The knee's points (time s, coordinate rad).
-    pub fn knee_points(&self) -> &[(f64, f64)] {
-        &self.knee_points
-    }
-
-    /// The knee's intended coordinate, rate and acceleration at `t` (rad, rad/s, rad/s^2).
-    pub fn knee(&self, time_s: f64) -> (f64, f64, f64) {
-        let p = &self.knee_points;
-        // The segment that holds `t`: the last point at or before it, and the next.
-        let next = p.partition_point(|&(t, _)| t <= time_s);
-        if next == 0 {
-            return (p[0].1, 0.0, 0.0);
-        }
-        let Some(&(t1, q1)) = p.get(next) else {
-            return (p[p.len() - 1].1, 0.0, 0.0);
-        };
-        let (t0, q0) = p[next - 1];
-        let (d, tau) = (q1 - q0, t1 - t0);
-        let s = (time_s - t0) / tau;
-        let (s2, s3) = (s * s, s * s * s);
-        let pos = 10.0 * s3 - 15.0 * s3 * s + 6.0 * s3 * s2;
-        let vel = (30.0 * s2 - 60.0 * s3 + 30.0 * s2 * s2) / tau;
-        let acc = (60.0 * s - 180.0 * s2 + 120.0 * s3) / (tau * tau);
-        (q0 + d * pos, d * vel, d * acc)
-    }
-
-    /// The ankle's intended coordinate, rate and acceleration (the paper's coupling).
-    pub fn ankle(&self, time_s: f64) -> (f64, f64, f64) {
-        let (q, qd, qdd) = self.knee(time_s);
-        // beta = S (alpha - 40 deg) + 60 deg with q_knee = alpha - 180 deg and
-        // q_ankle = 90 deg - beta: d q_ankle / d q_knee = -S.
-        (
-            Coupling::AnkleFollowsKnee.follower_q(q),
-            -COUPLING_S * qd,
-            -COUPLING_S * qdd,
-        )
-    }
-
-    /// The knee's coordinate at the start, rad.
-    pub fn start_q_rad(&self) -> f64 {
-        self.knee_points[0].1
-    }
-
-    /// The knee's coordinate at the end, rad.
-    pub fn end_q_rad(&self) -> f64 {
-        self.knee_points[self.knee_points.len() - 1].1
-    }
-
-    /// When the knee first moves, s: the start of the first segment that goes somewhere (the
-    /// last point's time for a movement that never moves).
-    pub fn start_s(&self) -> f64 {
-        self.knee_points
-            .windows(2)
-            .find(|w| w[0].1 != w[1].1)
-            .map_or_else(|| self.end_s(), |w| w[0].0)
-    }
-
-    /// When it ends, s.
-    pub fn end_s(&self) -> f64 {
-        self.knee_points[self.knee_points.len() - 1].0
-    }
-}
-
-/// How the human wearer is set up.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HumanConfig {
-    /// Size and strength.
-    pub subject: Subject,
-    /// The sensorimotor delay on everything it feels, s.
-    pub delay_s: f64,
-    /// The ankle's, knee's and hip's settings.
-    pub ankle: HumanJoint,
-    /// The knee's.
-    pub knee: HumanJoint,
-    /// The hip's.
-    pub hip: HumanJoint,
-    /// How often the internal model is evaluated, s (the run's control period).
-    pub model_period_s: f64,
-    /// What it means to do.
-    pub movement: Movement,
-    /// What it has learned of this movement with this device in earlier trials.
-    pub learned: Adaptation,
-    /// How it learns from this trial for the next.
-    pub learning: LearningConfig,
-    /// How it paces the movement to its strength.
-    pub pacing: Pacing,
-}
-
-/// How a person paces a movement to their strength: they slow down when a joint nears its
-/// strength, stop when it is over, and give up when they cannot hold where they stopped.
-///
-/// The plan runs on the person's own clock, which advances at the pace `r` (1: as planned).
-/// Each step `r` follows, with the time constant, `(m - stop) / (full - stop)` clamped to
-/// `0..=1`, where `m` is the smallest strength margin (strength over the torque it wanted) over
-/// the joints, felt the sensorimotor delay late. A joint that stays at its strength for
-/// `give_up_s` while the plan has stopped is a failure: the person goes back to the start of
-/// the movement over `return_s` and the failure is kept ([`Wearer::failure`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pacing {
-    /// Lag of a joint at its strength (how far it has fallen behind where it pushes, felt)
-    /// from which the plan slows, rad.
-    pub slow_lag_rad: f64,
-    /// Lag at which it stops, rad.
-    pub stop_lag_rad: f64,
-    /// Time constant of the pace, s.
-    pub time_constant_s: f64,
-    /// Time at the strength with the lag at `stop_lag_rad` or more before giving up, s.
-    pub give_up_s: f64,
-    /// Time to go back to the start after giving up, s.
-    pub return_s: f64,
-}
-
-impl Pacing {
-    /// Never slows: the plan runs on the clock (the model before pacing).
-    pub const OFF: Pacing = Pacing {
-        slow_lag_rad: f64::INFINITY,
-        stop_lag_rad: f64::INFINITY,
-        time_constant_s: 0.0,
-        give_up_s: f64::INFINITY,
-        return_s: 1.0,
-    };
-
-    /// The pace it would take at a lag of `lag_rad`, 0..=1.
-    fn target(&self, lag_rad: f64) -> f64 {
-        if lag_rad <= self.slow_lag_rad {
-            1.0
-        } else if lag_rad >= self.stop_lag_rad {
-            0.0
-        } else {
-            (self.stop_lag_rad - lag_rad) / (self.stop_lag_rad - self.slow_lag_rad)
-        }
-    }
-}
-
-/// Why a person did not finish a movement: which joint, when, what.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Failure {
-    /// The joint that stopped it.
-    pub joint: String,
-    /// When, s.
-    pub time_s: f64,
-    /// What happened.
-    pub what: String,
-}
 
 /// One driven joint's state between steps.
 #[derive(Debug, Clone)]
@@ -714,63 +479,5 @@ impl Human {
                 })
                 .collect(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_ramp_is_the_minimum_jerk_polynomial_and_holds_outside_it() {
-        let m = Movement::ramp(-2.0, -0.5, 1.0, 3.0).unwrap();
-        // Before, at rest at the start; after, at rest at the end.
-        assert_eq!(m.knee(0.0), (-2.0, 0.0, 0.0));
-        assert_eq!(m.knee(9.0), (-0.5, 0.0, 0.0));
-        // Half-way: half the distance, the peak speed 15/8 d/T, no acceleration.
-        let (q, qd, qdd) = m.knee(2.5);
-        assert!((q - -1.25).abs() < 1e-12, "{q}");
-        assert!((qd - 15.0 / 8.0 * 1.5 / 3.0).abs() < 1e-12, "{qd}");
-        assert!(qdd.abs() < 1e-12, "{qdd}");
-        // The acceleration's peak, 10 / sqrt(3) d / T^2, at s = 1/2 - sqrt(3)/6.
-        let s = 0.5 - 3f64.sqrt() / 6.0;
-        let (_, _, peak) = m.knee(1.0 + 3.0 * s);
-        assert!(
-            (peak - 10.0 / 3f64.sqrt() * 1.5 / 9.0).abs() < 1e-9,
-            "{peak}"
-        );
-        assert_eq!((m.start_s(), m.end_s()), (1.0, 4.0));
-        assert_eq!((m.start_q_rad(), m.end_q_rad()), (-2.0, -0.5));
-    }
-
-    #[test]
-    fn waypoints_join_at_rest_and_the_start_is_the_first_move() {
-        let m =
-            Movement::through(vec![(0.0, -1.0), (2.0, -1.0), (4.0, -2.0), (6.0, -1.0)]).unwrap();
-        assert_eq!(m.start_s(), 2.0);
-        assert_eq!(m.end_s(), 6.0);
-        for t in [2.0, 4.0] {
-            // Continuous position, at rest on either side of a waypoint.
-            let (before, after) = (m.knee(t - 1e-9), m.knee(t + 1e-9));
-            assert!((before.0 - after.0).abs() < 1e-8);
-            assert!(before.1.abs() < 1e-6 && after.1.abs() < 1e-6);
-        }
-        assert!((m.knee(3.0).0 - -1.5).abs() < 1e-12);
-        assert!((m.knee(5.0).0 - -1.5).abs() < 1e-12);
-        // Going down, then up.
-        assert!(m.knee(3.0).1 < 0.0 && m.knee(5.0).1 > 0.0);
-    }
-
-    #[test]
-    fn points_out_of_order_or_not_finite_are_refused() {
-        assert_eq!(Movement::through(vec![]), Err(MovementError::Empty));
-        assert!(matches!(
-            Movement::through(vec![(1.0, 0.0), (1.0, 0.5)]),
-            Err(MovementError::Order { index: 1, .. })
-        ));
-        assert!(matches!(
-            Movement::ramp(0.0, f64::NAN, 0.0, 1.0),
-            Err(MovementError::Order { index: 1, .. })
-        ));
     }
 }
