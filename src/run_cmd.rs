@@ -436,15 +436,6 @@ fn recorder(args: &RunArgs, rrd: &std::path::Path) -> Result<Option<RrdRecorder>
     })
 }
 
-pub fn mode_names(s: &softleg_scenario::Summary) -> Result<[String; 3]> {
-    let name = |v: serde_json::Value| v.as_str().unwrap_or("?").to_string();
-    Ok([
-        name(serde_json::to_value(s.load)?),
-        name(serde_json::to_value(s.feedback)?),
-        name(serde_json::to_value(s.plant)?),
-    ])
-}
-
 /// Writes the CSV, the summary and (unless turned off) the figure; returns what it wrote.
 fn write_outputs(
     args: &RunArgs,
@@ -462,7 +453,7 @@ fn write_outputs(
     if !args.no_png {
         let png = args.out.join(format!("{}.png", scenario.name));
         let s = &out.summary;
-        let [load, feedback, plant] = mode_names(s)?;
+        let [load, feedback, plant] = run_print::mode_names(s)?;
         let title = format!(
             "{}: {load} load, {feedback} feedback, {plant} plant, payload {} kg; completed: {}",
             s.name, s.payload_kg, s.completed

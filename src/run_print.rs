@@ -8,10 +8,18 @@ use anyhow::Result;
 use softleg_scenario::{Condition, ConditionSummary, Level, ProtocolOutput, Scenario, Summary};
 use softleg_units::convert::s_to_ms;
 
-use crate::run_cmd::mode_names;
-
 /// The most warning lines printed; the rest are counted (all are in the summary).
 const MAX_WARNING_LINES: usize = 8;
+
+/// The run's load, feedback and plant as the scenario file spells them.
+pub fn mode_names(s: &Summary) -> Result<[String; 3]> {
+    let name = |v: serde_json::Value| v.as_str().unwrap_or("?").to_string();
+    Ok([
+        name(serde_json::to_value(s.load)?),
+        name(serde_json::to_value(s.feedback)?),
+        name(serde_json::to_value(s.plant)?),
+    ])
+}
 
 /// One run's printed report.
 pub struct Report<'a> {
