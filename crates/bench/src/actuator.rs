@@ -85,12 +85,23 @@ impl ActuatorParams {
     }
 }
 
+/// The calibrated parameters, as [`crate::calibration::calibrate`] finds them (rounded to 6
+/// significant digits); also `calibration::CALIBRATED`.
+pub const CALIBRATED: ActuatorParams = ActuatorParams {
+    volume_at_1_rad_m3: 0.870118e-3,
+    volume_exponent: 0.820357,
+    compliance_per_pa: 0.0287003e-3,
+    compliance_fade_pa: 49933.0,
+    elastic_torque_nm: 0.184500,
+    elastic_stiffness_nm_per_rad: 0.939368,
+};
+
 impl Default for ActuatorParams {
-    /// The calibration to the paper's six static points (reproduced by
+    /// The calibration to the paper's six static points ([`CALIBRATED`], reproduced by
     /// [`crate::calibration::calibrate`]; the test `shipped_parameters_are_the_calibration`
     /// checks they agree).
     fn default() -> Self {
-        crate::calibration::CALIBRATED
+        CALIBRATED
     }
 }
 

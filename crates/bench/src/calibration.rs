@@ -14,6 +14,10 @@ use softleg_units::convert::{kg_to_g, pa_to_kpa};
 use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
 
+/// The calibrated parameters, as [`calibrate`] finds them: the actuator's defaults, kept with
+/// it (`crate::actuator`) so that the actuator needs nothing of its calibration.
+pub use crate::actuator::CALIBRATED;
+
 /// One static operating point reported by Shi & Wijesundara (2026), Sec. 4.3-4.4.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StaticPoint {
@@ -75,16 +79,6 @@ pub const PAPER_STATIC_POINTS: [StaticPoint; 6] = [
         pressure_kpa: 4.37,
     },
 ];
-
-/// The calibrated parameters, as [`calibrate`] finds them (rounded to 6 significant digits).
-pub const CALIBRATED: ActuatorParams = ActuatorParams {
-    volume_at_1_rad_m3: 0.870118e-3,
-    volume_exponent: 0.820357,
-    compliance_per_pa: 0.0287003e-3,
-    compliance_fade_pa: 49933.0,
-    elastic_torque_nm: 0.184500,
-    elastic_stiffness_nm_per_rad: 0.939368,
-};
 
 /// Allowed mass error: 10 % of the paper's value.
 pub fn mass_tolerance_g(paper_mass_g: f64) -> f64 {
