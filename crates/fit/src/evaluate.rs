@@ -6,7 +6,7 @@ use softleg_nets::Net;
 use softleg_units::convert::{kg_to_g, kpa_to_pa};
 
 use crate::FitError;
-use crate::paper::{Quantity, Trend};
+use crate::quantity::{Quantity, Trend};
 use crate::trainbr::Dataset;
 
 /// Errors of one output, in its physical unit.

@@ -16,6 +16,7 @@ mod init;
 mod normal;
 pub mod paper;
 mod problem;
+mod quantity;
 pub mod trainbr;
 
 pub use paper::{
