@@ -9,7 +9,7 @@ use softleg_scenario::file::from_toml;
 use softleg_scenario::{Condition, Scenario, sha256_hex, shipped};
 use softleg_units::Finite;
 
-use crate::SweepError;
+use crate::error::SweepError;
 
 /// An axis's values: a list, or `{ from, to, steps }` (evenly spaced, both ends included).
 #[derive(Debug, Clone, PartialEq, Deserialize)]

@@ -7,6 +7,7 @@
 //! the shard is complete. [`merge`] joins shard outputs, checking every point is there once.
 #![warn(missing_docs)]
 
+mod error;
 mod grid;
 mod table;
 
@@ -17,72 +18,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use error::io;
+
+pub use error::SweepError;
 pub use grid::{AxisSpec, Baseline, CAP_AXIS, Point, Sweep, SweepFile, describe, device_only};
 pub use table::{
     BaselineResult, CapNeed, CapSummary, FULL_REDUCTION_POINTS, Heaviest, OUTSIDE_BOX, Outcome,
     Row, Table, WEARER_JOINTS, cap_summaries, largest_payloads, lowest_caps, protocol_columns,
     run_baseline,
 };
-
-/// What can go wrong with a sweep.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// A file cannot be read or written.
-    #[error("cannot read or write {path}")]
-    Io {
-        /// File.
-        path: String,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// The sweep file is not valid TOML or does not match its schema (the message names the
-    /// field and the line).
-    #[error(transparent)]
-    Parse(#[from] softleg_scenario::file::TomlError),
-    /// The sweep file is invalid; the message names the field.
-    #[error("{field}: {message}")]
-    Invalid {
-        /// Field (dotted path).
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// The base scenario is invalid.
-    #[error("base scenario")]
-    Scenario(#[from] softleg_scenario::ScenarioError),
-    /// A grid point is not a valid scenario.
-    #[error("axes ({params})")]
-    Point {
-        /// The point's values, `a = 1, b = 2`.
-        params: String,
-        /// Why the scenario refused them.
-        source: softleg_scenario::ScenarioError,
-    },
-    /// A `sweep.json` is not a sweep record.
-    #[error("{path}: not a sweep record")]
-    NotARecord {
-        /// The file.
-        path: String,
-        /// What the JSON reader said.
-        source: serde_json::Error,
-    },
-    /// The sweep record cannot be written as JSON.
-    #[error("the sweep record as JSON")]
-    Json(#[source] serde_json::Error),
-    /// The thread pool could not be built.
-    #[error("the sweep's thread pool")]
-    ThreadPool(#[from] rayon::ThreadPoolBuildError),
-    /// A run panicked while it held the results file (its lock is poisoned).
-    #[error("{path}: a run failed while writing it")]
-    Poisoned {
-        /// The results file.
-        path: String,
-    },
-    /// The output directory holds results of another sweep or model, or shards do not fit
-    /// together.
-    #[error("{0}")]
-    Mismatch(String),
-}
 
 /// Which slice of the grid this process runs: points with `index % count == shard`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -202,13 +146,6 @@ impl Key {
             && model_sha256 == &other.model_sha256
             && points == &other.points
             && axes == &other.axes
-    }
-}
-
-fn io(path: &Path, source: std::io::Error) -> SweepError {
-    SweepError::Io {
-        path: path.display().to_string(),
-        source,
     }
 }
 

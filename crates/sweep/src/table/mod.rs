@@ -15,7 +15,8 @@ use std::path::Path;
 
 use softleg_scenario::summary::{ACTUATOR_METRICS, RUN_METRICS};
 
-use crate::{Sweep, SweepError, io};
+use crate::Sweep;
+use crate::error::{SweepError, io};
 use cells::FAULT_COLUMNS;
 
 /// One row: its grid index and its cells, one per column.
