@@ -22,7 +22,9 @@
 //! ```
 #![warn(missing_docs)]
 
+mod assets;
 mod channel;
+mod condition;
 pub mod file;
 pub mod mechanics;
 pub mod observe;
@@ -34,12 +36,14 @@ pub mod series;
 pub mod shipped;
 pub mod summary;
 
+pub use assets::{Assets, NetAsset, sha256_hex};
+pub use condition::{ConditionSummary, JointEffort, Reduction};
 pub use file::{Condition, Feedback, LoadMode, PlantKind, ScenarioFile};
 pub use mechanics::HoldDemand;
 pub use observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
-pub use protocol::{ConditionSummary, JointEffort, ProtocolOutput, Reduction};
-pub use run::{Simulation, Trial};
-pub use scenario::{Assets, NEAR_STRENGTH, NetAsset, RunOutput, Scenario, sha256_hex};
+pub use protocol::ProtocolOutput;
+pub use run::{RunOutput, Simulation, Trial};
+pub use scenario::{NEAR_STRENGTH, Scenario};
 pub use series::{Series, SeriesError};
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
 pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary};
@@ -181,6 +185,12 @@ pub enum ScenarioError {
 impl From<file::TomlError> for ScenarioError {
     fn from(e: file::TomlError) -> Self {
         ScenarioError::Parse(Box::new(e))
+    }
+}
+
+impl From<file::RangeError> for ScenarioError {
+    fn from(e: file::RangeError) -> Self {
+        ScenarioError::OutOfRange(Box::new(e))
     }
 }
 

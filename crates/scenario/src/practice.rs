@@ -2,15 +2,16 @@
 //! in the condition, learning from each trial for the next (`softleg_wearer::adaptation`),
 //! as exoskeleton studies habituate their participants before they measure them.
 
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use serde::Serialize;
 use softleg_wearer::Adaptation;
 
+use crate::assets::Assets;
+pub use crate::condition::{Habituation, TrialFigures, TrialJoint};
 use crate::file::Condition;
+use crate::run::RunOutput;
 use crate::run::Trial;
-use crate::scenario::{Assets, RunOutput, Scenario};
+use crate::scenario::Scenario;
 use crate::{ScenarioError, Simulation, Unobserved};
 
 /// One condition's practice: what the person knows after it, each trial's figures, and the
@@ -25,27 +26,6 @@ pub(crate) struct Practice {
     pub curve: Vec<TrialFigures>,
     /// The first trial's run, kept until it is taken as the naive trial.
     pub first: Option<RunOutput>,
-}
-
-/// One trial's figures on the learning curve.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrialFigures {
-    /// The trial, from 1; the recorded trial is `habituation_trials + 1`.
-    pub trial: u32,
-    /// Whether it completed the movement.
-    pub completed: bool,
-    /// RMS of the joint angle minus the intent over the movement, deg, per joint.
-    pub rms_tracking_error_deg: BTreeMap<String, Option<f64>>,
-    /// Per joint, its peak extension moment, N m.
-    #[serde(flatten)]
-    pub joints: BTreeMap<String, TrialJoint>,
-}
-
-/// One joint's figure on the learning curve.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TrialJoint {
-    /// Largest extension moment of the wearer, N m.
-    pub peak_extension_nm: f64,
 }
 
 impl TrialFigures {
@@ -69,16 +49,6 @@ impl TrialFigures {
                 .collect(),
         })
     }
-}
-
-/// The protocol's practice in the summary: how many trials, and per condition practised the
-/// learning curve (each practice trial, then the recorded one).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Habituation {
-    /// Practice trials before each recorded condition.
-    pub trials: u32,
-    /// Per condition practised (`no_exo`, `zero_torque`, `assist`), its curve.
-    pub curves: BTreeMap<String, Vec<TrialFigures>>,
 }
 
 impl Habituation {

@@ -1,18 +1,14 @@
-//! A scenario and what it runs on: the file, the leg's description and the nets.
+//! A scenario: its checked file and where it came from, the loading of what it runs on
+//! ([`Assets`]), and what it is told before it runs.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use sha2::{Digest, Sha256};
 use softleg_bench::sensors::SessionSensors;
-use softleg_leg::LegDescription;
-use softleg_nets::{Net, NetFile};
+use softleg_nets::NetFile;
 
+use crate::assets::{Assets, NetAsset, sha256_hex};
 use crate::file::ScenarioFile;
-use crate::observe::{Observer, Unobserved};
-use crate::run::Simulation;
-use crate::series::Series;
-use crate::summary::Summary;
 use crate::{ScenarioError, shipped};
 
 /// A scenario ready to run: the checked file, where it came from, and its hash.
@@ -30,14 +26,6 @@ pub struct Scenario {
     pub source_sha256: String,
     /// Directory relative paths in the file are taken from (`None`: the current directory).
     pub base_dir: Option<PathBuf>,
-}
-
-/// Hex SHA-256 of some bytes.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 /// The part of the person's strength at the start squat past which a run is warned that the
@@ -243,68 +231,4 @@ impl Scenario {
             net_c: net("net_c.json", shipped::NET_C)?,
         })
     }
-
-    /// Runs the scenario once: one trial of its main condition (the device assisting, if it
-    /// has actuators), by a person with no practice. [`Scenario::run_protocol`] runs the
-    /// protocol's conditions, each after its practice.
-    pub fn run(&self) -> Result<RunOutput, ScenarioError> {
-        self.run_observed(&mut Unobserved)
-    }
-
-    /// Runs the scenario with an observer (a recorder) watching.
-    pub fn run_observed<O: Observer + ?Sized>(
-        &self,
-        observer: &mut O,
-    ) -> Result<RunOutput, ScenarioError> {
-        let assets = self.assets()?;
-        Simulation::new(self, &assets)?.run(observer)
-    }
-}
-
-/// The leg description and the nets of a run, with their hashes.
-#[derive(Debug, Clone)]
-pub struct Assets {
-    /// The parsed URDF.
-    pub description: LegDescription,
-    /// SHA-256 of the URDF text.
-    pub urdf_sha256: String,
-    /// Net_A, (mass, angle) -> pressure: the neural plant's first net.
-    pub net_a: NetAsset,
-    /// Net_B, (mass, pressure) -> torque: the plant's second net and the estimator's torque.
-    pub net_b: NetAsset,
-    /// Net_C, (mass, pressure) -> angle: the estimator's angle.
-    pub net_c: NetAsset,
-    /// The errors of the bench session's sensors the nets were fitted on (`sensors.json` beside
-    /// the nets), if the nets came with them.
-    pub bench_sensors: Option<SessionSensors>,
-}
-
-/// A net and the file it came from.
-#[derive(Debug, Clone)]
-pub struct NetAsset {
-    /// File name (`net_a.json`, ...).
-    pub file: String,
-    /// The net.
-    pub net: Arc<Net>,
-    /// SHA-256 of the file's text.
-    pub sha256: String,
-}
-
-impl Assets {
-    /// The nets with their file names, in the order A, B, C.
-    pub fn nets(&self) -> [&NetAsset; 3] {
-        [&self.net_a, &self.net_b, &self.net_c]
-    }
-}
-
-/// What a run produces.
-#[derive(Debug, Clone)]
-pub struct RunOutput {
-    /// The time series, one row per control period.
-    pub series: Series,
-    /// The summary.
-    pub summary: Summary,
-    /// What a human wearer knows after this trial, for the next trial of the same movement
-    /// (`None` for a wearer that does not learn).
-    pub learned: Option<softleg_wearer::Adaptation>,
 }

@@ -14,8 +14,8 @@ use softleg_bench::sensors::SensorErrors;
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::channel::ActuatorRecord;
+use crate::condition::{ConditionSummary, Habituation, Reduction};
 use crate::file::{Feedback, LoadMode, PlantKind};
-use crate::protocol::{ConditionSummary, Reduction};
 
 /// A summary figure as the sweep table shows it: its name (with its unit) and how its cell is
 /// written from the summary.
@@ -242,6 +242,18 @@ pub struct Event {
     pub what: String,
 }
 
+impl Event {
+    /// The event of a completed run: the targets reached at `time_s` and held for `hold_s`.
+    pub(crate) fn completion(time_s: f64, hold_s: f64) -> Event {
+        Event {
+            time_s,
+            joint: String::new(),
+            level: Level::Info,
+            what: format!("target reached and held for {hold_s} s"),
+        }
+    }
+}
+
 /// Where the numbers came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Provenance {
@@ -310,7 +322,7 @@ pub struct Summary {
     /// The practice before the recorded trials, with each condition's learning curve (`null`
     /// without practice).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub habituation: Option<crate::practice::Habituation>,
+    pub habituation: Option<Habituation>,
     /// Faults injected and faults found, the safe response, and how close each actuator's
     /// fault monitor came to its thresholds (absent for a run without the device).
     #[serde(skip_serializing_if = "Option::is_none")]

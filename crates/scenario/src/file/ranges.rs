@@ -8,9 +8,6 @@
 //! inside one is legal, and where the run cannot honour it the run warns instead
 //! ([`super::ScenarioFile::cautions`]).
 
-use super::{CommandSpec, ControlSpec, ScenarioFile};
-use crate::ScenarioError;
-
 /// Another unit the number may have been typed in: `value_there = factor * value_here +
 /// offset`.
 #[derive(Debug, Clone, Copy)]
@@ -113,7 +110,7 @@ pub const PAYLOAD_KG: Rated = Rated {
     why: "on one leg; no person stands up under more",
     slips: MASS_KG_SLIPS,
 };
-const WORN_MASS_KG: Rated = Rated {
+pub(super) const WORN_MASS_KG: Rated = Rated {
     low: 0.0,
     high: 10.0,
     typical: 0.35,
@@ -121,7 +118,7 @@ const WORN_MASS_KG: Rated = Rated {
     why: "a device strapped to a leg (the shipped bag: 0.35 kg)",
     slips: MASS_KG_SLIPS,
 };
-const BODY_MASS_KG: Rated = Rated {
+pub(super) const BODY_MASS_KG: Rated = Rated {
     low: 20.0,
     high: 250.0,
     typical: 75.0,
@@ -129,7 +126,7 @@ const BODY_MASS_KG: Rated = Rated {
     why: "a person's body mass",
     slips: MASS_KG_SLIPS,
 };
-const HEIGHT_M: Rated = Rated {
+pub(super) const HEIGHT_M: Rated = Rated {
     low: 1.0,
     high: 2.5,
     typical: 1.75,
@@ -137,7 +134,7 @@ const HEIGHT_M: Rated = Rated {
     why: "a person's height",
     slips: LENGTH_SLIPS,
 };
-const AIR_MASS_G: Rated = Rated {
+pub(super) const AIR_MASS_G: Rated = Rated {
     low: 0.01,
     high: 10.0,
     typical: 2.0,
@@ -145,7 +142,7 @@ const AIR_MASS_G: Rated = Rated {
     why: "air in one bag (the shipped nets: 0.4 to 4 g)",
     slips: MASS_G_SLIPS,
 };
-const VALVE_FLOW_DM3_MIN: Rated = Rated {
+pub(super) const VALVE_FLOW_DM3_MIN: Rated = Rated {
     low: 1.0,
     high: 300.0,
     typical: 70.0,
@@ -153,7 +150,7 @@ const VALVE_FLOW_DM3_MIN: Rated = Rated {
     why: "a proportional valve on a bag (the paper's: 30 to 62 dm^3/min)",
     slips: FLOW_SLIPS,
 };
-const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
+pub(super) const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
     low: 0.0,
     high: 5.0,
     typical: 0.05,
@@ -161,7 +158,7 @@ const LEAK_DM3_MIN_PER_KPA: Rated = Rated {
     why: "5 empties a 72 kPa bag faster than the valve fills it",
     slips: &[scaled("cm^3/min per kPa", 1000.0)],
 };
-const RUN_S: Rated = Rated {
+pub(super) const RUN_S: Rated = Rated {
     low: 0.0,
     high: 3600.0,
     typical: 10.0,
@@ -169,7 +166,7 @@ const RUN_S: Rated = Rated {
     why: "simulated time, at most an hour",
     slips: TIME_SLIPS,
 };
-const DT_S: Rated = Rated {
+pub(super) const DT_S: Rated = Rated {
     low: 1e-5,
     high: 0.05,
     typical: 0.002,
@@ -177,7 +174,7 @@ const DT_S: Rated = Rated {
     why: "a physics step the leg's dynamics can take",
     slips: TIME_SLIPS,
 };
-const PERIOD_S: Rated = Rated {
+pub(super) const PERIOD_S: Rated = Rated {
     low: 1e-3,
     high: 1.0,
     typical: 0.05,
@@ -185,7 +182,7 @@ const PERIOD_S: Rated = Rated {
     why: "a control box's sample period (the paper: 0.05 s)",
     slips: TIME_SLIPS,
 };
-const DELAY_S: Rated = Rated {
+pub(super) const DELAY_S: Rated = Rated {
     low: 0.0,
     high: 2.0,
     typical: 0.2,
@@ -193,7 +190,7 @@ const DELAY_S: Rated = Rated {
     why: "a valve's dead time (the paper: 0.2 s)",
     slips: TIME_SLIPS,
 };
-const HUMAN_DELAY_S: Rated = Rated {
+pub(super) const HUMAN_DELAY_S: Rated = Rated {
     low: 0.0,
     high: 0.5,
     typical: 0.1,
@@ -201,7 +198,7 @@ const HUMAN_DELAY_S: Rated = Rated {
     why: "a person's sensorimotor delay (30 to 150 ms)",
     slips: TIME_SLIPS,
 };
-const MOVEMENT_S: Rated = Rated {
+pub(super) const MOVEMENT_S: Rated = Rated {
     low: 0.1,
     high: 60.0,
     typical: 3.0,
@@ -209,7 +206,7 @@ const MOVEMENT_S: Rated = Rated {
     why: "how long one movement lasts",
     slips: TIME_SLIPS,
 };
-const GRAVITY_M_S2: Rated = Rated {
+pub(super) const GRAVITY_M_S2: Rated = Rated {
     low: 0.1,
     high: 30.0,
     typical: 9.81,
@@ -221,7 +218,7 @@ const GRAVITY_M_S2: Rated = Rated {
         scaled("g", 1.0 / 9.81),
     ],
 };
-const RATIO: Rated = Rated {
+pub(super) const RATIO: Rated = Rated {
     low: 0.0,
     high: 2.0,
     typical: 0.8,
@@ -257,11 +254,11 @@ impl Rated {
     }
 
     /// The value refused if outside the range, the field (or flag) named.
-    pub fn check(&self, field: &str, value: f64) -> Result<(), ScenarioError> {
+    pub fn check(&self, field: &str, value: f64) -> Result<(), RangeError> {
         if (self.low..=self.high).contains(&value) {
             return Ok(());
         }
-        Err(ScenarioError::OutOfRange(Box::new(RangeError {
+        Err(RangeError {
             field: field.to_string(),
             value,
             low: self.low,
@@ -269,7 +266,7 @@ impl Rated {
             unit: self.unit,
             why: self.why,
             slip: self.slip(value),
-        })))
+        })
     }
 }
 
@@ -320,112 +317,5 @@ pub fn shown(v: f64) -> String {
         trim(format!("{v:.4}"))
     } else {
         trim(format!("{v:.3e}"))
-    }
-}
-
-impl ScenarioFile {
-    /// Every typed quantity within its range (see the module docs).
-    pub(crate) fn check_ranges(&self) -> Result<(), ScenarioError> {
-        for (field, value, rated) in self.rated_fields() {
-            rated.check(&field, value)?;
-        }
-        Ok(())
-    }
-
-    /// The quantities a user types, with their ranges.
-    fn rated_fields(&self) -> Vec<(String, f64, &'static Rated)> {
-        let w = &self.wearer;
-        let h = &w.human;
-        let mut v: Vec<(String, f64, &'static Rated)> = vec![
-            ("duration_s".into(), self.duration_s.get(), &RUN_S),
-            ("payload_kg".into(), self.payload_kg.get(), &PAYLOAD_KG),
-            ("physics.dt_s".into(), self.physics.dt_s.get(), &DT_S),
-            (
-                "physics.gravity_m_s2".into(),
-                self.physics.gravity_m_s2.get(),
-                &GRAVITY_M_S2,
-            ),
-            (
-                "control.period_s".into(),
-                self.control.period_s.get(),
-                &PERIOD_S,
-            ),
-            ("gas.temp_c".into(), self.gas.temp_c.get(), &TEMP_C),
-            ("gas.p_atm_kpa".into(), self.gas.p_atm_kpa.get(), &P_ATM_KPA),
-            ("wearer.movement_s".into(), w.movement_s.get(), &MOVEMENT_S),
-            (
-                "wearer.reaction_lag_s".into(),
-                w.reaction_lag_s.get(),
-                &DELAY_S,
-            ),
-            (
-                "wearer.human.body_mass_kg".into(),
-                h.body_mass_kg.get(),
-                &BODY_MASS_KG,
-            ),
-            ("wearer.human.height_m".into(), h.height_m.get(), &HEIGHT_M),
-            (
-                "wearer.human.delay_s".into(),
-                h.delay_s.get(),
-                &HUMAN_DELAY_S,
-            ),
-            (
-                "wearer.human.movement_start_s".into(),
-                h.movement_start_s.get(),
-                &RUN_S,
-            ),
-            (
-                "completion.hold_s".into(),
-                self.completion.hold_s.get(),
-                &RUN_S,
-            ),
-        ];
-        for (i, a) in self.actuators.iter().enumerate() {
-            let field = |name: &str| format!("actuators[{i}].{name}");
-            let cap_key = if a.relief_kpa.is_some() {
-                "relief_kpa"
-            } else {
-                "cap_kpa"
-            };
-            v.push((field(cap_key), a.cap_kpa().get(), &CAP_KPA));
-            v.push((field("mass_kg"), a.mass_kg.get(), &WORN_MASS_KG));
-            v.push((
-                field("leak_dm3_min_per_kpa"),
-                a.leak_dm3_min_per_kpa.get(),
-                &LEAK_DM3_MIN_PER_KPA,
-            ));
-            v.push((field("valve.delay_s"), a.valve.delay_s.get(), &DELAY_S));
-            v.push((
-                field("valve.max_flow_dm3_min"),
-                a.valve.max_flow_dm3_min.get(),
-                &VALVE_FLOW_DM3_MIN,
-            ));
-            // The outflow is negative; 0 is a valve that cannot vent.
-            let vent = -a.valve.min_flow_dm3_min.get();
-            if vent != 0.0 {
-                v.push((
-                    field("valve.min_flow_dm3_min (as outflow)"),
-                    vent,
-                    &VALVE_FLOW_DM3_MIN,
-                ));
-            }
-            if let Some(m) = a.initial_mass_g {
-                v.push((field("initial_mass_g"), m.get(), &AIR_MASS_G));
-            }
-            if let CommandSpec::Ramp {
-                start_s,
-                duration_s,
-                ..
-            } = &a.command
-            {
-                v.push((field("command.start_s"), start_s.get(), &RUN_S));
-                v.push((field("command.duration_s"), duration_s.get(), &RUN_S));
-            }
-            if let Some(ControlSpec::TorqueAssist(t)) = &a.control {
-                v.push((field("control.assist_ratio"), t.assist_ratio.get(), &RATIO));
-                v.push((field("control.horizon_s"), t.horizon_s.get(), &DELAY_S));
-            }
-        }
-        v
     }
 }

@@ -17,9 +17,9 @@ use softleg_units::{NonNegative, Positive};
 use super::effort::EffortStats;
 use super::human;
 use crate::ScenarioError;
+use crate::assets::Assets;
 use crate::channel::Channel;
 use crate::file::{Condition, CouplingSource, Device, ScenarioFile, Segments, WearerKind};
-use crate::scenario::Assets;
 
 /// A worn, vented bag: the surrogate's elastic torque at zero gauge pressure, which resists
 /// opening (the Zero-Torque condition).

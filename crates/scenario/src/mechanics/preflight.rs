@@ -15,8 +15,8 @@ use softleg_wearer::Balance;
 use softleg_wearer::strength::{BodyJoint, JointStrength, Subject};
 
 use crate::ScenarioError;
+use crate::assets::Assets;
 use crate::file::{ControlSpec, LoadMode, ScenarioFile, WearerKind};
-use crate::scenario::Assets;
 
 /// One joint's holding torque at the start squat and the person's strength there.
 #[derive(Debug, Clone, PartialEq)]

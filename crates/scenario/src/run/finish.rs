@@ -6,25 +6,15 @@ use std::collections::BTreeMap;
 use softleg_actuator::ActuatorEvent;
 
 use softleg_leg::ThetaMap;
-use softleg_wearer::Movement;
+use softleg_wearer::{Failure, Movement};
 
 use super::Simulation;
 use crate::ScenarioError;
+use crate::condition::ConditionSummary;
 use crate::mechanics::Mechanics;
 use crate::observe::Observer;
-use crate::protocol::{ConditionSummary, Failure};
 use crate::series::Series;
 use crate::summary::{ActuatorSummary, Event, Level, Provenance, Summary};
-
-/// The event of a completed run: the targets reached at `time_s` and held.
-pub(super) fn completion_event(time_s: f64, hold_s: f64) -> Event {
-    Event {
-        time_s,
-        joint: String::new(),
-        level: Level::Info,
-        what: format!("target reached and held for {hold_s} s"),
-    }
-}
 
 /// An actuator's event as a run event.
 fn actuator_event(joint: &str, e: &ActuatorEvent) -> Event {
@@ -297,7 +287,7 @@ impl Simulation<'_> {
             );
         }
         if let Some(t) = completed_at {
-            events.push(completion_event(t, f.completion.hold_s.get()));
+            events.push(Event::completion(t, f.completion.hold_s.get()));
         }
         events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         Summary {

@@ -12,8 +12,6 @@ mod faults;
 mod finish;
 mod setup;
 
-pub(crate) use faults::ChannelFaults;
-
 use std::time::Instant;
 
 use softleg_actuator::{ActuatorSignals, Controller, TorqueSign};
@@ -21,13 +19,14 @@ use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 use softleg_wearer::Adaptation;
 
 use crate::ScenarioError;
+use crate::assets::Assets;
 use crate::channel::Channel;
 use crate::file::{Condition, Device, LoadMode, ScenarioFile};
 use crate::mechanics::{ClosedForm, Mechanics, Multibody};
-use crate::observe::{ActuatorFrame, Frame, Observer, Start};
-use crate::scenario::{Assets, RunOutput, Scenario};
+use crate::observe::{ActuatorFrame, Frame, Observer, Start, Unobserved};
+use crate::scenario::Scenario;
 use crate::series::{self, Series};
-use crate::summary::{Event, Level};
+use crate::summary::{Event, Level, Summary};
 
 /// One trial of a protocol's condition: the person as practice has left them, and the sensor
 /// noise it draws.
@@ -42,6 +41,18 @@ pub struct Trial {
     /// Whether the file's `[[faults]]` strike this trial (a recorded trial with the device
     /// assisting; never a practice trial).
     pub with_faults: bool,
+}
+
+/// What a run produces.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The time series, one row per control period.
+    pub series: Series,
+    /// The summary.
+    pub summary: Summary,
+    /// What a human wearer knows after this trial, for the next trial of the same movement
+    /// (`None` for a wearer that does not learn).
+    pub learned: Option<Adaptation>,
 }
 
 /// One run of a scenario, built and ready: its channels (one per actuator), its mechanics, its
@@ -326,7 +337,7 @@ impl<'a> Simulation<'a> {
         let end_s = ticks as f64 * period;
         if let Some(t) = summary.completed_at_s {
             observer
-                .event(&finish::completion_event(t, f.completion.hold_s.get()))
+                .event(&Event::completion(t, f.completion.hold_s.get()))
                 .map_err(observed(t))?;
         }
         observer.finish(&summary).map_err(observed(end_s))?;
@@ -432,5 +443,23 @@ impl<'a> Simulation<'a> {
             }
         }
         Ok(())
+    }
+}
+
+impl Scenario {
+    /// Runs the scenario once: one trial of its main condition (the device assisting, if it
+    /// has actuators), by a person with no practice. [`Scenario::run_protocol`] runs the
+    /// protocol's conditions, each after its practice.
+    pub fn run(&self) -> Result<RunOutput, ScenarioError> {
+        self.run_observed(&mut Unobserved)
+    }
+
+    /// Runs the scenario with an observer (a recorder) watching.
+    pub fn run_observed<O: Observer + ?Sized>(
+        &self,
+        observer: &mut O,
+    ) -> Result<RunOutput, ScenarioError> {
+        let assets = self.assets()?;
+        Simulation::new(self, &assets)?.run(observer)
     }
 }

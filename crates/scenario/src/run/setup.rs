@@ -16,9 +16,9 @@ use softleg_pneumatics::Thermal;
 use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, g_to_kg, kpa_to_pa, per_kpa_to_per_pa};
 use softleg_units::{BendingDeg, Finite, NonNegative, Positive, Quantity};
 
-use crate::channel::{Channel, ChannelSpec, JointStats, LoopState, Setpoint};
+use crate::assets::Assets;
+use crate::channel::{Channel, ChannelFaults, ChannelSpec, JointStats, LoopState, Setpoint};
 use crate::file::{ActuatorSpec, CommandSpec, ControlSpec, LoadMode, PlantKind, ScenarioFile};
-use crate::scenario::Assets;
 use crate::{ScenarioError, theta_map};
 
 fn invalid(field: String, message: String) -> ScenarioError {
@@ -272,7 +272,7 @@ fn channel(
         state: LoopState::at_rest(start_rad),
         stats: JointStats::default(),
         ticks: Vec::new(),
-        faults: super::faults::ChannelFaults::new(monitor),
+        faults: ChannelFaults::new(monitor),
     })
 }
 
