@@ -17,65 +17,21 @@ use crate::ScenarioError;
 
 mod actuator;
 mod fault;
+mod modes;
 mod ranges;
+mod rated_fields;
 mod validate;
 
 pub use ranges::{CAP_KPA, FieldRange, P_ATM_KPA, PAYLOAD_KG, RangeError, Rated, TEMP_C, shown};
 
 pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 
+pub use modes::{Feedback, LoadMode, PlantKind, Segments};
+
 pub use actuator::{
     ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, DEFAULT_CAP_KPA,
     PidControlSpec, PidSpec, TorqueAssistSpec, ValveSpec,
 };
-
-/// Where the actuator's load comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "kebab-case")]
-pub enum LoadMode {
-    /// The Rapier leg of `assets/leg.urdf`: joint angles and loads from its multibody dynamics.
-    #[default]
-    Multibody,
-    /// The paper's mode: `J theta'' + c theta' + k theta = tau - Load` with its closed-form load
-    /// and inertia functions (Eq. 26-31).
-    ClosedForm,
-}
-
-/// Which angle the PID closes the loop on (the paper's switch).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "kebab-case")]
-pub enum Feedback {
-    /// A: the true angle of the joint.
-    Measured,
-    /// B: the estimator's `Net_C(M_hat, P)`.
-    #[default]
-    Estimated,
-}
-
-/// What plays the actuator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "kebab-case")]
-pub enum PlantKind {
-    /// The paper: Net_A and Net_B are the plant.
-    #[default]
-    Nn,
-    /// The calibrated physical surrogate is the plant; the nets only estimate.
-    Bench,
-}
-
-/// Segment masses of the leg.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Segments {
-    /// The URDF's masses (Winter's anthropometry for the shipped leg).
-    #[default]
-    Urdf,
-    /// Segments at 1e-3 of the payload: the paper's massless-segment assumption.
-    NearMassless,
-}
 
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -333,12 +289,12 @@ impl Default for Gas {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WearerKind {
-    /// The cooperative stand-in for a person (`softleg_leg::wearer::Cooperative`): it balances
+    /// The cooperative stand-in for a person (`softleg_wearer::Cooperative`): it balances
     /// at the hip, follows the coupling on a joint no actuator drives, and steers the actuated
     /// joints toward its intent with the assist PD below.
     #[default]
     Cooperative,
-    /// A person (`softleg_leg::wearer::Human`): torque generators of limited strength at the
+    /// A person (`softleg_wearer::Human`): torque generators of limited strength at the
     /// ankle, knee and hip, a sensorimotor delay, tissue stiffness and damping, and an
     /// internal model that misjudges the payload; it moves along its own intended movement
     /// (`[wearer.human]`).
@@ -410,7 +366,7 @@ pub struct HumanSpec {
 
 /// `[wearer.human.pacing]`: the person slows the movement when a joint nears its strength,
 /// stops when it is over, and gives up when it cannot hold where it stopped (see
-/// `softleg_leg::wearer::Pacing`).
+/// `softleg_wearer::Pacing`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PacingSpec {
@@ -443,7 +399,7 @@ impl Default for PacingSpec {
 }
 
 /// `[wearer.human.learning]`: the two-state model of trial-to-trial adaptation (Smith,
-/// Ghazizadeh & Shadmehr 2006), per trial; see `softleg_leg::wearer::adaptation`.
+/// Ghazizadeh & Shadmehr 2006), per trial; see `softleg_wearer::adaptation`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearningSpec {
@@ -467,7 +423,7 @@ pub struct LearningSpec {
 
 impl Default for LearningSpec {
     fn default() -> Self {
-        let r = softleg_leg::wearer::LearningRates::SMITH_2006;
+        let r = softleg_wearer::LearningRates::SMITH_2006;
         LearningSpec {
             fast_retention: NonNegative::constant(r.fast_retention),
             fast_rate: NonNegative::constant(r.fast_rate),
