@@ -19,7 +19,7 @@ pub struct BenchArgs {
     #[command(subcommand)]
     action: Option<BenchAction>,
 
-    /// Where to write the bench log (CSV; columns in the README).
+    /// Where to write the bench log (CSV; its columns: docs/03-bench.md).
     #[arg(long, value_name = "FILE.csv", required = true)]
     out: Option<PathBuf>,
     /// The session's protocol (TOML: any field of `softleg_bench::BenchConfig`, the rest at

@@ -1,6 +1,6 @@
 //! What `softleg run` prints: the device's table, the person's table per condition in the
 //! order run, the reductions against no-exo, a verdict line, and the warnings (on stderr).
-//! Each table has a legend line, so the output reads without the README.
+//! Each table has a legend line, so the output reads without the guide.
 
 use std::collections::BTreeMap;
 

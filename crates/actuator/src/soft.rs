@@ -550,7 +550,7 @@ mod tests {
 
     #[test]
     fn below_its_zero_torque_mass_only_a_signed_bag_pulls() {
-        // The surrogate's free state at 157.1 deg holds about 2.76 g (README, calibration);
+        // The surrogate's free state at 157.1 deg holds about 2.76 g (docs/03-bench.md, calibration);
         // with a gram less the plant's torque is a pull.
         let theta = 157.1f64.to_radians();
         let mut push = actuator(1.76e-3, TorqueSign::PushOnly);

@@ -12,7 +12,7 @@ use crate::mechanics::EffortStats;
 
 /// The wearer's effort on one joint over one condition's movement (from when the human wearer
 /// starts it; the whole run for the cooperative wearer). Torques are the wearer's own
-/// (muscle plus tissue), in N m; extension and flexion as the README's table of signs defines
+/// (muscle plus tissue), in N m; extension and flexion as docs/06-wearer.md's signs define
 /// them per joint (at the ankle: plantarflexion and dorsiflexion).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct JointEffort {

@@ -274,7 +274,7 @@ pub struct Provenance {
 pub struct Summary {
     /// The run's name.
     pub name: String,
-    /// Whether the targets were reached and held (see the README's definition).
+    /// Whether the targets were reached and held (see docs/06-wearer.md, "Pacing, giving up, and what `completed` means").
     pub completed: bool,
     /// When the held band was entered, s.
     pub completed_at_s: Option<f64>,

@@ -42,7 +42,7 @@ fn practised_assist_helps(plant: PlantKind) {
         );
         // Practice at least halves the naive error at the knee and the ankle, and the practised
         // person tracks within 1 deg of their own No-Exo tracking (the issue asks 0.5: the
-        // two-state learner leaves a quarter of the device's push unlearned; see the README).
+        // two-state learner leaves a quarter of the device's push unlearned; see docs/06-wearer.md).
         assert!(a < n, "{joint}: practised {a:.2} deg against naive {n:.2}");
         assert!(a <= b + 1.0, "{joint}: {a:.2} deg against no-exo {b:.2}");
         // Braking the bag: at most a fifth of the joint's No-Exo peak.

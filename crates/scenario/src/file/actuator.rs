@@ -273,7 +273,7 @@ impl Default for ValveSpec {
 /// values for the joint (ankle 1 and 0.05, knee 2.5 and 0.02).
 ///
 /// The last three fields are readings of the paper's model that its text leaves open (see the
-/// README's "The paper's knee in paper mode"). Their defaults are the physical ones; they are
+/// guide's docs/12-fidelity.md, "The paper's knee in paper mode"). Their defaults are the physical ones; they are
 /// read in closed-form mode only, and the leg (`multibody`) ignores them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]

@@ -184,7 +184,7 @@ pub struct Protocol {
 }
 
 /// The practice before a recorded trial with the human wearer: where the learning curve of the
-/// main job has come within 10 % of its asymptote in tracking (see the README's learning
+/// main job has come within 10 % of its asymptote in tracking (see docs/06-wearer.md's learning
 /// curve).
 pub const DEFAULT_HABITUATION_TRIALS: u32 = 30;
 
@@ -335,7 +335,7 @@ pub struct Wearer {
     pub human: HumanSpec,
 }
 
-/// `[wearer.human]`: the person. See the README's "The human wearer" for the sources.
+/// `[wearer.human]`: the person. See docs/06-wearer.md, "The human wearer", for the sources.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HumanSpec {

@@ -253,8 +253,8 @@ pub(crate) fn monitor_config(
 }
 
 /// The largest bend of the gauge's reading, beyond half what the measured air explains, that a
-/// healthy device may show, kPa: half as much again as the worst of the shipped runs (see the README's fault
-/// section for the figures).
+/// healthy device may show, kPa: half as much again as the worst of the shipped runs (the
+/// figures are in docs/08-faults.md).
 pub(crate) const PRESSURE_JUMP_KPA: f64 = 12.0;
 
 /// How far past the extension stop a healthy estimate may go, deg. Over seeds 0-99 of every
