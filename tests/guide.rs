@@ -278,6 +278,31 @@ fn the_readme_is_at_most_200_lines() {
     assert!(lines <= 200, "README.md has {lines} lines");
 }
 
+/// The README shows the main job's output; the first chapter shows it as `text output`, which
+/// its test checks against the binary: every line the README shows must be one of those.
+#[test]
+fn the_readme_s_output_is_the_first_chapter_s_checked_output() {
+    let (readme, _) = blocks(&read(&repo("README.md")));
+    let (chapter, _) = blocks(&read(&repo("docs/01-first-run.md")));
+    let checked: Vec<&str> = chapter
+        .iter()
+        .filter(|b| b.kind() == "text" && b.has("output"))
+        .flat_map(|b| b.body.lines())
+        .collect();
+    let shown: Vec<&str> = readme
+        .iter()
+        .filter(|b| b.kind() == "text")
+        .flat_map(|b| b.body.lines())
+        .collect();
+    assert!(shown.len() > 10, "{shown:?}");
+    for line in shown {
+        assert!(
+            checked.contains(&line),
+            "README.md shows a line docs/01-first-run.md does not check:\n{line}"
+        );
+    }
+}
+
 #[test]
 fn every_scenario_fragment_parses() {
     let mut parsed = 0;
