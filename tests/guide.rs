@@ -278,6 +278,38 @@ fn the_readme_is_at_most_200_lines() {
     assert!(lines <= 200, "README.md has {lines} lines");
 }
 
+/// The recording's entity table (chapter 10) names every series a run records, as
+/// `ACTUATOR_SERIES` declares it (`plots/JOINT/PATH`; `{a,b}` in the table stands for each).
+#[test]
+fn the_recording_chapter_names_every_recorded_series() {
+    let text = read(&repo("docs/10-recordings.md"));
+    let mut paths: Vec<String> = Vec::new();
+    for row in text.lines().filter(|l| l.starts_with("| `plots/JOINT/")) {
+        let cell = row.split('`').nth(1).unwrap();
+        match (cell.find('{'), cell.find('}')) {
+            (Some(open), Some(close)) => {
+                for choice in cell[open + 1..close].split(',') {
+                    paths.push(format!("{}{choice}{}", &cell[..open], &cell[close + 1..]));
+                }
+            }
+            _ => paths.push(cell.to_string()),
+        }
+    }
+    let mut recorded = 0;
+    for q in softleg_scenario::series::ACTUATOR_SERIES {
+        if let Some(r) = &q.recorded {
+            let path = format!("plots/JOINT/{}", r.path);
+            assert!(
+                paths.contains(&path),
+                "docs/10-recordings.md: the entity table has no row for {path} ({})",
+                q.name
+            );
+            recorded += 1;
+        }
+    }
+    assert!(recorded >= 10, "{recorded}");
+}
+
 /// The README shows the main job's output; the first chapter shows it as `text output`, which
 /// its test checks against the binary: every line the README shows must be one of those.
 #[test]
