@@ -24,6 +24,8 @@
 
 mod common;
 
+use common::markdown::{Block, blocks};
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -53,57 +55,6 @@ fn name(path: &Path) -> String {
         .unwrap_or(path)
         .display()
         .to_string()
-}
-
-/// A fenced code block.
-#[derive(Debug)]
-struct Block {
-    /// The words after the opening fence.
-    info: Vec<String>,
-    body: String,
-    /// The line of the opening fence, from 1.
-    line: usize,
-}
-
-impl Block {
-    fn kind(&self) -> &str {
-        self.info.first().map(String::as_str).unwrap_or("")
-    }
-    fn has(&self, word: &str) -> bool {
-        self.info.iter().skip(1).any(|w| w == word)
-    }
-    fn file(&self) -> Option<&str> {
-        self.info.iter().find_map(|w| w.strip_prefix("file="))
-    }
-}
-
-/// The fenced blocks of a page, and its text outside them.
-fn blocks(text: &str) -> (Vec<Block>, String) {
-    let mut found = Vec::new();
-    let mut prose = String::new();
-    let mut open: Option<Block> = None;
-    for (i, line) in text.lines().enumerate() {
-        match (&mut open, line.strip_prefix("```")) {
-            (None, Some(info)) => {
-                open = Some(Block {
-                    info: info.split_whitespace().map(str::to_string).collect(),
-                    body: String::new(),
-                    line: i + 1,
-                })
-            }
-            (Some(_), Some(rest)) if rest.trim().is_empty() => found.push(open.take().unwrap()),
-            (Some(block), _) => {
-                block.body.push_str(line);
-                block.body.push('\n');
-            }
-            (None, None) => {
-                prose.push_str(line);
-                prose.push('\n');
-            }
-        }
-    }
-    assert!(open.is_none(), "a fenced block is not closed: {open:?}");
-    (found, prose)
 }
 
 /// GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens.

@@ -228,24 +228,13 @@ fn guide_fragments() -> Vec<(String, String)> {
         if p.extension().is_none_or(|x| x != "md") {
             continue;
         }
-        let text = std::fs::read_to_string(&p).unwrap();
-        let mut inside: Option<String> = None;
-        for line in text.lines() {
-            match (&mut inside, line) {
-                (None, "```toml") => inside = Some(String::new()),
-                (Some(body), "```") => {
-                    out.push((
-                        p.display().to_string(),
-                        common::scenario_from_fragment(body),
-                    ));
-                    inside = None;
-                }
-                (Some(body), l) => {
-                    body.push_str(l);
-                    body.push('\n');
-                }
-                (None, _) => {}
-            }
+        let (found, _) = common::markdown::blocks(&std::fs::read_to_string(&p).unwrap());
+        for b in found
+            .iter()
+            .filter(|b| b.kind() == "toml" && b.file().is_none())
+        {
+            let source = format!("{} line {}", p.display(), b.line);
+            out.push((source, common::scenario_from_fragment(&b.body)));
         }
     }
     out

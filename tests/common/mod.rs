@@ -3,6 +3,8 @@
 // Helpers outside #[test] functions: a failed set-up step should fail the test loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used, dead_code)]
 
+pub mod markdown;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
