@@ -19,6 +19,9 @@ impl Leg {
         world.gravity = Vector::new(0.0, 0.0, -(config.gravity_m_s2.get() as f32));
         world.integration_parameters.dt = config.dt_s.get() as f32;
         world.integration_parameters.num_solver_iterations = 1;
+        // No colliders, so nothing for continuous collision detection to sweep: without its
+        // pass the step is the same, bit for bit (the fixtures of `tests/outputs` hold it).
+        world.integration_parameters.max_ccd_substeps = 0;
         let links = insert_bodies(&mut world, &description)?;
         let handles = insert_joints(&mut world, &description, &links, config)?;
         let Some(&(first, _, _)) = handles.first() else {
@@ -44,7 +47,9 @@ impl Leg {
             time_s: 0.0,
             steps: 0,
             torque_buffer: Vec::new(),
+            joint_states: Vec::new(),
         };
+        leg.read_joint_states();
         leg.replace_default_damping(config);
         let mut initial = Vec::with_capacity(config.initial_q.len());
         for (name, q) in &config.initial_q {

@@ -112,6 +112,9 @@ pub struct Leg {
     steps: u64,
     /// The torques of the step being taken (kept to spare an allocation per step).
     torque_buffer: Vec<(JointId, f64)>,
+    /// Every joint's (q rad, qdot rad/s) as Rapier holds them, read once after each step or
+    /// posture: a run asks for them dozens of times a step.
+    joint_states: Vec<(f64, f64)>,
 }
 
 /// Position of `name` among `names`, or an error that lists the names there are.
@@ -155,12 +158,6 @@ impl Leg {
         Leg::new(description, config)
     }
 
-    fn multibody(&self) -> Option<&Multibody> {
-        self.world
-            .multibody_joints
-            .get(self.multibody)
-            .map(|(mb, _)| mb)
-    }
     fn multibody_mut(&mut self) -> Option<&mut Multibody> {
         self.world
             .multibody_joints
@@ -205,17 +202,31 @@ impl Leg {
 
     /// Joint coordinate, rad.
     pub fn q(&self, joint: JointId) -> f64 {
-        let j = &self.joints[joint.0];
-        self.multibody()
-            .and_then(|mb| mb.link(j.link_id))
-            .map_or(0.0, |l| f64::from(l.joint.coords()[3]))
+        self.joint_states[joint.0].0
     }
 
     /// Joint velocity, rad/s.
     pub fn qdot(&self, joint: JointId) -> f64 {
-        let j = &self.joints[joint.0];
-        self.multibody()
-            .map_or(0.0, |mb| f64::from(mb.generalized_velocity()[j.dof]))
+        self.joint_states[joint.0].1
+    }
+
+    /// Reads every joint's coordinate and velocity from the multibody into `joint_states`;
+    /// called wherever the multibody's state changes (its build, a posture, a step).
+    fn read_joint_states(&mut self) {
+        let multibody = self
+            .world
+            .multibody_joints
+            .get(self.multibody)
+            .map(|(mb, _)| mb);
+        self.joint_states.resize(self.joints.len(), (0.0, 0.0));
+        for (state, j) in self.joint_states.iter_mut().zip(&self.joints) {
+            *state = multibody.map_or((0.0, 0.0), |mb| {
+                let q = mb
+                    .link(j.link_id)
+                    .map_or(0.0, |l| f64::from(l.joint.coords()[3]));
+                (q, f64::from(mb.generalized_velocity()[j.dof]))
+            });
+        }
     }
 
     /// Simulated time since the leg was built.
@@ -271,6 +282,7 @@ impl Leg {
                 rb.set_angvel(Vector::ZERO, false);
             }
         }
+        self.read_joint_states();
         Ok(())
     }
 
@@ -300,6 +312,7 @@ impl Leg {
             }
         }
         self.world.step();
+        self.read_joint_states();
         self.time_s += self.dt_s();
         self.steps += 1;
     }
