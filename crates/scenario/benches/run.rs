@@ -41,6 +41,35 @@ fn run(c: &mut Criterion) {
     group.finish();
 }
 
+/// The main job's conditions one by one, as the main job runs them (11 s each) but before
+/// habituation's trials (none): the project's goal is 60 ms per condition.
+fn main_job_conditions(c: &mut Criterion) {
+    let mut group = c.benchmark_group("main_job_condition");
+    group.sample_size(20);
+    for condition in [
+        Condition::NoExo,
+        Condition::ZeroTorque,
+        Condition::AssistNaive,
+        Condition::Assist,
+    ] {
+        let mut scenario = Scenario::shipped("squat_to_stand_45kg").unwrap();
+        scenario
+            .edit(|f| {
+                f.protocol.conditions = vec![condition];
+                f.protocol.habituation_trials = Some(0);
+            })
+            .unwrap();
+        group.bench_function(condition.key(), |b| {
+            b.iter(|| {
+                scenario
+                    .run_protocol(&mut softleg_scenario::Unobserved)
+                    .unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
 /// The main job as shipped: four conditions, each after its 30 practice trials, on two
 /// threads (the goal: 3 s).
 fn main_job(c: &mut Criterion) {
@@ -57,5 +86,5 @@ fn main_job(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, run, main_job);
+criterion_group!(benches, run, main_job_conditions, main_job);
 criterion_main!(benches);
