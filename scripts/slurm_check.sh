@@ -143,6 +143,10 @@ done
     exit 1
 }
 
+# Each shard's own line: its runs and the wall time they took inside the job.
+for log in "$out"/logs/shard_*.log; do
+    echo "$(basename "$log" .log): $(grep -h '; ran ' "$log" || echo 'no summary line')"
+done
 # The same sweep in one process, and the two tables compared without their timing columns.
 "$softleg" sweep "$sweep" --out "$dir/one" >/dev/null
 python3 - "$out/all/results.csv" "$dir/one/results.csv" <<'PY'
