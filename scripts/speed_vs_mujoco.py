@@ -2,7 +2,9 @@
 """softleg beside MuJoCo on the same leg, the same steps and the same torques, in one sitting.
 
 MuJoCo loads assets/leg.urdf itself (45 kg payload as the file has it, no collision shapes, the
-URDF's joint limits). Both engines take 8,000 steps of 2 ms from the same squat posture:
+URDF's joint limits). Both engines take 8,000 steps of 2 ms from the same squat posture; the
+step, count, posture and every step's torques come from softleg's own definition
+(`speed --describe`), so the two sides cannot drift apart:
 
   mujoco_passive   mj_step, no torque (MuJoCo's C loop, `nstep`)
   mujoco_torque    the same with the torque pattern of examples/speed/workloads.rs, through
@@ -18,7 +20,9 @@ Each round runs every workload once, in that order (MuJoCo in this process, soft
 process of the `speed` example, after one untimed warm-up of each); the table gives the median
 and the least time over the rounds, and two ratios to MuJoCo (passive workloads to
 mujoco_passive, the others to mujoco_torque): median over median, and the median of each round's
-own ratio, which a slow spell of a shared machine disturbs less.
+own ratio, which a slow spell of a shared machine disturbs less. Last, a check that both
+engines simulate the same leg: the largest joint-angle difference after 0.1 s, passive and
+driven (before the chain reaches a stop, where MuJoCo's soft limits and Rapier's hard ones part).
 
 Set-up (the peer is not a dependency of the project):
   python3 -m pip install mujoco==4.2.0 numpy
@@ -40,64 +44,66 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-STEPS = 8000
-DT_S = 0.002
-# (joint, rad): the same start posture as START_Q_RAD in examples/speed/workloads.rs.
-START_Q_RAD = [("ankle", 0.35), ("knee", -1.6), ("hip", 1.4)]
 
 
-def torque_pattern_nm(t_s):
-    """The same function as torque_pattern_nm in examples/speed/workloads.rs."""
-    w = 2.0 * math.pi
-    return (
-        -20.0 + 30.0 * math.sin(w * 0.5 * t_s),
-        120.0 + 60.0 * math.sin(w * 0.7 * t_s + 1.0),
-        -40.0 + 40.0 * math.sin(w * 0.3 * t_s + 2.0),
+def describe(binary):
+    """The leg workloads as softleg defines them (examples/speed/workloads.rs): steps, step,
+    start posture, every step's torques, and softleg's angles after a short check."""
+    out = subprocess.run(
+        [binary, "--describe"], check=True, capture_output=True, text=True, cwd=ROOT
     )
+    return json.loads(out.stdout)
 
 
-def mujoco_model(mujoco):
+def mujoco_model(mujoco, work):
     """The URDF with a motor on each joint (gear 1, unlimited), at the runs' step."""
     spec = mujoco.MjSpec.from_file(os.path.join(ROOT, "assets", "leg.urdf"))
-    for name, _ in START_Q_RAD:
+    for name in work["joints"]:
         act = spec.add_actuator()
         act.name = name
         act.target = name
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
     model = spec.compile()
-    model.opt.timestep = DT_S
+    model.opt.timestep = work["dt_s"]
     return model
 
 
-def start(mujoco, model, data):
+def start(mujoco, model, data, work):
     mujoco.mj_resetData(model, data)
-    for name, q in START_Q_RAD:
+    for name, q in work["start_q_rad"].items():
         data.qpos[model.joint(name).qposadr[0]] = q
     mujoco.mj_forward(model, data)
 
 
-def mujoco_workloads():
+def mujoco_workloads(work):
     import numpy as np
     import mujoco
     from mujoco import rollout
 
-    model = mujoco_model(mujoco)
+    steps = work["steps"]
+    model = mujoco_model(mujoco, work)
     data = mujoco.MjData(model)
-    order = [model.actuator(name).id for name, _ in START_Q_RAD]
-    control = np.zeros((1, STEPS, model.nu))
-    for k in range(STEPS):
-        for a, tau in zip(order, torque_pattern_nm(k * DT_S)):
-            control[0, k, a] = tau
+    order = [model.actuator(name).id for name in work["joints"]]
+    control = np.zeros((1, steps, model.nu))
+    control[0][:, order] = np.array(work["torque_nm"])
     state = np.zeros((1, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
-    start(mujoco, model, data)
+    start(mujoco, model, data, work)
     mujoco.mj_getState(model, data, state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
     runner = rollout.Rollout(nthread=None)
 
+    def check(driven):
+        """MuJoCo's joint angles after the check's steps, to set beside softleg's."""
+        start(mujoco, model, data, work)
+        for k in range(work["check_steps"]):
+            data.ctrl[:] = control[0, k] if driven else 0.0
+            mujoco.mj_step(model, data)
+        return [data.qpos[model.joint(name).qposadr[0]] for name in work["joints"]]
+
     def passive():
-        start(mujoco, model, data)
+        start(mujoco, model, data, work)
         data.ctrl[:] = 0.0
         t = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=STEPS)
+        mujoco.mj_step(model, data, nstep=steps)
         return time.perf_counter() - t
 
     def torque():
@@ -105,9 +111,10 @@ def mujoco_workloads():
         runner.rollout(model, data, state, control)
         return time.perf_counter() - t
 
+    checks = {"passive": check(False), "torque": check(True)}
     passive()
     torque()
-    return mujoco.__version__, passive, torque
+    return mujoco.__version__, checks, passive, torque
 
 
 def softleg_round(binary):
@@ -130,8 +137,10 @@ def main():
         sys.exit("--rounds must be at least 1")
     if not os.access(args.speed, os.X_OK):
         sys.exit(f"{args.speed}: not built (cargo build --release --example speed)")
+    work = describe(args.speed)
+    steps = work["steps"]
     try:
-        version, passive, torque = mujoco_workloads()
+        version, checks, passive, torque = mujoco_workloads(work)
     except ImportError as e:
         sys.exit(f"MuJoCo is not installed ({e}): python3 -m pip install mujoco==4.2.0 numpy")
 
@@ -144,7 +153,7 @@ def main():
 
     median = {k: statistics.median(v) for k, v in times.items()}
     print(
-        f"{STEPS} steps of {DT_S * 1e3:g} ms, assets/leg.urdf; {args.rounds} rounds; "
+        f"{steps} steps of {work['dt_s'] * 1e3:g} ms, assets/leg.urdf; {args.rounds} rounds; "
         f"MuJoCo {version}; {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores; {time.strftime('%Y-%m-%d')}"
     )
@@ -163,9 +172,17 @@ def main():
             paired = f"{statistics.median(pairs):.2f}"
         print(
             f"{name:<16} {m * 1e3:>10.2f} {min(times[name]) * 1e3:>8.2f} "
-            f"{m / STEPS * 1e6:>8.2f} {ratio:>9} {paired:>7}"
+            f"{m / steps * 1e6:>8.2f} {ratio:>9} {paired:>7}"
         )
     print("x MuJoCo: median over median; paired: median of the rounds' own ratios")
+    # The same leg? Both engines' joint angles a short time in, before any stop.
+    for case, q_mujoco in checks.items():
+        q_softleg = work["check_q_rad"][case]
+        worst = max(abs(a - b) for a, b in zip(q_mujoco, q_softleg))
+        print(
+            f"after {work['check_steps'] * work['dt_s']:g} s {case}: largest joint-angle "
+            f"difference softleg - MuJoCo {math.degrees(worst):.3f} deg"
+        )
 
 if __name__ == "__main__":
     main()

@@ -7,7 +7,9 @@
 //! ```
 //!
 //! Options: `--rounds N` (timed rounds per workload, after one untimed warm-up; default 5),
-//! `--only NAME[,NAME...]` (a subset of the workloads, by name).
+//! `--only NAME[,NAME...]` (a subset of the workloads, by name), `--describe` (print the leg
+//! workloads' step, count, start posture and every step's torques as one JSON object, and
+//! nothing else: the script gives MuJoCo exactly these).
 
 #[path = "workloads.rs"]
 mod workloads;
@@ -22,12 +24,14 @@ use workloads::{LegAlone, WORKLOADS, one_condition, run_condition};
 struct Options {
     rounds: usize,
     only: Vec<String>,
+    describe: bool,
 }
 
 fn options() -> Result<Options> {
     let mut o = Options {
         rounds: 5,
         only: WORKLOADS.iter().map(|w| w.to_string()).collect(),
+        describe: false,
     };
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
@@ -49,7 +53,10 @@ fn options() -> Result<Options> {
                     );
                 }
             }
-            _ => bail!("unknown argument '{arg}' (options: --rounds N, --only NAME[,NAME...])"),
+            "--describe" => o.describe = true,
+            _ => bail!(
+                "unknown argument '{arg}' (options: --rounds N, --only NAME[,NAME...], --describe)"
+            ),
         }
     }
     Ok(o)
@@ -67,26 +74,73 @@ fn time_rounds(rounds: usize, mut work: impl FnMut() -> Result<()>) -> Result<Ve
         .collect()
 }
 
+/// Steps of the short cross-check of the two engines' physics (0.1 s at 2 ms): long before
+/// the undamped chain's first stop, where both should still agree.
+const CHECK_STEPS: usize = 50;
+
+/// The leg workloads as data, for the peer: `{"steps", "dt_s", "start_q_rad": {joint: rad},
+/// "joints": [...], "torque_nm": [[per joint] per step], "check_steps", "check_q_rad":
+/// {"passive": [...], "torque": [...]}}`, the last softleg's joint angles after `check_steps`.
+fn describe(leg: &mut LegAlone) -> Result<String> {
+    let passive = leg.run_steps(false, CHECK_STEPS)?;
+    let torque = leg.run_steps(true, CHECK_STEPS)?;
+    let start: Vec<String> = workloads::START_Q_RAD
+        .iter()
+        .map(|(j, q)| format!("\"{j}\": {q:?}"))
+        .collect();
+    let joints: Vec<String> = workloads::START_Q_RAD
+        .iter()
+        .map(|(j, _)| format!("\"{j}\""))
+        .collect();
+    let torques: Vec<String> = (0..workloads::STEPS)
+        .map(|k| {
+            let tau = workloads::torque_pattern_nm(k as f64 * workloads::DT_S);
+            format!("[{:?}, {:?}, {:?}]", tau[0], tau[1], tau[2])
+        })
+        .collect();
+    Ok(format!(
+        "{{\"steps\": {}, \"dt_s\": {:?}, \"start_q_rad\": {{{}}}, \"joints\": [{}], \"torque_nm\": [{}], \"check_steps\": {CHECK_STEPS}, \"check_q_rad\": {{\"passive\": {passive:?}, \"torque\": {torque:?}}}}}",
+        workloads::STEPS,
+        workloads::DT_S,
+        start.join(", "),
+        joints.join(", "),
+        torques.join(", ")
+    ))
+}
+
 fn main() -> Result<()> {
     let o = options()?;
     let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/leg.urdf");
     let mut leg = LegAlone::new(&urdf)?;
+    if o.describe {
+        println!("{}", describe(&mut leg)?);
+        return Ok(());
+    }
     let no_exo = one_condition("squat_to_stand_45kg", Condition::NoExo)?;
     let zero_torque = one_condition("squat_to_stand_45kg", Condition::ZeroTorque)?;
     let assist = one_condition("squat_to_stand_45kg", Condition::Assist)?;
     let knee = one_condition("knee_45kg", Condition::Assist)?;
     for name in WORKLOADS.iter().filter(|w| o.only.iter().any(|x| x == *w)) {
+        // The leg workloads' final joint angles, rad, to set beside MuJoCo's.
+        let mut final_q_rad: Option<[f64; 3]> = None;
+        let mut leg_run = |driven| {
+            final_q_rad = Some(leg.run(driven)?);
+            Ok(())
+        };
         let seconds = match *name {
-            "leg_passive" => time_rounds(o.rounds, || leg.run(false).map(drop))?,
-            "leg_torque" => time_rounds(o.rounds, || leg.run(true).map(drop))?,
+            "leg_passive" => time_rounds(o.rounds, || leg_run(false))?,
+            "leg_torque" => time_rounds(o.rounds, || leg_run(true))?,
             "run_no_exo" => time_rounds(o.rounds, || run_condition(&no_exo))?,
             "run_zero_torque" => time_rounds(o.rounds, || run_condition(&zero_torque))?,
             "run_assist" => time_rounds(o.rounds, || run_condition(&assist))?,
             _ => time_rounds(o.rounds, || run_condition(&knee))?,
         };
         let list: Vec<String> = seconds.iter().map(|s| format!("{s:.6}")).collect();
+        let q = final_q_rad.map_or("null".to_string(), |q| {
+            format!("[{}, {}, {}]", q[0], q[1], q[2])
+        });
         println!(
-            "{{\"workload\": \"{name}\", \"steps\": {}, \"seconds\": [{}]}}",
+            "{{\"workload\": \"{name}\", \"steps\": {}, \"seconds\": [{}], \"final_q_rad\": {q}}}",
             workloads::STEPS,
             list.join(", ")
         );

@@ -62,6 +62,11 @@ impl LegAlone {
     /// Back to the start posture, at rest, then [`STEPS`] steps, passive (`driven` false) or
     /// under [`torque_pattern_nm`]. Returns the final joint angles, rad.
     pub fn run(&mut self, driven: bool) -> Result<[f64; 3]> {
+        self.run_steps(driven, STEPS)
+    }
+
+    /// As [`LegAlone::run`], for `steps` steps.
+    pub fn run_steps(&mut self, driven: bool, steps: usize) -> Result<[f64; 3]> {
         let start: Vec<(JointId, f64)> = self
             .joints
             .iter()
@@ -70,7 +75,7 @@ impl LegAlone {
             .collect();
         self.leg.set_posture(&start)?;
         let mut torques = [(JointId(0), 0.0); 3];
-        for k in 0..STEPS {
+        for k in 0..steps {
             if driven {
                 let tau = torque_pattern_nm(k as f64 * DT_S);
                 for ((slot, j), t) in torques.iter_mut().zip(self.joints).zip(tau) {
