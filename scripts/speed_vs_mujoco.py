@@ -184,5 +184,6 @@ def main():
             f"difference softleg - MuJoCo {math.degrees(worst):.3f} deg"
         )
 
+
 if __name__ == "__main__":
     main()

@@ -121,26 +121,17 @@ fn main() -> Result<()> {
     let assist = one_condition("squat_to_stand_45kg", Condition::Assist)?;
     let knee = one_condition("knee_45kg", Condition::Assist)?;
     for name in WORKLOADS.iter().filter(|w| o.only.iter().any(|x| x == *w)) {
-        // The leg workloads' final joint angles, rad, to set beside MuJoCo's.
-        let mut final_q_rad: Option<[f64; 3]> = None;
-        let mut leg_run = |driven| {
-            final_q_rad = Some(leg.run(driven)?);
-            Ok(())
-        };
         let seconds = match *name {
-            "leg_passive" => time_rounds(o.rounds, || leg_run(false))?,
-            "leg_torque" => time_rounds(o.rounds, || leg_run(true))?,
+            "leg_passive" => time_rounds(o.rounds, || leg.run(false).map(drop))?,
+            "leg_torque" => time_rounds(o.rounds, || leg.run(true).map(drop))?,
             "run_no_exo" => time_rounds(o.rounds, || run_condition(&no_exo))?,
             "run_zero_torque" => time_rounds(o.rounds, || run_condition(&zero_torque))?,
             "run_assist" => time_rounds(o.rounds, || run_condition(&assist))?,
             _ => time_rounds(o.rounds, || run_condition(&knee))?,
         };
         let list: Vec<String> = seconds.iter().map(|s| format!("{s:.6}")).collect();
-        let q = final_q_rad.map_or("null".to_string(), |q| {
-            format!("[{}, {}, {}]", q[0], q[1], q[2])
-        });
         println!(
-            "{{\"workload\": \"{name}\", \"steps\": {}, \"seconds\": [{}], \"final_q_rad\": {q}}}",
+            "{{\"workload\": \"{name}\", \"steps\": {}, \"seconds\": [{}]}}",
             workloads::STEPS,
             list.join(", ")
         );
