@@ -58,7 +58,46 @@ impl Report<'_> {
             self.print_reductions(s)?;
             outln!("{}", verdict(s, &self.order()))?;
         }
+        self.print_dead_times(s)?;
         print_faults(s)
+    }
+
+    /// The valve's dead time as each box identified it, for a run whose valve is not the
+    /// paper's fixed 0.2 s or whose predictor identifies or is told it.
+    fn print_dead_times(&self, s: &Summary) -> Result<()> {
+        use softleg_scenario::file::Compensation;
+        let varies = self.scenario.file().actuators.iter().any(|a| {
+            let v = &a.valve;
+            let paper = v.delay_s.get() == 0.2
+                && v.vent_delay_s.is_none()
+                && v.delay_per_kpa_s.is_none()
+                && v.delay_schedule.is_none()
+                && v.lag_s.is_none();
+            !paper
+                || matches!(
+                    a.compensation().0,
+                    Compensation::Identified | Compensation::Known
+                )
+        });
+        if !varies {
+            return Ok(());
+        }
+        for (joint, a) in &s.actuators {
+            let vent = a
+                .identified_vent_delay_s
+                .map_or(String::new(), |v| format!(", venting {v:.3} s"));
+            let rms = a
+                .delay_error_rms_s
+                .map_or("-".to_string(), |e| format!("{:.1} ms", e * 1e3));
+            let settled = a
+                .delay_error_max_settled_s
+                .map_or("-".to_string(), |e| format!("{:.1} ms", e * 1e3));
+            outln!(
+                "valve dead time {joint}: identified {:.3} s{vent} at the end; against the truth {rms} RMS while moving air, at most {settled} from 2 s after each change",
+                a.identified_delay_s
+            )?;
+        }
+        Ok(())
     }
 
     /// The conditions in the order they ran.

@@ -3,8 +3,9 @@
 //!
 //! Each control period, for its actuator:
 //!
-//! 1. **Command.** The posture is projected `horizon_s` ahead (each estimated angle plus the
-//!    horizon times its filtered rate, [`ActuatorSignals::estimate_rate_rad_s`]); the torque
+//! 1. **Command.** The posture is projected over the valve's dead time as the box knows it
+//!    ([`ActuatorSignals::dead_time_s`]: assumed, identified or known; each estimated angle plus
+//!    that time times its filtered rate, [`ActuatorSignals::estimate_rate_rad_s`]); the torque
 //!    command is `assist_ratio` times the gravity load there (one statics evaluation per period,
 //!    shared by every controller), never below zero: a bag only pushes.
 //! 2. **Prediction.** The valve's dead time hides the air already commanded; the mass the bag
@@ -40,8 +41,6 @@ pub struct TorqueAssistConfig {
     pub assist_ratio: f64,
     /// Flow per N m of torque error, m^3/s per N m.
     pub gain_m3_s_per_nm: f64,
-    /// How far ahead the posture and the mass are predicted, s (the valve's dead time).
-    pub horizon_s: f64,
     /// The relief valve's cap, gauge Pa: a command the bag cannot give under it is reported.
     pub relief_gauge_pa: f64,
 }
@@ -201,7 +200,7 @@ impl Controller for TorqueAssist {
 
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
         let a = *ctx.signals(index)?;
-        let posture = projected(ctx.actuators, self.config.horizon_s);
+        let posture = projected(ctx.actuators, a.dead_time_s);
         let load = ctx.gravity_load_nm(&posture)?;
         let command = (self.config.assist_ratio * load[index]).max(0.0);
         let theta = posture[index];

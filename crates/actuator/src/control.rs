@@ -7,7 +7,8 @@
 //! valve saturates it and delivers it after its delay. It owns its state, and may add figures to
 //! the run's summary ([`Controller::summary`]).
 //!
-//! [`PidController`] is the paper's loop: a PID from the angle error to the flow.
+//! [`PidController`] is the paper's loop: a PID from the angle error to the flow, with the
+//! fed-back angle projected over the valve's dead time when compensation is on.
 
 use std::cell::RefCell;
 
@@ -26,8 +27,12 @@ pub struct ActuatorSignals {
     pub estimate: Estimate,
     /// The air already on its way through the valve's delay (commanded, not yet delivered),
     /// as mass at the measured pressure, kg: `estimate.mass_kg + in_flight_kg` is the mass the
-    /// bag will hold once it has arrived.
+    /// bag will hold once it has arrived. Counted under [`ActuatorSignals::dead_time_s`].
     pub in_flight_kg: f64,
+    /// The valve's dead time the controller's predictor uses this period, s: the box's assumed
+    /// one, its identified one or the true one (the scenario's `compensation`), or 0 when
+    /// compensation is off (no prediction, no air counted in flight).
+    pub dead_time_s: f64,
     /// The estimated angle's rate, rad/s: its change over the control period, low-passed
     /// (0.1 s), so a controller can project the posture over the valve's dead time.
     pub estimate_rate_rad_s: f64,
@@ -183,7 +188,10 @@ pub trait Controller {
 }
 
 /// The paper's loop: a [`Pid`] from the angle error (set-point minus fed-back angle) to the
-/// flow, with its output limits narrowed to what the actuator can take.
+/// flow, with its output limits narrowed to what the actuator can take. With a dead time in
+/// its signals ([`ActuatorSignals::dead_time_s`] above zero) the fed-back angle is first
+/// projected over it along the estimate's rate: a phase lead that closes the loop on where the
+/// joint will be when this period's air arrives. With none it is the paper's PID.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PidController {
     pid: Pid,
@@ -210,9 +218,14 @@ impl Controller for PidController {
 
     fn update(&mut self, ctx: &ControlContext, index: usize) -> Result<f64, ActuatorError> {
         let a = ctx.signals(index)?;
+        let feedback_rad = if a.dead_time_s > 0.0 {
+            a.feedback_rad + a.dead_time_s * a.estimate_rate_rad_s
+        } else {
+            a.feedback_rad
+        };
         Ok(self.pid.update_within(
             a.setpoint_rad,
-            a.feedback_rad,
+            feedback_rad,
             ctx.period_s,
             a.flow_min_m3_s,
             a.flow_max_m3_s,
@@ -252,6 +265,7 @@ mod tests {
                 ..Estimate::default()
             },
             in_flight_kg: 0.0,
+            dead_time_s: 0.0,
             estimate_rate_rad_s: 0.0,
             flow_min_m3_s: f64::NEG_INFINITY,
             flow_max_m3_s: f64::INFINITY,
@@ -307,5 +321,14 @@ mod tests {
         assert!((fresh.update(&ctx, 0).unwrap() - 1.05).abs() < 1e-12);
         assert!(controller.update(&ctx, 3).is_err());
         assert_eq!(statics.0.get(), 0, "a PID never asks for the load");
+        // With a dead time of 0.1 s and the angle rising at 1 rad/s, it closes on 0.6 rad:
+        // e = 0.4, u = 2 * 0.4 + 1 * 0.4 * 0.1 = 0.84.
+        let mut a = signals(0.5);
+        a.dead_time_s = 0.1;
+        a.estimate_rate_rad_s = 1.0;
+        let actuators = [a];
+        let ctx = ControlContext::new(0.1, 0.1, &actuators, &statics);
+        let mut leading = PidController::new(gains);
+        assert!((leading.update(&ctx, 0).unwrap() - 0.84).abs() < 1e-12);
     }
 }

@@ -6,7 +6,8 @@
 //! - a [`Controller`] (the paper's: [`PidController`], a [`Pid`] on the angle error, true or
 //!   estimated) turns what it sees each control period ([`ControlContext`]) into a commanded
 //!   volumetric flow;
-//! - [`Valve`] saturates it and delivers it after a transport delay;
+//! - [`Valve`] saturates it and delivers it after a dead time that may vary with the flow's
+//!   direction, the bag's pressure or a schedule ([`DeadTimeModel`]), with an optional lag;
 //! - [`SoftActuator`] integrates its air mass from the delivered flow (Eq. 32), asks its
 //!   [`Plant`] for the pressure and torque at that mass and the joint's bending angle, vents
 //!   through a relief valve above a pressure cap, keeps the air ledger, and returns a push-only
@@ -14,7 +15,8 @@
 //!   closed-form joint;
 //! - [`Estimator`] is the controller's side: it samples the flow and pressure sensors once per
 //!   control period, integrates its own air mass and maps (mass, pressure) to angle and torque
-//!   with Net_C and Net_B.
+//!   with Net_C and Net_B; [`DelayIdentifier`] finds the valve's dead time from the commands
+//!   and the flow meter's readings.
 //!
 //! SI units throughout (kg, Pa, m^3/s, rad, N m); the nets' own units (g, kPa, deg) stay inside
 //! [`Plant`] and [`Estimator`].
@@ -25,6 +27,7 @@ mod command;
 pub mod control;
 mod estimator;
 pub mod fault;
+pub mod identify;
 pub mod monitor;
 mod pid;
 mod plant;
@@ -35,12 +38,13 @@ pub use assist::{TorqueAssist, TorqueAssistConfig};
 pub use command::{Command, WaypointError, Waypoints};
 pub use control::{ActuatorSignals, ControlContext, Controller, PidController, Statics};
 pub use estimator::{Estimate, Estimator, LineInstruments};
+pub use identify::{DelayIdentifier, IdentifierConfig};
 pub use pid::{Pid, PidGains};
 pub use plant::{Plant, PlantModel, Prediction};
 pub use soft::{
     ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops, TorqueSign,
 };
-pub use valve::{Valve, ValveConfig};
+pub use valve::{DeadTimeModel, DeadTimes, FlowDirection, Valve, ValveConfig};
 
 /// Errors of the actuator, its plant, the estimator and the controller: one variant per kind of
 /// failure, with its data and, where there is one, its cause as `source()`.

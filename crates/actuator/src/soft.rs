@@ -282,7 +282,7 @@ impl SoftActuator {
     /// The valve's flow over the step from `time_s`, and a faulty valve's departure from a
     /// healthy one's kept in the account.
     fn delivered_m3_s(&mut self, time_s: f64, dt_s: f64) -> f64 {
-        let flow = self.valve.delivered_m3_s(time_s);
+        let flow = self.valve.delivered_m3_s(time_s, dt_s);
         if self.valve.fault().is_some() {
             self.valve_deviation_m3 += (flow - self.valve.healthy_m3_s(time_s)).abs() * dt_s;
         }
@@ -359,9 +359,11 @@ impl SoftActuator {
         &self.valve
     }
 
-    /// Commands a flow at `time_s` (it arrives after the valve's delay); returns it saturated.
+    /// Commands a flow at `time_s` (it arrives after the valve's dead time, which may depend
+    /// on the pressure of the last step); returns it saturated.
     pub fn command_flow(&mut self, time_s: f64, flow_m3_s: f64) -> f64 {
-        self.valve.command(time_s, flow_m3_s)
+        self.valve
+            .command(time_s, flow_m3_s, self.readout.p_gauge_pa)
     }
 
     /// The gauge pressure (Pa) a sensor on the actuator reads at this bending angle now, and the

@@ -286,7 +286,6 @@ mod torque_assist {
         let config = TorqueAssistConfig {
             assist_ratio: 0.5,
             gain_m3_s_per_nm: 10.0 / 60_000.0,
-            horizon_s: 0.2,
             relief_gauge_pa: 72e3,
         };
         let (a, b) = (shipped("net_a.json"), shipped("net_b.json"));
@@ -298,6 +297,7 @@ mod torque_assist {
                 theta_rad: 60f64.to_radians(),
                 ..Estimate::default()
             },
+            dead_time_s: 0.2,
             flow_min_m3_s: f64::NEG_INFINITY,
             flow_max_m3_s: f64::INFINITY,
             ..ActuatorSignals::default()

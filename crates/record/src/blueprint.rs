@@ -149,7 +149,7 @@ fn plot_properties(range: Option<[f64; 2]>, lines: usize) -> (PlotLegend, Option
 
 /// The first tab's panels: what the joint does and what the bag gives; the second's: the air.
 const MOTION_PANELS: [Panel; 3] = [Panel::Angle, Panel::Torque, Panel::Pressure];
-const AIR_PANELS: [Panel; 2] = [Panel::Mass, Panel::Flow];
+const AIR_PANELS: [Panel; 3] = [Panel::Mass, Panel::Flow, Panel::DeadTime];
 
 /// The joints' plots of `panels`: a column per actuated joint, a plot per panel with recorded
 /// quantities.

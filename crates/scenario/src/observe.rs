@@ -60,6 +60,13 @@ pub struct ActuatorFrame {
     pub load_nm: f64,
     /// The wearer's torque on this joint (multibody), N m.
     pub wearer_torque_nm: f64,
+    /// The valve's true dead time at the last control period, in the last command's
+    /// direction, s.
+    pub dead_time_s: f64,
+    /// The dead time the box identified then, in that direction, s.
+    pub identified_delay_s: f64,
+    /// The identifier's confidence in it (0..1).
+    pub delay_confidence: f64,
 }
 
 /// The state at one instant.

@@ -44,16 +44,19 @@ pub enum Panel {
     Pressure,
     /// Flow, dm^3/min.
     Flow,
+    /// The valve's dead time, s.
+    DeadTime,
 }
 
 impl Panel {
     /// Every panel, top to bottom.
-    pub const ALL: [Panel; 5] = [
+    pub const ALL: [Panel; 6] = [
         Panel::Angle,
         Panel::Mass,
         Panel::Torque,
         Panel::Pressure,
         Panel::Flow,
+        Panel::DeadTime,
     ];
 
     /// The first part of the entity path of its quantities in a recording
@@ -65,6 +68,7 @@ impl Panel {
             Panel::Torque => "torque",
             Panel::Pressure => "pressure",
             Panel::Flow => "flow",
+            Panel::DeadTime => "dead_time",
         }
     }
 
@@ -76,6 +80,7 @@ impl Panel {
             Panel::Torque => "N m",
             Panel::Pressure => "kPa",
             Panel::Flow => "dm3/min",
+            Panel::DeadTime => "s",
         }
     }
 
@@ -87,6 +92,7 @@ impl Panel {
             Panel::Torque => "Torque",
             Panel::Pressure => "Gauge pressure",
             Panel::Flow => "Flow",
+            Panel::DeadTime => "Valve dead time",
         }
     }
 
@@ -98,6 +104,7 @@ impl Panel {
             Panel::Torque => "torque (N m)",
             Panel::Pressure => "pressure (kPa)",
             Panel::Flow => "flow (dm3/min)",
+            Panel::DeadTime => "dead time (s)",
         }
     }
 }
@@ -181,6 +188,9 @@ pub const ACTUATOR_SERIES: &[Quantity] = &[
     Quantity { name: "flow_dm3_min", label: "delivered flow, mean over the control period", unit: "dm3/min", panel: Panel::Flow, read: |a| a.flow_mean_dm3_min, csv: true, recorded: None, figured: None },
     Quantity { name: "load_nm", label: "load torque", unit: "N m", panel: Panel::Torque, read: |a| a.load_nm, csv: true, recorded: rec("torque/load", [214, 39, 40]), figured: None },
     Quantity { name: "wearer_torque_nm", label: "wearer torque", unit: "N m", panel: Panel::Torque, read: |a| a.wearer_torque_nm, csv: false, recorded: rec("torque/wearer", [44, 160, 44]), figured: None },
+    Quantity { name: "dead_time_s", label: "true valve dead time", unit: "s", panel: Panel::DeadTime, read: |a| a.dead_time_s, csv: true, recorded: rec("dead_time/true", BLUE), figured: None },
+    Quantity { name: "identified_delay_s", label: "identified valve dead time", unit: "s", panel: Panel::DeadTime, read: |a| a.identified_delay_s, csv: true, recorded: rec("dead_time/identified", ORANGE), figured: None },
+    Quantity { name: "delay_confidence", label: "confidence in the identified dead time", unit: "1", panel: Panel::DeadTime, read: |a| a.delay_confidence, csv: true, recorded: None, figured: None },
     Quantity { name: "flow_delivered_dm3_min", label: "delivered flow", unit: "dm3/min", panel: Panel::Flow, read: |a| a.flow_delivered_dm3_min, csv: false, recorded: rec("flow/delivered", [23, 190, 207]), figured: None },
 ];
 
@@ -391,6 +401,8 @@ mod tests {
                 "kPa" => "_kpa",
                 "N m" => "_nm",
                 "dm3/min" => "_dm3_min",
+                "s" => "_s",
+                "1" => "_confidence",
                 other => panic!("unit {other} of {} has no suffix rule", q.name),
             };
             assert!(q.name.ends_with(suffix), "{} in {}", q.name, q.unit);
@@ -403,7 +415,9 @@ mod tests {
     #[test]
     fn each_quantity_sits_in_its_panel_everywhere_and_the_figure_draws_only_csv_columns() {
         for q in ACTUATOR_SERIES {
-            assert_eq!(q.unit, q.panel.unit(), "{}", q.name);
+            // A CSV-only figure without a unit (a confidence) sits beside its panel's series.
+            let plotted = q.recorded.is_some() || q.figured.is_some();
+            assert!(q.unit == q.panel.unit() || !plotted, "{}", q.name);
             if let Some(r) = q.recorded {
                 let first = r.path.split('/').next().unwrap_or_default();
                 assert_eq!(first, q.panel.key(), "{} is recorded at {}", q.name, r.path);

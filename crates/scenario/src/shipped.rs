@@ -60,12 +60,18 @@ pub const SCENARIOS: [(&str, &str); 7] = [
 /// The scenario `softleg run` runs when given none.
 pub const DEFAULT_SCENARIO: &str = "squat_to_stand_45kg";
 
-/// Shipped scenarios that the fixtures and the false-alarm check do not run (faults are
-/// their own study): (name, file text).
-pub const MORE_SCENARIOS: [(&str, &str); 1] = [(
-    "faults_squat_45kg",
-    include_str!("../../../scenarios/faults_squat_45kg.toml"),
-)];
+/// Shipped scenarios that the fixtures and the false-alarm check do not run (faults and a
+/// valve whose dead time steps are their own studies, with their own tests): (name, file text).
+pub const MORE_SCENARIOS: [(&str, &str); 2] = [
+    (
+        "faults_squat_45kg",
+        include_str!("../../../scenarios/faults_squat_45kg.toml"),
+    ),
+    (
+        "valve_delay_steps",
+        include_str!("../../../scenarios/valve_delay_steps.toml"),
+    ),
+];
 
 /// A shipped scenario's text by name.
 pub fn scenario(name: &str) -> Option<&'static str> {

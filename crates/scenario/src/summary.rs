@@ -164,6 +164,9 @@ actuator_metrics! {
     /// The same over the wearer's movement (from its start; the whole run without one): the
     /// bag's tracking once it has filled, N m.
     rms_command_minus_torque_movement_nm: Option<f64>, unit = "N m", table = true, |r| r.rms_command_minus_torque_nm(r.movement_start_s);
+    /// RMS of the true angle minus the set-point over the control samples, deg: the angle
+    /// PID's tracking error (with torque assistance, the person's and the bag's together).
+    rms_tracking_error_deg: f64, unit = "deg", table = true, |r| r.rms_tracking_error_deg();
     /// Largest absolute estimate error, deg.
     max_estimate_error_deg: f64, unit = "deg", table = false, |r| r.max_estimate_error_deg();
     /// Work the actuator did on the joint, J.
@@ -203,6 +206,17 @@ actuator_metrics! {
     estimator_outside_box_pct: Option<f64>, unit = "%", table = true, |r| r.estimator_count.outside_box_pct();
     /// Of those, the part outside the hull of the nets' training (mass, pressure), percent.
     estimator_outside_hull_pct: Option<f64>, unit = "%", table = true, |r| r.estimator_count.outside_hull_pct();
+    /// The valve's dead time as the box identified it at the end, s: inflating, or both ways
+    /// with one estimate (`[actuators.identify] per_direction`).
+    identified_delay_s: f64, unit = "s", table = true, |r| r.delay.identified_s;
+    /// Venting's identified dead time at the end, s (`null` with one estimate both ways).
+    identified_vent_delay_s: Option<f64>, unit = "s", table = false, |r| r.delay.identified_vent_s;
+    /// RMS of the identified minus the true dead time over the control periods whose command
+    /// moved air (at least 1 dm^3/min), in the command's direction, s.
+    delay_error_rms_s: Option<f64>, unit = "s", table = true, |r| r.delay.error_rms_s;
+    /// Largest |identified - true| dead time over those periods, from 2 s after the start and
+    /// after each change of the true dead time on, s.
+    delay_error_max_settled_s: Option<f64>, unit = "s", table = true, |r| r.delay.error_max_settled_s;
 }
 
 /// The run's figures in the sweep table (after its `outcome` and `error` columns).

@@ -37,7 +37,8 @@ pub struct SweepFile {
     /// The axes, in order (the first varies slowest). `payload_kg` and `cap_kpa` (the pressure
     /// cap of every actuator, [`CAP_AXIS`]; its older name `pressure_cap_kpa` is still read,
     /// with a warning) are the two main axes; any other key is a dotted path into
-    /// the scenario (`feedback`, `actuators.0.valve.delay_s`, ...).
+    /// the scenario (`feedback`, `actuators.0.valve.delay_s`, ...), `actuators.*.` setting it
+    /// in every actuator.
     pub axes: toml::Table,
     /// The metrics drawn as heat maps over the two main axes.
     #[serde(default = "default_heatmaps")]
@@ -89,6 +90,10 @@ pub fn device_only(axis: &str) -> bool {
             "actuators" | "nets" | "sensors" | "faults" | "safety" | "feedback" | "plant" | "seed"
         )
 }
+
+/// An axis that starts so sets the rest of its path in every actuator of the base scenario
+/// (`actuators.*.valve.delay_s`).
+pub const EVERY_ACTUATOR: &str = "actuators.*.";
 
 /// The axis of every actuator's pressure cap, gauge kPa: the scenario's `cap_kpa` and
 /// `softleg run --cap-kpa`.
@@ -310,6 +315,19 @@ fn apply(
     value: &toml::Value,
     tree: &mut toml::Value,
 ) -> Result<(), String> {
+    if let Some(rest) = axis.strip_prefix(EVERY_ACTUATOR) {
+        let n = base
+            .get("actuators")
+            .and_then(toml::Value::as_array)
+            .map_or(0, Vec::len);
+        if n == 0 {
+            return Err("the base scenario has no actuators for 'actuators.*'".into());
+        }
+        for i in 0..n {
+            apply(base, &format!("actuators.{i}.{rest}"), value, tree)?;
+        }
+        return Ok(());
+    }
     upgrade_gain_keys(axis, tree);
     if axis == CAP_AXIS {
         let n = base

@@ -125,7 +125,7 @@ impl FaultMonitor {
     /// Residuals 1 and 2: the flow meter against the commands.
     pub(super) fn flow_residual(&mut self, s: &MonitorSample) -> Option<Detection> {
         let c = self.config;
-        let expected = self.expected_m3_s(s.time_s - c.period_s, s.time_s, c.delay_s)?;
+        let expected = self.judged_m3_s(s.time_s, s.flow_m3_s)?;
         let (expected_dm3_s, read_dm3_s) = (m3_to_dm3(expected), m3_to_dm3(s.flow_m3_s));
         // The relief valve may have vented through the meter during the period if the
         // pressure, at either end of it or where its rise was heading, came near the cap.

@@ -87,6 +87,9 @@ pub struct FaultMonitor {
     /// When to guess the kind of a flow detection.
     classify_at_s: Option<f64>,
     peaks: MonitorPeaks,
+    /// With a box that identifies its valve's dead time: the range of dead times any of which
+    /// explains a flow reading, s.
+    delay_band_s: Option<[f64; 2]>,
 }
 
 impl FaultMonitor {
@@ -111,7 +114,16 @@ impl FaultMonitor {
                 angle_past_stop_deg: f64::NEG_INFINITY,
                 ..MonitorPeaks::default()
             },
+            delay_band_s: None,
         }
+    }
+
+    /// Judges the flow meter under any dead time in `lo_s..=hi_s`, the one that explains a
+    /// reading best (a box that identifies its dead time online: a dead time that moves within
+    /// the band is the identifier's to follow, not a fault). A flow no dead time in the band
+    /// explains (a stuck or shut valve, a meter gone wrong) is still found.
+    pub fn follow_dead_time(&mut self, lo_s: f64, hi_s: f64) {
+        self.delay_band_s = Some([lo_s.min(hi_s), hi_s.max(lo_s)]);
     }
 
     /// Its configuration.
@@ -132,7 +144,10 @@ impl FaultMonitor {
     /// The box issued this (saturated) flow command at `time_s`.
     pub fn note_command(&mut self, time_s: f64, flow_m3_s: f64) {
         self.commands.push_back((time_s, flow_m3_s));
-        let keep_s = self.config.delay_s + (HISTORY as f64 + 2.0) * self.config.period_s;
+        let longest_s = self
+            .delay_band_s
+            .map_or(self.config.delay_s, |[_, hi]| hi.max(self.config.delay_s));
+        let keep_s = longest_s + (HISTORY as f64 + 2.0) * self.config.period_s;
         while self.commands.len() > 2 && self.commands[1].0 < time_s - keep_s {
             self.commands.pop_front();
         }
@@ -142,12 +157,14 @@ impl FaultMonitor {
     /// knows it restarted.
     pub fn restart(&mut self, time_s: f64) {
         let (config, detection, peaks) = (self.config, self.detection.take(), self.peaks);
+        let band = self.delay_band_s;
         let (classify_at_s, rise_s, flow) = (
             self.classify_at_s,
             self.rise_s,
             std::mem::take(&mut self.flow),
         );
         *self = FaultMonitor::new(config);
+        self.delay_band_s = band;
         // A detection made before the restart keeps its evidence and its pending guess.
         self.detection = detection;
         self.peaks = peaks;
@@ -155,6 +172,20 @@ impl FaultMonitor {
             (self.classify_at_s, self.rise_s, self.flow) = (classify_at_s, rise_s, flow);
         }
         self.restarted_at_s = Some(time_s);
+    }
+
+    /// The mean flow (m^3/s) the commands deliver over the period that ends at `to_s` as the
+    /// monitor judges it: under the known dead time, or, following a band, under the dead time
+    /// in it (every 5 ms) that comes nearest `read_m3_s`.
+    fn judged_m3_s(&self, to_s: f64, read_m3_s: f64) -> Option<f64> {
+        let from_s = to_s - self.config.period_s;
+        let Some([lo, hi]) = self.delay_band_s else {
+            return self.expected_m3_s(from_s, to_s, self.config.delay_s);
+        };
+        let steps = ((hi - lo) / 0.005).ceil().max(0.0) as usize;
+        (0..=steps)
+            .filter_map(|k| self.expected_m3_s(from_s, to_s, (lo + k as f64 * 0.005).min(hi)))
+            .min_by(|a, b| (a - read_m3_s).abs().total_cmp(&(b - read_m3_s).abs()))
     }
 
     /// The mean flow (m^3/s) the issued commands deliver over `from_s..to_s` under the dead
@@ -220,7 +251,7 @@ mod tests {
         let valve = ValveConfig::default();
         MonitorConfig {
             period_s: PERIOD_S,
-            delay_s: valve.delay_s.get(),
+            delay_s: valve.dead_time.inflate_s.get(),
             max_inflow_m3_s: valve.max_flow_m3_s.get(),
             max_outflow_m3_s: valve.min_flow_m3_s.get(),
             relief_gauge_pa: 72_000.0,
@@ -260,7 +291,7 @@ mod tests {
             if let Some(from) = previous {
                 let steps = (PERIOD_S / DT_S).round() as usize;
                 let mean: f64 = (0..steps)
-                    .map(|s| valve.delivered_m3_s(from + s as f64 * DT_S))
+                    .map(|s| valve.delivered_m3_s(from + s as f64 * DT_S, DT_S))
                     .sum::<f64>()
                     / steps as f64;
                 let healthy = m3_to_dm3(mean) + 0.005 * rng.normal();
@@ -275,7 +306,7 @@ mod tests {
                 found = found.or(d);
             }
             let command = 0.4e-3 + 0.4e-3 * (1.3 * t).sin() + 0.3e-3 * (7.1 * t + 2.0).cos();
-            let issued = valve.command(t, command);
+            let issued = valve.command(t, command, 30_000.0);
             monitor.note_command(t, issued);
             previous = Some(t);
         }

@@ -8,9 +8,11 @@ use softleg_leg::{JointId, ThetaMap};
 
 use crate::file::CouplingSource;
 
+mod delay;
 pub(crate) mod faults;
 mod record;
 
+pub(crate) use delay::{DelayFigures, ValveTiming};
 pub(crate) use faults::ChannelFaults;
 pub(crate) use record::{ActuatorRecord, JointStats, Tick};
 
@@ -120,6 +122,8 @@ pub(crate) struct Channel {
     pub ticks: Vec<Tick>,
     /// Its injected faults, the control box's monitor, and the account of both.
     pub faults: ChannelFaults,
+    /// The valve's dead-time schedule, the box's identification of it, and its account.
+    pub timing: ValveTiming,
 }
 
 impl Channel {
@@ -144,6 +148,7 @@ impl Channel {
             events: self.actuator.events(),
             end_mass_kg: self.actuator.mass_kg(),
             controller: self.controller.summary(),
+            delay: self.timing.figures(),
             plant_count: self.actuator.out_of_box(),
             estimator_count: self.estimator.out_of_box(),
             sensors: self

@@ -63,6 +63,8 @@ pub(crate) struct Tick {
     pub torque_nm: f64,
     /// The controller's torque command after this sample, N m (NaN for one without).
     pub command_nm: f64,
+    /// The set-point of this sample (the command the loop tracks), rad.
+    pub setpoint_rad: f64,
 }
 
 /// An actuator's run, as its summary figures are computed from it.
@@ -79,6 +81,8 @@ pub(crate) struct ActuatorRecord<'a> {
     pub events: &'a [ActuatorEvent],
     pub end_mass_kg: f64,
     pub controller: Vec<(String, f64)>,
+    /// The identification of the valve's dead time.
+    pub delay: super::DelayFigures,
     /// The plant's guarded net evaluations (none for the surrogate).
     pub plant_count: OutOfBoxCount,
     /// The estimator's (Net_C and Net_B, each sample).
@@ -98,7 +102,19 @@ impl ActuatorRecord<'_> {
             p_pa: 0.0,
             torque_nm: 0.0,
             command_nm: f64::NAN,
+            setpoint_rad: self.start_rad,
         })
+    }
+
+    /// RMS of the true angle minus the set-point over the control samples, deg: how well the
+    /// loop (the angle PID; with torque assistance, the person and the bag) tracks its command.
+    pub fn rms_tracking_error_deg(&self) -> f64 {
+        let sum: f64 = self
+            .ticks
+            .iter()
+            .map(|t| (t.theta_rad - t.setpoint_rad).to_degrees().powi(2))
+            .sum();
+        (sum / self.ticks.len().max(1) as f64).sqrt()
     }
 
     /// RMS of the controller's torque command minus the bag's true torque over the control

@@ -31,6 +31,9 @@ pub struct ActuatorSpec {
     /// The valve.
     #[serde(default)]
     pub valve: ValveSpec,
+    /// The identification of the valve's dead time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identify: Option<IdentifySpec>,
     /// The bag's pressure cap (its relief valve), gauge kPa, 2 to 100 (default 72, the top of
     /// the nets' confidence range). The same name as a sweep's cap axis and `softleg run
     /// --cap-kpa`.
@@ -129,8 +132,12 @@ pub struct TorqueAssistSpec {
     pub assist_ratio: NonNegative,
     /// Flow per N m of torque error, dm^3/min per N m.
     pub gain_dm3_min_per_nm: NonNegative,
-    /// How far ahead the posture and the bag's mass are predicted, s (the valve's dead time).
+    /// How far ahead the posture and the bag's mass are predicted under `compensation =
+    /// "fixed"`, s: the dead time the box assumes.
     pub horizon_s: NonNegative,
+    /// What the predictor takes for the dead time; default `fixed`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<Compensation>,
 }
 
 impl Default for TorqueAssistSpec {
@@ -139,6 +146,7 @@ impl Default for TorqueAssistSpec {
             assist_ratio: NonNegative::constant(0.8),
             gain_dm3_min_per_nm: NonNegative::constant(10.0),
             horizon_s: NonNegative::constant(0.2),
+            compensation: None,
         }
     }
 }
@@ -160,6 +168,13 @@ pub struct PidControlSpec {
     /// The gains in multibody mode, if given (a gain left out of it takes [`PidSpec`]'s
     /// default, as in the older `pid_multibody`); default: the ones above.
     pub multibody: Option<PidSpec>,
+    /// The dead time the fed-back angle is projected over; default `off` (the paper's PID).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<Compensation>,
+    /// The dead time the box assumes (`compensation = "fixed"`, and the identifier's prior),
+    /// s; default: the valve's `delay_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon_s: Option<NonNegative>,
 }
 
 impl Default for PidControlSpec {
@@ -177,6 +192,8 @@ impl PidControlSpec {
             kd_dm3_min_s_per_deg: gains.kd_dm3_min_s_per_deg,
             derivative_filter_s: gains.derivative_filter_s,
             multibody: multibody.cloned(),
+            compensation: None,
+            horizon_s: None,
         }
     }
 
@@ -207,6 +224,21 @@ impl ActuatorSpec {
     pub fn set_cap_kpa(&mut self, cap: Positive) {
         self.cap_kpa = Some(cap);
         self.relief_kpa = None;
+    }
+
+    /// What the controller's predictor takes for the valve's dead time, and the dead time the
+    /// box assumes (`fixed`), s.
+    pub fn compensation(&self) -> (Compensation, f64) {
+        match self.control() {
+            ControlSpec::TorqueAssist(t) => (
+                t.compensation.unwrap_or(Compensation::Fixed),
+                t.horizon_s.get(),
+            ),
+            ControlSpec::Pid(p) => (
+                p.compensation.unwrap_or(Compensation::Off),
+                p.horizon_s.unwrap_or(self.valve.delay_s).get(),
+            ),
+        }
     }
 
     /// The controller, whichever form the file gave it in.
@@ -246,12 +278,30 @@ impl Default for PidSpec {
     }
 }
 
-/// `[actuators.valve]`.
+/// `[actuators.valve]`. The dead time of a command is `delay_s` inflating (`vent_delay_s`
+/// venting) plus `delay_per_kpa_s` times the bag's gauge pressure, with the base stepped by
+/// `delay_schedule`; `lag_s` adds a first-order lag after it. The defaults are the paper's
+/// valve: a fixed 0.2 s and no lag.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ValveSpec {
-    /// Transport delay, s (the paper: 0.2).
+    /// Dead time inflating (and venting, unless `vent_delay_s`), at zero gauge pressure, s
+    /// (the paper: 0.2).
     pub delay_s: NonNegative,
+    /// Dead time venting, s; default: `delay_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vent_delay_s: Option<NonNegative>,
+    /// Change of the dead time per kPa of the bag's gauge pressure, s/kPa (signed); default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delay_per_kpa_s: Option<Finite>,
+    /// `[[time_s, delay_s], ...]`: from each time on, the inflating dead time's base is this
+    /// (venting keeps its difference); times rising from 0. Unknown to the controller.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delay_schedule: Option<Vec<[NonNegative; 2]>>,
+    /// Time constant of a first-order lag on the delivered flow, after the dead time, s;
+    /// default 0 (none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lag_s: Option<NonNegative>,
     /// Largest inflow, dm^3/min.
     pub max_flow_dm3_min: Positive,
     /// Largest outflow, dm^3/min (negative).
@@ -262,8 +312,61 @@ impl Default for ValveSpec {
     fn default() -> Self {
         ValveSpec {
             delay_s: NonNegative::constant(0.2),
+            vent_delay_s: None,
+            delay_per_kpa_s: None,
+            delay_schedule: None,
+            lag_s: None,
             max_flow_dm3_min: Positive::constant(70.0),
             min_flow_dm3_min: NonPositive::constant(-70.0),
+        }
+    }
+}
+
+/// What a controller's predictor takes for the valve's dead time (`compensation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Compensation {
+    /// No prediction: no posture projected, no air counted in flight (the angle PID's
+    /// default, the paper's loop).
+    Off,
+    /// The box's assumed dead time: the torque-assist's `horizon_s` (its default), the
+    /// valve's `delay_s` for the PID.
+    Fixed,
+    /// The dead time the box identifies online ([`IdentifySpec`]).
+    Identified,
+    /// The valve's true dead time now, told to the box: the reference a compensation is judged
+    /// against, not something a real box has.
+    Known,
+}
+
+/// `[actuators.identify]`: the online identification of the valve's dead time, which every run
+/// does (it only watches unless `compensation = "identified"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdentifySpec {
+    /// Forgetting time constant of the evidence, s.
+    pub window_s: Positive,
+    /// The longest dead time considered, s.
+    pub max_delay_s: Positive,
+    /// One estimate per flow direction (inflating, venting).
+    pub per_direction: bool,
+    /// The confidence an estimate needs to be taken, 0..1.
+    pub min_confidence: NonNegative,
+    /// Leave out of the evidence the periods whose command was at the valve's limit (a real
+    /// valve's flow there depends on its supply); default false: the simulated valve delivers
+    /// its limit exactly, and a loop that chatters between its limits would starve the
+    /// identifier.
+    pub mask_saturated: bool,
+}
+
+impl Default for IdentifySpec {
+    fn default() -> Self {
+        IdentifySpec {
+            window_s: Positive::constant(0.5),
+            max_delay_s: Positive::constant(0.6),
+            per_direction: false,
+            min_confidence: NonNegative::constant(0.5),
+            mask_saturated: false,
         }
     }
 }

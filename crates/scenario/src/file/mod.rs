@@ -29,8 +29,8 @@ pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 pub use modes::{Feedback, LoadMode, PlantKind, Segments};
 
 pub use actuator::{
-    ActuatorSpec, ClosedFormSpec, CommandSpec, ControlSpec, CouplingSource, DEFAULT_CAP_KPA,
-    PidControlSpec, PidSpec, TorqueAssistSpec, ValveSpec,
+    ActuatorSpec, ClosedFormSpec, CommandSpec, Compensation, ControlSpec, CouplingSource,
+    DEFAULT_CAP_KPA, IdentifySpec, PidControlSpec, PidSpec, TorqueAssistSpec, ValveSpec,
 };
 
 /// A whole scenario file.

@@ -89,6 +89,7 @@ impl ScenarioFile {
                 &LEAK_DM3_MIN_PER_KPA,
             ));
             v.push((field("valve.delay_s"), a.valve.delay_s.get(), &DELAY_S));
+            v.extend(timing_fields(a, &field));
             v.push((
                 field("valve.max_flow_dm3_min"),
                 a.valve.max_flow_dm3_min.get(),
@@ -122,4 +123,34 @@ impl ScenarioFile {
         }
         v
     }
+}
+
+/// The valve's dead-time fields of actuator `a` beyond `delay_s`, its identifier's and a PID's
+/// assumed dead time, with their ranges.
+fn timing_fields(
+    a: &super::ActuatorSpec,
+    field: &dyn Fn(&str) -> String,
+) -> Vec<(String, f64, &'static Rated)> {
+    let mut v = Vec::new();
+    if let Some(d) = a.valve.vent_delay_s {
+        v.push((field("valve.vent_delay_s"), d.get(), &DELAY_S));
+    }
+    if let Some(d) = a.valve.lag_s {
+        v.push((field("valve.lag_s"), d.get(), &DELAY_S));
+    }
+    for (k, [time_s, delay_s]) in a.valve.delay_schedule.iter().flatten().enumerate() {
+        let name = format!("valve.delay_schedule[{k}]");
+        v.push((field(&format!("{name} time")), time_s.get(), &RUN_S));
+        v.push((field(&format!("{name} delay")), delay_s.get(), &DELAY_S));
+    }
+    if let Some(i) = &a.identify {
+        v.push((field("identify.window_s"), i.window_s.get(), &DELAY_S));
+        v.push((field("identify.max_delay_s"), i.max_delay_s.get(), &DELAY_S));
+    }
+    if let Some(ControlSpec::Pid(p)) = &a.control
+        && let Some(h) = p.horizon_s
+    {
+        v.push((field("control.horizon_s"), h.get(), &DELAY_S));
+    }
+    v
 }

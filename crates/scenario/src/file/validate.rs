@@ -50,6 +50,7 @@ impl ScenarioFile {
             }
             check_control_given_once(a, &field)?;
             check_closed_form(a, &field)?;
+            check_delay_schedule(a, &field)?;
         }
         self.check_learning()?;
         self.check_faults()?;
@@ -373,6 +374,46 @@ fn check_closed_form(
 }
 
 /// The controller given once: the `control` table, or the older `pid`/`pid_multibody` keys.
+/// A dead-time schedule's times rise strictly; an identifier's confidence is at most 1.
+fn check_delay_schedule(
+    a: &ActuatorSpec,
+    field: &dyn Fn(&str) -> String,
+) -> Result<(), ScenarioError> {
+    if let Some(i) = &a.identify
+        && i.min_confidence.get() > 1.0
+    {
+        return bad(
+            field("identify.min_confidence"),
+            format!(
+                "{} is above 1, the most a confidence can be",
+                i.min_confidence.get()
+            ),
+        );
+    }
+    let Some(schedule) = &a.valve.delay_schedule else {
+        return Ok(());
+    };
+    if schedule.is_empty() {
+        return bad(
+            field("valve.delay_schedule"),
+            "an empty schedule: give [[time_s, delay_s], ...] or leave it out".into(),
+        );
+    }
+    for (k, pair) in schedule.windows(2).enumerate() {
+        if pair[1][0].get() <= pair[0][0].get() {
+            return bad(
+                field(&format!("valve.delay_schedule[{}]", k + 1)),
+                format!(
+                    "time {} s is not after the one before ({} s): the times must rise",
+                    pair[1][0].get(),
+                    pair[0][0].get()
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
 fn check_control_given_once(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,

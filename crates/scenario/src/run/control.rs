@@ -1,6 +1,6 @@
 //! One control period: every actuator's sensors and estimate first, then every controller.
 
-use softleg_actuator::{ActuatorSignals, ControlContext, Estimate};
+use softleg_actuator::{ActuatorSignals, ControlContext, DeadTimes, Estimate};
 use softleg_units::convert::kg_to_g;
 
 use super::Simulation;
@@ -51,6 +51,9 @@ impl Simulation<'_> {
         if self.faulted {
             self.faults_due(t)?;
         }
+        for ch in &mut self.channels {
+            ch.timing.apply_due(t, ch.actuator.valve_mut());
+        }
         let leads = Leads::at(t, &self.channels);
         let mut signals = std::mem::take(&mut self.signals);
         for (i, s) in signals.iter_mut().enumerate() {
@@ -70,6 +73,7 @@ impl Simulation<'_> {
                 ch.state.setpoint_rad = s.setpoint_rad;
                 let issued = ch.actuator.command_flow(t, u);
                 ch.faults.monitor.note_command(t, issued);
+                ch.timing.note_command(issued, ch.actuator.valve());
                 continue;
             }
             let u = ch
@@ -116,6 +120,7 @@ impl Simulation<'_> {
             };
             let issued = ch.actuator.command_flow(t, u);
             ch.faults.monitor.note_command(t, issued);
+            ch.timing.note_command(issued, ch.actuator.valve());
         }
         self.signals = signals;
         Ok(())
@@ -131,6 +136,7 @@ impl Simulation<'_> {
             if ch.faults.off_until_s.is_some() && !ch.faults.is_off(t) {
                 ch.faults.off_until_s = None;
                 ch.estimator.restart();
+                ch.timing.restart();
                 ch.controller = super::setup::fresh_controller(f, self.assets, i)?;
                 ch.state = crate::channel::LoopState::at_rest(ch.spec.start_rad);
                 ch.faults.monitor.restart(t);
@@ -163,8 +169,10 @@ impl Simulation<'_> {
                 })?;
         let flow_mean = ch.actuator.take_mean_flow_m3_s();
         ch.state.mean_flow_m3_s = flow_mean;
+        let p_before = ch.estimator.last().map(|e| e.p_gauge_pa);
         let est = estimate(ch, t, flow_mean, p_true)?;
         let period_s = self.scenario.file.control.period_s.get();
+        let believed = identify(ch, t, &est, p_before, p_true);
         watch(
             ch,
             &mut self.events,
@@ -194,8 +202,10 @@ impl Simulation<'_> {
         ch.state.feedback_rad = measured;
         ch.state
             .note_estimate(est.theta_rad, period_s, RATE_FILTER_S);
-        let limits = DataLimits::of(ch, &est, t, period_s)?;
+        let to_controller = ch.timing.for_controller(believed);
+        let limits = DataLimits::of(ch, &est, (t, period_s), (believed, to_controller))?;
         let (in_flight_kg, at_top) = (limits.in_flight_kg, limits.at_top());
+        let told_kg = limits.told_kg;
         if at_top && !ch.state.at_mass_limit {
             self.events.push(Event {
                 time_s: t,
@@ -225,12 +235,14 @@ impl Simulation<'_> {
             p_pa: p_true,
             torque_nm: tau_true.max(0.0),
             command_nm: f64::NAN,
+            setpoint_rad: setpoint,
         });
         Ok(ActuatorSignals {
             setpoint_rad: setpoint,
             feedback_rad: measured,
             estimate: est,
-            in_flight_kg,
+            in_flight_kg: told_kg,
+            dead_time_s: to_controller.of(ch.actuator.valve().last_direction()),
             estimate_rate_rad_s: ch.state.estimate_rate_rad_s,
             flow_min_m3_s: if ch.actuator.is_empty() || limits.at_floor {
                 0.0
@@ -246,6 +258,33 @@ impl Simulation<'_> {
             },
         })
     }
+}
+
+/// How far under the cap the measured pressure must stay, at both ends of a period, for the
+/// flow meter's mean over it to show the valve alone (the relief valve vents through the
+/// meter), Pa.
+const RELIEF_MARGIN_PA: f64 = 2000.0;
+
+/// Channel `ch`'s dead-time identification at `t`: the period's flow reading into the
+/// identifier (unless the box is off, or the reading cannot show the valve: the relief valve
+/// near, judged from the measured pressure now and `p_before`, the bag at its top or empty),
+/// its account against the truth, and what the box now believes the dead times are.
+fn identify(
+    ch: &mut Channel,
+    t: f64,
+    est: &Estimate,
+    p_before: Option<f64>,
+    p_true: f64,
+) -> DeadTimes {
+    if !ch.faults.is_off(t) {
+        let cap = ch.actuator.config().relief_gauge_pa.get();
+        let p_high = est.p_gauge_pa.max(p_before.unwrap_or(est.p_gauge_pa));
+        let usable =
+            p_high < cap - RELIEF_MARGIN_PA && !ch.actuator.is_full() && !ch.actuator.is_empty();
+        ch.timing.observe(est.flow_m3_s, usable);
+    }
+    ch.timing.account(t, ch.actuator.valve(), p_true);
+    ch.timing.believed(ch.actuator.valve(), p_true)
 }
 
 /// Channel `ch`'s estimate at `t` from the period's mean flow and the pressure now; while its
@@ -330,8 +369,11 @@ const RATE_FILTER_S: f64 = 0.1;
 /// The limits the nets' data puts on the valve at one control sample: what the estimator has
 /// seen is all it can be trusted on.
 struct DataLimits {
-    /// The air on its way through the valve's delay, as mass at the measured pressure, kg.
+    /// The air on its way through the valve's delay as the box counts it, as mass at the
+    /// measured pressure, kg.
     in_flight_kg: f64,
+    /// The same as the controller is told it (none with compensation off), kg.
+    told_kg: f64,
     /// The largest inflow that keeps the estimate under the nets' top, m^3/s.
     top_flow_m3_s: f64,
     /// The valve's largest inflow, m^3/s.
@@ -354,8 +396,8 @@ impl DataLimits {
     fn of(
         ch: &Channel,
         est: &Estimate,
-        t: f64,
-        period_s: f64,
+        (t, period_s): (f64, f64),
+        (believed, to_controller): (DeadTimes, DeadTimes),
     ) -> Result<DataLimits, ScenarioError> {
         let estimate_error = |source| ScenarioError::Actuator {
             time_s: t,
@@ -375,12 +417,19 @@ impl DataLimits {
             .instruments()
             .map_or(0.0, |line| line.flow.spec().gain_bound.get());
         let per_m3 = densest * (1.0 + gain_bound);
-        let in_flight_m3 = ch.actuator.valve().in_flight_m3(t);
+        let valve = ch.actuator.valve();
+        let in_flight_m3 = valve.in_flight_m3(t, believed);
         let room_kg = ch.spec.mass_limit_kg - est.mass_kg - in_flight_m3.max(0.0) * per_m3;
+        let told_m3 = if to_controller == believed {
+            in_flight_m3
+        } else {
+            valve.in_flight_m3(t, to_controller)
+        };
         Ok(DataLimits {
             in_flight_kg: in_flight_m3 * here,
+            told_kg: told_m3 * here,
             top_flow_m3_s: (room_kg / (per_m3 * period_s)).max(0.0),
-            valve_max_m3_s: ch.actuator.valve().config().max_flow_m3_s.get(),
+            valve_max_m3_s: valve.config().max_flow_m3_s.get(),
             at_floor: est.p_gauge_pa < ch.spec.pressure_floor_pa,
         })
     }

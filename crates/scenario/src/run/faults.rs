@@ -211,7 +211,7 @@ pub(crate) fn monitor_config(
     };
     let config = MonitorConfig {
         period_s: f.control.period_s.get(),
-        delay_s: ch_valve.delay_s.get(),
+        delay_s: ch_valve.dead_time.inflate_s.get(),
         max_inflow_m3_s: ch_valve.max_flow_m3_s.get(),
         max_outflow_m3_s: ch_valve.min_flow_m3_s.get(),
         relief_gauge_pa,

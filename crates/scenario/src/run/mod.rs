@@ -396,6 +396,9 @@ impl<'a> Simulation<'a> {
                 flow_delivered_dm3_min: m3_s_to_dm3_min(ch.actuator.readout().flow_m3_s),
                 load_nm: self.mechanics.load_nm(i, ch),
                 wearer_torque_nm: self.mechanics.wearer_torque_nm(ch),
+                dead_time_s: ch.timing.last().0,
+                identified_delay_s: ch.timing.last().1,
+                delay_confidence: ch.timing.confidence(ch.actuator.valve()),
             };
         }
         self.mechanics.wearer_only_torques(wearer);

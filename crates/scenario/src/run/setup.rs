@@ -4,9 +4,9 @@
 use std::sync::Arc;
 
 use softleg_actuator::{
-    Command, Controller, Estimator, PidController, PidGains, Plant, PlantModel, Prediction,
-    SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig, TorqueSign,
-    ValveConfig,
+    Command, Controller, DeadTimeModel, Estimator, PidController, PidGains, Plant, PlantModel,
+    Prediction, SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig,
+    TorqueSign, ValveConfig,
 };
 use softleg_bench::sensors::{Gains, LineSensors};
 use softleg_bench::{Actuator, GasConditions};
@@ -17,7 +17,9 @@ use softleg_units::convert::{deg_to_rad, dm3_min_to_m3_s, g_to_kg, kpa_to_pa, pe
 use softleg_units::{BendingDeg, Finite, NonNegative, Positive, Quantity};
 
 use crate::assets::Assets;
-use crate::channel::{Channel, ChannelFaults, ChannelSpec, JointStats, LoopState, Setpoint};
+use crate::channel::{
+    Channel, ChannelFaults, ChannelSpec, JointStats, LoopState, Setpoint, ValveTiming,
+};
 use crate::file::{ActuatorSpec, CommandSpec, ControlSpec, LoadMode, PlantKind, ScenarioFile};
 use crate::{ScenarioError, theta_map};
 
@@ -209,20 +211,7 @@ fn channel(
         shared.prediction,
     )
     .map_err(refused(field("joint")))?;
-    let initial_mass_kg = match a.initial_mass_g {
-        Some(m) => to_si(&field("initial_mass_g"), m, g_to_kg)?,
-        None => plant
-            .free_mass_kg(start_rad)
-            .map_err(refused(field("initial_mass_g")))
-            .and_then(|m| {
-                Positive::new(m).map_err(|e| {
-                    invalid(
-                        field("initial_mass_g"),
-                        format!("the plant's free mass at the start angle {e}"),
-                    )
-                })
-            })?,
-    };
+    let initial_mass_kg = initial_mass_kg(a, &plant, start_rad, &field)?;
     let actuator = actuator(f, assets, a, (map, range), plant, initial_mass_kg, &field)?;
     let estimator = estimator(
         assets,
@@ -233,8 +222,9 @@ fn channel(
     let controller = controller(f.load, a, assets, shared.gas, &field)?;
     let mass_limit_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
     let pressure_floor_pa = kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA);
-    let monitor = super::faults::monitor_config(
+    let (timing, faults) = timing_and_faults(
         f,
+        a,
         (&actuator, &estimator),
         (mass_limit_kg, pressure_floor_pa, range[1]),
         start_rad,
@@ -272,8 +262,57 @@ fn channel(
         state: LoopState::at_rest(start_rad),
         stats: JointStats::default(),
         ticks: Vec::new(),
-        faults: ChannelFaults::new(monitor),
+        faults,
+        timing,
     })
+}
+
+/// The air mass actuator `a` starts with: the file's, or the plant's free state at the start
+/// angle.
+fn initial_mass_kg(
+    a: &ActuatorSpec,
+    plant: &Plant,
+    start_rad: f64,
+    field: &dyn Fn(&str) -> String,
+) -> Result<Positive, ScenarioError> {
+    match a.initial_mass_g {
+        Some(m) => to_si(&field("initial_mass_g"), m, g_to_kg),
+        None => plant
+            .free_mass_kg(start_rad)
+            .map_err(refused(field("initial_mass_g")))
+            .and_then(|m| {
+                Positive::new(m).map_err(|e| {
+                    invalid(
+                        field("initial_mass_g"),
+                        format!("the plant's free mass at the start angle {e}"),
+                    )
+                })
+            }),
+    }
+}
+
+/// The valve timing of actuator `a` (its schedule and the box's identifier) and its faults'
+/// account with the box's monitor, which knows the dead time the box assumes, not the valve's
+/// true one, and follows the identified one where the box identifies it.
+fn timing_and_faults(
+    f: &ScenarioFile,
+    a: &ActuatorSpec,
+    (actuator, estimator): (&SoftActuator, &Estimator),
+    limits: (f64, f64, f64),
+    start_rad: f64,
+) -> (ValveTiming, ChannelFaults) {
+    // The flow meter's noise on a period's mean, m^3/s (dm^3/s in its spec).
+    let noise_m3_s = estimator
+        .instruments()
+        .map_or(0.0, |line| line.flow.spec().noise_sd.get() * 1e-3);
+    let timing = ValveTiming::new(a, f.control.period_s.get(), noise_m3_s);
+    let mut monitor = super::faults::monitor_config(f, (actuator, estimator), limits, start_rad);
+    monitor.0.delay_s = timing.assumed_s();
+    let mut faults = ChannelFaults::new(monitor);
+    if let Some([lo, hi]) = timing.monitor_band_s() {
+        faults.monitor.follow_dead_time(lo, hi);
+    }
+    (timing, faults)
 }
 
 /// The sensorless estimator of one actuator, starting from `initial_mass_kg`, its sensors'
@@ -442,7 +481,12 @@ fn actuator(
         },
         stops,
         valve: ValveConfig {
-            delay_s: a.valve.delay_s,
+            dead_time: DeadTimeModel {
+                inflate_s: a.valve.delay_s,
+                vent_s: a.valve.vent_delay_s,
+                per_kpa_s: a.valve.delay_per_kpa_s.map_or(0.0, |x| x.get()),
+            },
+            lag_s: a.valve.lag_s.unwrap_or(NonNegative::ZERO),
             max_flow_m3_s: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
             min_flow_m3_s: flow_si(&field("valve.min_flow_dm3_min"), a.valve.min_flow_dm3_min)?,
         },
@@ -477,7 +521,6 @@ fn controller(
                 TorqueAssistConfig {
                     assist_ratio: spec.assist_ratio.get(),
                     gain_m3_s_per_nm: dm3_min_to_m3_s(spec.gain_dm3_min_per_nm.get()),
-                    horizon_s: spec.horizon_s.get(),
                     relief_gauge_pa: kpa_to_pa(a.cap_kpa().get()),
                 },
                 Arc::clone(&assets.net_a.net),
