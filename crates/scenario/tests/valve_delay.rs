@@ -69,10 +69,7 @@ fn on_the_papers_valve_the_identifier_only_watches_and_the_known_dead_time_is_th
         f.protocol.conditions = vec![Condition::Assist];
         f.protocol.habituation_trials = Some(0);
         for a in &mut f.actuators {
-            a.identify = Some(softleg_scenario::file::IdentifySpec {
-                window_s: softleg_units::Positive::constant(0.3),
-                ..Default::default()
-            });
+            a.identify.window_s = softleg_units::Positive::constant(0.3);
         }
     });
     let known = run("squat_to_stand_45kg", |f| {

@@ -58,7 +58,7 @@ impl ValveTiming {
     /// `noise_m3_s`.
     pub fn new(a: &ActuatorSpec, period_s: f64, noise_m3_s: f64) -> ValveTiming {
         let (compensation, assumed_s) = a.compensation();
-        let spec = a.identify.clone().unwrap_or_default();
+        let spec = a.identify.clone();
         let identifier = DelayIdentifier::new(IdentifierConfig {
             period_s,
             max_delay_s: spec.max_delay_s.get(),

@@ -32,8 +32,8 @@ pub struct ActuatorSpec {
     #[serde(default)]
     pub valve: ValveSpec,
     /// The identification of the valve's dead time.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub identify: Option<IdentifySpec>,
+    #[serde(default)]
+    pub identify: IdentifySpec,
     /// The bag's pressure cap (its relief valve), gauge kPa, 2 to 100 (default 72, the top of
     /// the nets' confidence range). The same name as a sweep's cap axis and `softleg run
     /// --cap-kpa`.

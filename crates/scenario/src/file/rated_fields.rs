@@ -143,10 +143,9 @@ fn timing_fields(
         v.push((field(&format!("{name} time")), time_s.get(), &RUN_S));
         v.push((field(&format!("{name} delay")), delay_s.get(), &DELAY_S));
     }
-    if let Some(i) = &a.identify {
-        v.push((field("identify.window_s"), i.window_s.get(), &DELAY_S));
-        v.push((field("identify.max_delay_s"), i.max_delay_s.get(), &DELAY_S));
-    }
+    let i = &a.identify;
+    v.push((field("identify.window_s"), i.window_s.get(), &DELAY_S));
+    v.push((field("identify.max_delay_s"), i.max_delay_s.get(), &DELAY_S));
     if let Some(ControlSpec::Pid(p)) = &a.control
         && let Some(h) = p.horizon_s
     {

@@ -373,21 +373,16 @@ fn check_closed_form(
     Ok(())
 }
 
-/// The controller given once: the `control` table, or the older `pid`/`pid_multibody` keys.
 /// A dead-time schedule's times rise strictly; an identifier's confidence is at most 1.
 fn check_delay_schedule(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,
 ) -> Result<(), ScenarioError> {
-    if let Some(i) = &a.identify
-        && i.min_confidence.get() > 1.0
-    {
+    let confidence = a.identify.min_confidence.get();
+    if confidence > 1.0 {
         return bad(
             field("identify.min_confidence"),
-            format!(
-                "{} is above 1, the most a confidence can be",
-                i.min_confidence.get()
-            ),
+            format!("{confidence} is above 1, the most a confidence can be"),
         );
     }
     let Some(schedule) = &a.valve.delay_schedule else {
@@ -414,6 +409,7 @@ fn check_delay_schedule(
     Ok(())
 }
 
+/// The controller given once: the `control` table, or the older `pid`/`pid_multibody` keys.
 fn check_control_given_once(
     a: &ActuatorSpec,
     field: &dyn Fn(&str) -> String,
