@@ -63,6 +63,13 @@ impl ThetaMap {
         offset_rad: std::f64::consts::FRAC_PI_2,
         sign: -1.0,
     };
+    /// The hip actuator of `assets/leg.urdf`: the interior angle between trunk and thigh,
+    /// `gamma = 180 deg - q` (the hip's coordinate grows as it flexes, so the bag's opening
+    /// torque extends it).
+    pub const HIP: ThetaMap = ThetaMap {
+        offset_rad: std::f64::consts::PI,
+        sign: -1.0,
+    };
 
     /// Bending angle at this joint coordinate.
     pub fn theta(&self, q_rad: f64) -> f64 {

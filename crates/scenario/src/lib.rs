@@ -46,7 +46,7 @@ pub use run::{RunOutput, Simulation, Trial};
 pub use scenario::{NEAR_STRENGTH, Scenario};
 pub use series::{Series, SeriesError};
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
-pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary};
+pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary, SupplySummary};
 
 use softleg_leg::ThetaMap;
 
@@ -65,6 +65,7 @@ pub fn theta_map(joint: &str) -> Option<ThetaMap> {
     match joint {
         "knee" => Some(ThetaMap::KNEE),
         "ankle" => Some(ThetaMap::ANKLE),
+        "hip" => Some(ThetaMap::HIP),
         _ => None,
     }
 }

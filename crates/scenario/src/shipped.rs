@@ -62,7 +62,7 @@ pub const DEFAULT_SCENARIO: &str = "squat_to_stand_45kg";
 
 /// Shipped scenarios that the fixtures and the false-alarm check do not run (faults and a
 /// valve whose dead time steps are their own studies, with their own tests): (name, file text).
-pub const MORE_SCENARIOS: [(&str, &str); 2] = [
+pub const MORE_SCENARIOS: [(&str, &str); 3] = [
     (
         "faults_squat_45kg",
         include_str!("../../../scenarios/faults_squat_45kg.toml"),
@@ -70,6 +70,10 @@ pub const MORE_SCENARIOS: [(&str, &str); 2] = [
     (
         "valve_delay_steps",
         include_str!("../../../scenarios/valve_delay_steps.toml"),
+    ),
+    (
+        "squat_to_stand_hip_45kg",
+        include_str!("../../../scenarios/squat_to_stand_hip_45kg.toml"),
     ),
 ];
 

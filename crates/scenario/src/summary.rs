@@ -341,6 +341,32 @@ pub struct Summary {
     /// fault monitor came to its thresholds (absent for a run without the device).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety: Option<SafetyReport>,
+    /// The air supply every valve drew on: its peak and the air it gave (absent for a run
+    /// without the device).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supply: Option<SupplySummary>,
+}
+
+/// What the device's one air supply did over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SupplySummary {
+    /// The largest inflow the valves were commanded together in one control period, dm^3/min
+    /// (volume at the bags' pressure, the valves' unit), after the supply's limit.
+    pub peak_flow_dm3_min: f64,
+    /// How long the valves together asked for more than the supply's limit, s.
+    pub limited_s: f64,
+    /// The air every valve brought in, g (the sum of the actuators' `air_supplied_g`).
+    pub air_supplied_g: f64,
+    /// The same as standard litres: at 0 degC and 101.325 kPa (DIN 1343), where air weighs
+    /// 1.294 g per litre (the gas module's molar mass and gas constant).
+    pub air_supplied_sl: f64,
+}
+
+/// Air's density at 0 degC and 101.325 kPa, g per litre: `p M / (R T)` with the gas module's
+/// constants.
+pub fn standard_air_g_per_l() -> f64 {
+    use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL, GAS_CONSTANT_J_PER_MOL_K};
+    101_325.0 * AIR_MOLAR_MASS_KG_PER_MOL / (GAS_CONSTANT_J_PER_MOL_K * 273.15)
 }
 
 /// One actuator's fault: what was injected (the simulation's side) and what the control box

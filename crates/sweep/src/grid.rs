@@ -80,14 +80,22 @@ pub struct Baseline {
 }
 
 /// Whether an axis changes only the device, so that the no-exo run does not depend on it: the
-/// relief cap, anything under `actuators`, `nets`, `sensors`, `faults` or `safety`, the
+/// relief cap, anything under `actuators`, `nets`, `sensors`, `faults`, `safety` or `supply`, the
 /// feedback, the plant and the sensors' seed (no device is worn in no-exo).
 pub fn device_only(axis: &str) -> bool {
     let head = axis.split('.').next().unwrap_or(axis);
     axis == CAP_AXIS
         || matches!(
             head,
-            "actuators" | "nets" | "sensors" | "faults" | "safety" | "feedback" | "plant" | "seed"
+            "actuators"
+                | "nets"
+                | "sensors"
+                | "faults"
+                | "safety"
+                | "supply"
+                | "feedback"
+                | "plant"
+                | "seed"
         )
 }
 

@@ -20,6 +20,7 @@ mod fault;
 mod modes;
 mod ranges;
 mod rated_fields;
+mod supply;
 mod validate;
 
 pub use ranges::{CAP_KPA, FieldRange, P_ATM_KPA, PAYLOAD_KG, RangeError, Rated, TEMP_C, shown};
@@ -27,6 +28,8 @@ pub use ranges::{CAP_KPA, FieldRange, P_ATM_KPA, PAYLOAD_KG, RangeError, Rated, 
 pub use fault::{FaultKind, FaultSpec, Phase, Response, Safety};
 
 pub use modes::{Feedback, LoadMode, PlantKind, Segments};
+
+pub use supply::{Supply, SupplyRule};
 
 pub use actuator::{
     ActuatorSpec, ClosedFormSpec, CommandSpec, Compensation, ControlSpec, CouplingSource,
@@ -95,6 +98,9 @@ pub struct ScenarioFile {
     /// What the control box does when it finds a fault (`[safety]`).
     #[serde(default)]
     pub safety: Safety,
+    /// The air supply every valve draws on (`[supply]`; default: no shared limit).
+    #[serde(default)]
+    pub supply: Supply,
 }
 
 /// One condition of the exoskeleton field's protocol: the same intended movement without the

@@ -46,7 +46,7 @@ fn vented_bags(f: &ScenarioFile, leg: &Leg) -> Result<Vec<VentedBag>, ScenarioEr
         let map = crate::theta_map(&a.joint).ok_or_else(|| ScenarioError::Invalid {
             field: format!("actuators[{i}].joint"),
             message: format!(
-                "no actuator mount on joint '{}' (there are: knee, ankle)",
+                "no actuator mount on joint '{}' (there are: knee, ankle, hip)",
                 a.joint
             ),
         })?;
@@ -101,6 +101,24 @@ fn worn_description(
             })?;
     }
     Ok(worn)
+}
+
+/// How far a hip bag's start angle may be from where the person's balance puts the hip, deg.
+pub(crate) const HIP_START_TOLERANCE_DEG: f64 = 2.0;
+
+/// A hip bag starts where the person's balance puts the hip (the hip is not posed from the
+/// file): its `start_deg`, which sets its start mass and its estimator's, must say so.
+fn check_hip_start(i: usize, ch: &Channel, balanced_rad: f64) -> Result<(), ScenarioError> {
+    let (given, balanced) = (ch.spec.start_rad.to_degrees(), balanced_rad.to_degrees());
+    if (given - balanced).abs() <= HIP_START_TOLERANCE_DEG {
+        return Ok(());
+    }
+    Err(ScenarioError::Invalid {
+        field: format!("actuators[{i}].start_deg"),
+        message: format!(
+            "{given:.1} deg, but the person's balance puts the hip at {balanced:.1} deg in the start squat with this payload (give it within {HIP_START_TOLERANCE_DEG} deg)"
+        ),
+    })
 }
 
 /// The leg, its wearer, and the buffers of one step.
@@ -238,8 +256,12 @@ impl Multibody {
         let balance = Balance::for_leg(&leg)?;
         let hip_q = balance.hip_target(&leg).q_rad;
         leg.set_posture(&[(balance.hip, hip_q)])?;
-        for ch in channels.iter_mut() {
-            ch.spec.joint_id = Some(leg.joint(&ch.spec.joint)?);
+        for (i, ch) in channels.iter_mut().enumerate() {
+            let id = leg.joint(&ch.spec.joint)?;
+            ch.spec.joint_id = Some(id);
+            if id == balance.hip {
+                check_hip_start(i, ch, ch.spec.map.theta(hip_q))?;
+            }
         }
         let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
         let w = &f.wearer;
@@ -456,9 +478,10 @@ impl Statics for Multibody {
         let Some(leg) = probe.as_mut() else {
             return Ok(());
         };
-        let (knee, ankle) = (
+        let (knee, ankle, hip) = (
             leg.joint("knee").map_err(config_error)?,
             leg.joint("ankle").map_err(config_error)?,
+            leg.joint("hip").map_err(config_error)?,
         );
         let find = |j: JointId| {
             self.actuated_maps
@@ -467,18 +490,26 @@ impl Statics for Multibody {
                 .find(|((id, _), _)| *id == j)
                 .map(|((_, map), theta)| map.q(*theta))
         };
-        let knee_q = match (find(knee), find(ankle)) {
-            (Some(q), _) => q,
-            (None, Some(ankle_q)) => Coupling::KneeFollowsAnkle.follower_q(ankle_q),
-            (None, None) => m.leg.q(knee),
+        let hip_given = find(hip);
+        let knee_q = match (find(knee), find(ankle), hip_given) {
+            (Some(q), _, _) => q,
+            (None, Some(ankle_q), _) => Coupling::KneeFollowsAnkle.follower_q(ankle_q),
+            // A hip bag alone: the knee (and the ankle through the coupling) where balance
+            // would put the hip at the estimated hip angle.
+            (None, None, Some(hip_q)) => knee_for_hip_q(leg, hip_q).map_err(config_error)?,
+            (None, None, None) => m.leg.q(knee),
         };
         let ankle_q = find(ankle).unwrap_or_else(|| Coupling::AnkleFollowsKnee.follower_q(knee_q));
         leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])
             .map_err(config_error)?;
-        let balance = Balance::for_leg(leg).map_err(config_error)?;
-        let hip_q = balance.hip_target(leg).q_rad;
-        leg.set_posture(&[(balance.hip, hip_q)])
-            .map_err(config_error)?;
+        let hip_q = match hip_given {
+            Some(q) => q,
+            None => {
+                let balance = Balance::for_leg(leg).map_err(config_error)?;
+                balance.hip_target(leg).q_rad
+            }
+        };
+        leg.set_posture(&[(hip, hip_q)]).map_err(config_error)?;
         for (((id, map), _), load) in self
             .actuated_maps
             .iter()
@@ -488,5 +519,78 @@ impl Statics for Multibody {
             *load = map.sign * -leg.gravity_torque_nm(*id);
         }
         Ok(())
+    }
+}
+
+/// The knee coordinate (rad) at which the balance rule puts the hip at `hip_q` (the ankle
+/// following the knee through the paper's coupling), by bisection over the knee's range: a
+/// hip bag's controller knows only its own estimated angle, and the squat's posture follows
+/// from it. Deeper knee flexion asks for more hip flexion (the rule moves the hip one way as the
+/// knee bends); outside the range the nearer end is taken. Leaves `leg` at that knee and ankle.
+fn knee_for_hip_q(leg: &mut Leg, hip_q: f64) -> Result<f64, LegError> {
+    let knee = leg.joint("knee")?;
+    let ankle = leg.joint("ankle")?;
+    let [lo, hi] = leg.limits(knee).unwrap_or([-2.4, 0.0]);
+    let balance = Balance::for_leg(leg)?;
+    let hip_at = |leg: &mut Leg, knee_q: f64| -> Result<f64, LegError> {
+        let ankle_q = Coupling::AnkleFollowsKnee.follower_q(knee_q);
+        leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])?;
+        Ok(balance.hip_target(leg).q_rad)
+    };
+    // The knee's coordinate falls as it flexes; the hip's grows.
+    let (mut flexed, mut straight) = (lo, hi);
+    let (hip_flexed, hip_straight) = (hip_at(leg, flexed)?, hip_at(leg, straight)?);
+    let knee_q = if hip_q >= hip_flexed {
+        flexed
+    } else if hip_q <= hip_straight {
+        straight
+    } else {
+        for _ in 0..40 {
+            let mid = 0.5 * (flexed + straight);
+            if hip_at(leg, mid)? > hip_q {
+                flexed = mid;
+            } else {
+                straight = mid;
+            }
+        }
+        0.5 * (flexed + straight)
+    };
+    let ankle_q = Coupling::AnkleFollowsKnee.follower_q(knee_q);
+    leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])?;
+    Ok(knee_q)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn the_knee_found_for_a_hip_angle_is_the_one_balance_puts_the_hip_there_for() {
+        let description =
+            softleg_leg::description::parse_urdf(crate::shipped::LEG_URDF, "leg.urdf").unwrap();
+        let config = LegConfig {
+            payload_kg: Positive::new(45.0).ok(),
+            ..LegConfig::default()
+        };
+        let mut leg = Leg::new(description, &config).unwrap();
+        let (knee, ankle) = (leg.joint("knee").unwrap(), leg.joint("ankle").unwrap());
+        let balance = Balance::for_leg(&leg).unwrap();
+        // From deep (alpha 50 deg) to nearly straight (170 deg): put the knee there, read where
+        // balance puts the hip, and ask for the knee back from that hip angle alone.
+        for alpha_deg in [50.0_f64, 80.0, 110.0, 140.0, 170.0] {
+            let knee_q = ThetaMap::KNEE.q(alpha_deg.to_radians());
+            let ankle_q = Coupling::AnkleFollowsKnee.follower_q(knee_q);
+            leg.set_posture(&[(knee, knee_q), (ankle, ankle_q)])
+                .unwrap();
+            let hip_q = balance.hip_target(&leg).q_rad;
+            let found = knee_for_hip_q(&mut leg, hip_q).unwrap();
+            assert!(
+                (found - knee_q).abs() < 1e-6,
+                "alpha {alpha_deg} deg: hip {:.2} deg gives knee {:.4} rad, not {knee_q:.4}",
+                hip_q.to_degrees(),
+                found
+            );
+        }
     }
 }

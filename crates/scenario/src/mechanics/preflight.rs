@@ -196,7 +196,7 @@ pub(crate) fn short_reaches(
         let theta = angle_deg.to_radians();
         let field = format!("actuators[{index}].cap_kpa");
         let capped_kg = model
-            .mass_at_pressure_kg(theta, kpa_to_pa(a.cap_kpa().get()), top_kg)
+            .mass_at_pressure_kg(theta, kpa_to_pa(f.supply.bag_cap_kpa(a).get()), top_kg)
             .map_err(|e| setup_error(&field, e))?;
         let reach_nm = model
             .evaluate(capped_kg.min(top_kg), theta, &mut OutOfBoxCount::default())

@@ -56,6 +56,8 @@ impl Simulation<'_> {
         }
         let leads = Leads::at(t, &self.channels);
         let mut signals = std::mem::take(&mut self.signals);
+        let mut flows = std::mem::take(&mut self.flows_m3_s);
+        flows.fill(0.0);
         for (i, s) in signals.iter_mut().enumerate() {
             *s = self.sense(i, t, &leads)?;
         }
@@ -71,9 +73,7 @@ impl Simulation<'_> {
             if let Some(u) = ch.faults.response_flow_m3_s(t, &safety, s, max_outflow) {
                 ch.state.torque_command_nm = f64::NAN;
                 ch.state.setpoint_rad = s.setpoint_rad;
-                let issued = ch.actuator.command_flow(t, u);
-                ch.faults.monitor.note_command(t, issued);
-                ch.timing.note_command(issued, ch.actuator.valve());
+                flows[i] = u;
                 continue;
             }
             let u = ch
@@ -118,11 +118,31 @@ impl Simulation<'_> {
                 ) => leads.intent[*leader].map_or(s.setpoint_rad, |a| coupling.follower_rad(a)),
                 (Setpoint::Own(_), None) => s.setpoint_rad,
             };
-            let issued = ch.actuator.command_flow(t, u);
+            flows[i] = u;
+        }
+        // The valves draw on one supply: it shares what it can pass, then they are commanded.
+        let mut valve_max = std::mem::take(&mut self.valve_max_m3_s);
+        valve_max.clear();
+        valve_max.extend(
+            self.channels
+                .iter()
+                .map(|ch| ch.actuator.valve().config().max_flow_m3_s.get()),
+        );
+        self.supply.share(&mut flows, &valve_max, period);
+        for (i, ch) in self.channels.iter_mut().enumerate() {
+            if ch.faults.is_off(t) {
+                flows[i] = 0.0;
+                continue;
+            }
+            let issued = ch.actuator.command_flow(t, flows[i]);
             ch.faults.monitor.note_command(t, issued);
             ch.timing.note_command(issued, ch.actuator.valve());
+            flows[i] = issued;
         }
+        self.supply.note_issued(&flows);
+        self.valve_max_m3_s = valve_max;
         self.signals = signals;
+        self.flows_m3_s = flows;
         Ok(())
     }
 

@@ -314,11 +314,30 @@ impl Simulation<'_> {
             reductions_naive: BTreeMap::new(),
             habituation: None,
             safety: self.safety_report(series),
+            supply: self.supply_summary(),
         }
     }
 }
 
 impl Simulation<'_> {
+    /// The `supply` section (`None` without the device).
+    fn supply_summary(&self) -> Option<crate::summary::SupplySummary> {
+        if self.channels.is_empty() {
+            return None;
+        }
+        let air_g: f64 = self
+            .channels
+            .iter()
+            .map(|c| 1e3 * c.actuator.ledger().supplied_kg)
+            .sum();
+        Some(crate::summary::SupplySummary {
+            peak_flow_dm3_min: self.supply.peak_m3_s * 60e3,
+            limited_s: self.supply.limited_s,
+            air_supplied_g: air_g,
+            air_supplied_sl: air_g / crate::summary::standard_air_g_per_l(),
+        })
+    }
+
     /// The `safety` section: every channel with a fault injected or found, each monitor's
     /// peaks, how far each leg joint went past its limits, the air lost through holes (`None`
     /// for a run without the device).

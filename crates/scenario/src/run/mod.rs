@@ -11,6 +11,7 @@ mod control;
 mod faults;
 mod finish;
 mod setup;
+mod supply;
 
 use std::time::Instant;
 
@@ -75,6 +76,11 @@ pub struct Simulation<'a> {
     signals: Vec<ActuatorSignals>,
     /// Whether faults are injected into this run (its CSV then has their columns).
     faulted: bool,
+    /// The air supply the valves share, and this period's flow commands before it shares them.
+    supply: supply::SharedSupply,
+    flows_m3_s: Vec<f64>,
+    /// Each valve's largest inflow this period, m^3/s (kept to spare an allocation).
+    valve_max_m3_s: Vec<f64>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -221,6 +227,15 @@ impl<'a> Simulation<'a> {
             emitted_per_channel: vec![0; n],
             signals: vec![ActuatorSignals::default(); n],
             faulted,
+            supply: supply::SharedSupply::new(
+                &f.supply,
+                &f.actuators
+                    .iter()
+                    .map(|a| a.joint.as_str())
+                    .collect::<Vec<_>>(),
+            ),
+            flows_m3_s: vec![0.0; n],
+            valve_max_m3_s: Vec::with_capacity(n),
         })
     }
 

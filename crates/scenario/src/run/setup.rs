@@ -181,7 +181,7 @@ fn channel(
         invalid(
             field("joint"),
             format!(
-                "no actuator mount on joint '{}' (there are: knee, ankle)",
+                "no actuator mount on joint '{}' (there are: knee, ankle, hip)",
                 a.joint
             ),
         )
@@ -219,7 +219,7 @@ fn channel(
         initial_mass_kg.get(),
         seed.wrapping_add(i as u64),
     )?;
-    let controller = controller(f.load, a, assets, shared.gas, &field)?;
+    let controller = controller(f, a, assets, shared.gas, &field)?;
     let mass_limit_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
     let pressure_floor_pa = kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA);
     let (timing, faults) = timing_and_faults(
@@ -353,7 +353,7 @@ pub(crate) fn fresh_controller(
         temp_k: f.gas.temp_c.kelvin(),
         p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
     };
-    controller(f.load, a, assets, gas, &|name| {
+    controller(f, a, assets, gas, &|name| {
         format!("actuators[{index}].{name}")
     })
 }
@@ -490,7 +490,7 @@ fn actuator(
             max_flow_m3_s: flow_si(&field("valve.max_flow_dm3_min"), a.valve.max_flow_dm3_min)?,
             min_flow_m3_s: flow_si(&field("valve.min_flow_dm3_min"), a.valve.min_flow_dm3_min)?,
         },
-        relief_gauge_pa: to_si(&field("cap_kpa"), a.cap_kpa(), kpa_to_pa)?,
+        relief_gauge_pa: to_si(&field("cap_kpa"), f.supply.bag_cap_kpa(a), kpa_to_pa)?,
         leak_m3_s_per_pa: to_si(
             &field("leak_dm3_min_per_kpa"),
             a.leak_dm3_min_per_kpa,
@@ -509,7 +509,7 @@ fn actuator(
 
 /// The controller the file selects.
 fn controller(
-    load: LoadMode,
+    f: &ScenarioFile,
     a: &ActuatorSpec,
     assets: &Assets,
     gas: GasConditions,
@@ -521,7 +521,7 @@ fn controller(
                 TorqueAssistConfig {
                     assist_ratio: spec.assist_ratio.get(),
                     gain_m3_s_per_nm: dm3_min_to_m3_s(spec.gain_dm3_min_per_nm.get()),
-                    relief_gauge_pa: kpa_to_pa(a.cap_kpa().get()),
+                    relief_gauge_pa: kpa_to_pa(f.supply.bag_cap_kpa(a).get()),
                 },
                 Arc::clone(&assets.net_a.net),
                 Arc::clone(&assets.net_b.net),
@@ -530,7 +530,7 @@ fn controller(
             .map_err(refused(field("control")))?,
         )),
         ControlSpec::Pid(spec) => {
-            let gains = spec.gains(load);
+            let gains = spec.gains(f.load);
             // Gains per degree and dm^3/min become SI: (m^3/s) per rad.
             let per_deg = dm3_min_to_m3_s(1.0) / deg_to_rad(1.0);
             let si = |name: &str, q| to_si(&field(&format!("control.{name}")), q, |x| x * per_deg);

@@ -1,0 +1,127 @@
+//! A bag at the hip, and one air supply shared by every valve: the hip bag pushes the way the
+//! hip extends, takes the hip's load off the person where no knee or ankle bag does, and starts
+//! only where the person's balance puts the hip; a supply limit holds, its rule shares it, and the
+//! air ledger balances over the whole device.
+#![allow(clippy::unwrap_used)]
+
+use softleg_scenario::file::{Supply, SupplyRule};
+use softleg_scenario::{Condition, Scenario, ScenarioError, Summary};
+use softleg_units::Positive;
+use softleg_wearer::strength::BodyJoint;
+
+/// The shipped three-bag squat with `change` applied, its protocol run.
+fn protocol(change: impl FnOnce(&mut softleg_scenario::ScenarioFile)) -> Summary {
+    let mut s = Scenario::shipped("squat_to_stand_hip_45kg").unwrap();
+    s.edit(|f| {
+        f.protocol.conditions = vec![Condition::NoExo, Condition::Assist];
+        change(f);
+    })
+    .unwrap();
+    let out = s.run_protocol(&mut softleg_scenario::Unobserved).unwrap();
+    out.main().summary.clone()
+}
+
+fn peak_reduction_pct(s: &Summary, joint: &str) -> f64 {
+    s.reductions[joint].peak_extension_pct.unwrap()
+}
+
+#[test]
+fn every_bag_pushes_its_joint_the_way_the_person_extends_it() {
+    // The wearer's strength model says which way each joint extends; a bag's opening torque
+    // reaches the joint with its map's sign.
+    for joint in ["knee", "ankle", "hip"] {
+        let map = softleg_scenario::theta_map(joint).unwrap();
+        let extends = BodyJoint::from_name(joint).unwrap().extension_sign();
+        assert_eq!(map.joint_torque(10.0).signum(), extends, "{joint}");
+    }
+}
+
+#[test]
+fn a_hip_bag_takes_the_hips_load_off_where_knee_and_ankle_bags_do_not() {
+    let with_hip = protocol(|_| {});
+    let without = protocol(|f| f.actuators.retain(|a| a.joint != "hip"));
+    let (hip, hip_without) = (
+        peak_reduction_pct(&with_hip, "hip"),
+        peak_reduction_pct(&without, "hip"),
+    );
+    println!(
+        "hip peak moment: {hip:.1} % down with a hip bag, {hip_without:.1} % without; knee {:.1} / {:.1} %, ankle {:.1} / {:.1} %",
+        peak_reduction_pct(&with_hip, "knee"),
+        peak_reduction_pct(&without, "knee"),
+        peak_reduction_pct(&with_hip, "ankle"),
+        peak_reduction_pct(&without, "ankle"),
+    );
+    assert!(with_hip.completed && without.completed);
+    // Without it the hip is no better off than unaided (within 5 %); with it at least 30 %.
+    assert!(hip_without.abs() < 5.0, "{hip_without}");
+    assert!(hip > 30.0, "{hip}");
+}
+
+#[test]
+fn a_hip_bag_that_does_not_start_where_balance_puts_the_hip_is_refused_naming_the_field() {
+    let mut s = Scenario::shipped("squat_to_stand_hip_45kg").unwrap();
+    s.edit(|f| {
+        f.protocol.conditions = vec![Condition::Assist];
+        f.protocol.habituation_trials = Some(0);
+        let hip = f.actuators.iter_mut().find(|a| a.joint == "hip").unwrap();
+        hip.start_deg = softleg_units::BendingDeg::new(100.0).unwrap();
+    })
+    .unwrap();
+    let e = s.run().unwrap_err();
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "actuators[2].start_deg")
+    );
+    assert!(e.to_string().contains("29.3 deg"), "{e}");
+}
+
+#[test]
+fn a_supply_limit_holds_is_shared_by_its_rule_and_the_device_ledger_balances() {
+    let limit_dm3_min = 105.0; // half of what the three valves pass together (3 x 70)
+    for rule in [SupplyRule::Proportional, SupplyRule::Priority] {
+        let s = protocol(|f| {
+            f.protocol.conditions = vec![Condition::Assist];
+            f.protocol.habituation_trials = Some(0);
+            f.supply = Supply {
+                flow_limit_dm3_min: Positive::new(limit_dm3_min).ok(),
+                rule,
+                priority: vec!["knee".into()],
+                ..Supply::default()
+            };
+        });
+        let supply = s.supply.unwrap();
+        println!("{rule:?}: {supply:?}");
+        assert!(
+            supply.peak_flow_dm3_min <= limit_dm3_min * (1.0 + 1e-9),
+            "{supply:?}"
+        );
+        assert!(supply.limited_s > 0.0);
+        let mut supplied_g = 0.0;
+        for (joint, a) in &s.actuators {
+            let balance = a.air_initial_g + a.air_supplied_g
+                - a.air_drawn_g
+                - a.air_vented_g
+                - a.air_leaked_g;
+            assert!(
+                (balance - a.final_mass_g).abs() <= 1e-9 * a.final_mass_g,
+                "{joint}: ledger {balance} g, bag {} g",
+                a.final_mass_g
+            );
+            supplied_g += a.air_supplied_g;
+        }
+        assert!((supply.air_supplied_g - supplied_g).abs() <= 1e-9 * supplied_g);
+        // Standard litres from the ideal gas at 0 degC and 101.325 kPa: 1.294 g per litre.
+        assert!((supply.air_supplied_g / supply.air_supplied_sl - 1.2939).abs() < 1e-3);
+    }
+    // Unlimited, the three valves together never pass more than their own largest flows.
+    let free = protocol(|f| {
+        f.protocol.conditions = vec![Condition::Assist];
+        f.protocol.habituation_trials = Some(0);
+    })
+    .supply
+    .unwrap();
+    assert!(
+        free.peak_flow_dm3_min <= 210.0 + 1e-9 && free.limited_s == 0.0,
+        "{free:?}"
+    );
+    assert!(free.peak_flow_dm3_min > limit_dm3_min, "{free:?}");
+}
