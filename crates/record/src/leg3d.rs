@@ -21,7 +21,9 @@ pub struct Leg3d {
     /// Visuals of each link: (entity path, the shape's frame in its link's, shape).
     visuals: Vec<(String, IsometryMatrix3<f64>, Shape)>,
     /// Actuated joints: (name, parent link, child link).
-    actuated: Vec<(String, usize, usize)>,
+    /// Each actuator's name, its URDF joint and the links that joint joins, in the frames' order (`None`: not
+    /// drawn).
+    actuated: Vec<Option<(String, String, usize, usize)>>,
 }
 
 fn v32(v: [f64; 3]) -> [f32; 3] {
@@ -43,8 +45,9 @@ fn pressure_color(p_kpa: f64) -> [u8; 3] {
 }
 
 impl Leg3d {
-    /// The tree of a description; `actuated` names the joints with an actuator.
-    pub fn new(description: &LegDescription, actuated: &[String]) -> Leg3d {
+    /// The tree of a description; `actuated` names the actuators and `joints` the URDF joint
+    /// each sits on (an actuator on a joint the description lacks is not drawn).
+    pub fn new(description: &LegDescription, actuated: &[String], joints: &[String]) -> Leg3d {
         let index = |name: &str| description.links.iter().position(|l| l.name == name);
         let parents: Vec<Option<usize>> = description
             .links
@@ -78,9 +81,15 @@ impl Leg3d {
         }
         let actuated = actuated
             .iter()
-            .filter_map(|name| {
-                let j = description.joints.iter().find(|j| &j.name == name)?;
-                Some((name.clone(), index(&j.parent)?, index(&j.child)?))
+            .zip(joints)
+            .map(|(name, joint)| {
+                let j = description.joints.iter().find(|j| &j.name == joint)?;
+                Some((
+                    name.clone(),
+                    joint.clone(),
+                    index(&j.parent)?,
+                    index(&j.child)?,
+                ))
             })
             .collect();
         Leg3d {
@@ -140,7 +149,8 @@ impl Leg3d {
             };
             rec.log(path.as_str(), &transform(&parent_from_link))?;
         }
-        for (i, (joint, parent, child)) in self.actuated.iter().enumerate() {
+        let drawn = self.actuated.iter().enumerate();
+        for (i, (name, joint, parent, child)) in drawn.filter_map(|(i, a)| Some((i, a.as_ref()?))) {
             let Some(state) = frame.actuators.get(i) else {
                 continue;
             };
@@ -156,7 +166,7 @@ impl Leg3d {
             let up = world_from_child.rotation.matrix().column(2);
             let b = [0, 1, 2].map(|k| origin[k] + up[k] * 0.12);
             rec.log(
-                format!("world/actuators/{joint}"),
+                format!("world/actuators/{name}"),
                 &rerun::LineStrips3D::new([[v32(a), v32(origin), v32(b)]])
                     .with_radii([0.025])
                     .with_colors([pressure_color(state.pressure_kpa)]),
@@ -167,7 +177,7 @@ impl Leg3d {
             };
             let arrow = leg.joint_axis_world(id) * (state.torque_nm * ARROW_M_PER_NM);
             rec.log(
-                format!("world/torques/{joint}"),
+                format!("world/torques/{name}"),
                 &rerun::Arrows3D::from_vectors([v32(arrow.into())])
                     .with_origins([v32(origin)])
                     .with_colors([[214, 39, 40]]),

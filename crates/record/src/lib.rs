@@ -424,7 +424,7 @@ impl Observer for RrdRecorder {
 
     fn start(&mut self, start: &Start) -> Result<(), RecordError> {
         self.series = SeriesBuffer::new(&start.actuated, &start.wearer_joints);
-        let leg = Leg3d::new(start.description, &start.actuated);
+        let leg = Leg3d::new(start.description, &start.actuated, &start.actuated_joints);
         let path = self.path.clone();
         let fail = |e: rerun::RecordingStreamError| rerun_error(&path, e);
         let provenance = serde_json::json!({

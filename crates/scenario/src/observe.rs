@@ -15,8 +15,11 @@ pub struct Start<'a> {
     pub provenance: &'a Provenance,
     /// The leg's description (links, joints, shapes).
     pub description: &'a LegDescription,
-    /// The actuated joints, in the order of [`Frame::actuators`].
+    /// The actuators' names (their joints' unless the file names them), in the order of
+    /// [`Frame::actuators`].
     pub actuated: Vec<String>,
+    /// The URDF joint of each actuator, in the same order (two stacked bags share one).
+    pub actuated_joints: Vec<String>,
     /// The joints the wearer acts on besides the actuated ones (multibody), in the order of
     /// [`Frame::wearer_torques_nm`].
     pub wearer_joints: Vec<String>,

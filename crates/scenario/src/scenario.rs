@@ -33,6 +33,10 @@ pub struct Scenario {
 /// they stand up with, and 88 % at 52.5 kg, where they give up mid-rise (the shipped sweep).
 pub const NEAR_STRENGTH: f64 = 0.85;
 
+/// How far a hip bag's `start_deg` may be from where the person's balance puts the hip before
+/// the run says so, deg.
+pub const HIP_START_NOTICE_DEG: f64 = 2.0;
+
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
@@ -102,6 +106,7 @@ impl Scenario {
     /// movement's end.
     pub(crate) fn physical_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
         let mut notes = self.strength_warnings(assets)?;
+        notes.extend(self.hip_start_warnings(assets)?);
         for s in crate::mechanics::short_reaches(&self.file, assets)? {
             notes.push(format!(
                 "actuators[{}] ({}): assist_ratio asks {:.1} N m at the movement's end ({:.1} deg); under its {} kPa cap (or the nets' top) the bag gives at most {:.1} N m there, {:.2} of the load: the person carries the rest",
@@ -115,6 +120,33 @@ impl Scenario {
             ));
         }
         Ok(notes)
+    }
+
+    /// A worn hip bag whose `start_deg` is more than [`HIP_START_NOTICE_DEG`] from where the
+    /// person's balance puts the hip, where the bag starts on the leg.
+    fn hip_start_warnings(&self, assets: &Assets) -> Result<Vec<String>, ScenarioError> {
+        let f = &self.file;
+        let hips: Vec<(usize, f64)> = f
+            .actuators
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.worn && a.joint == "hip")
+            .map(|(i, a)| (i, a.start_deg.get()))
+            .collect();
+        if hips.is_empty() || f.load != crate::LoadMode::Multibody {
+            return Ok(Vec::new());
+        }
+        let balanced = crate::mechanics::hip_bag_start_deg(f, assets)?;
+        Ok(hips
+            .into_iter()
+            .filter(|(_, given)| (given - balanced).abs() > HIP_START_NOTICE_DEG)
+            .map(|(i, given)| {
+                format!(
+                    "actuators[{i}].start_deg {} deg: the person's balance puts the hip at {balanced:.1} deg in the start squat with this payload; the bag starts there",
+                    crate::file::shown(given)
+                )
+            })
+            .collect())
     }
 
     /// The joints whose holding torque at the start squat is past, or near, the person's

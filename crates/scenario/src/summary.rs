@@ -226,6 +226,10 @@ pub const RUN_METRICS: &[Metric<Summary>] = &[
     Metric { name: "completed_at_s", unit: "s", in_table: true, cell: |s| s.completed_at_s.cell() },
     Metric { name: "out_of_box_evals", unit: "", in_table: true, cell: |s| s.out_of_box_evals().cell() },
     Metric { name: "wearer_work_j", unit: "J", in_table: true, cell: |s| s.wearer_work_j.cell() },
+    Metric { name: "air_supplied_g", unit: "g", in_table: true, cell: |s| s.supply.map(|x| x.air_supplied_g).cell() },
+    Metric { name: "air_supplied_sl", unit: "standard litres", in_table: true, cell: |s| s.supply.map(|x| x.air_supplied_sl).cell() },
+    Metric { name: "supply_peak_flow_dm3_min", unit: "dm^3/min", in_table: true, cell: |s| s.supply.map(|x| x.peak_flow_dm3_min).cell() },
+    Metric { name: "supply_limited_s", unit: "s", in_table: true, cell: |s| s.supply.map(|x| x.limited_s).cell() },
 ];
 
 /// How much an event matters to the run's reading.

@@ -34,6 +34,8 @@ pub(crate) enum Setpoint {
 /// What a channel is, fixed at set-up.
 #[derive(Debug, Clone)]
 pub(crate) struct ChannelSpec {
+    /// The actuator's name in every output (its joint's name unless the file names it).
+    pub name: String,
     /// URDF joint name.
     pub joint: String,
     /// From the leg's joint coordinate to the bending angle.

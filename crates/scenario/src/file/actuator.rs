@@ -10,8 +10,19 @@ use super::LoadMode;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorSpec {
-    /// URDF joint name (`knee` or `ankle` for the shipped leg).
+    /// URDF joint name (`knee`, `ankle` or `hip` for the shipped leg).
     pub joint: String,
+    /// The actuator's name in the outputs (summary, CSV columns, recording, events) and in
+    /// `faults[].joint`; default its joint's. A second bag on a joint (stacked: torques add, each
+    /// with its own valve and estimator) needs a name of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Whether the person wears it (default). `false`: the file describes the bag but nothing of
+    /// it runs (no mass, no torque, no valve, no outputs); its command still sets the human
+    /// wearer's movement, and a bag coupled to it follows its command (a placement study
+    /// leaves bags off this way).
+    #[serde(default = "worn_by_default", skip_serializing_if = "is_worn")]
+    pub worn: bool,
     /// Bending angle at the start, deg (the paper: knee 40, ankle 60).
     pub start_deg: BendingDeg,
     /// Air mass at the start, g; default: the plant's free (zero-torque) state at the start
@@ -54,6 +65,14 @@ pub struct ActuatorSpec {
     /// fittings (about 50 g); an estimate, not a weighed device.
     #[serde(default = "default_worn_mass_kg")]
     pub mass_kg: NonNegative,
+}
+
+fn worn_by_default() -> bool {
+    true
+}
+
+fn is_worn(worn: &bool) -> bool {
+    *worn
 }
 
 fn default_worn_mass_kg() -> NonNegative {
@@ -100,6 +119,33 @@ pub enum CommandSpec {
         #[serde(default)]
         follows: CouplingSource,
     },
+}
+
+impl CommandSpec {
+    /// The same command with every angle passed through `f` (`None` for a coupled one, or an
+    /// angle `f` takes out of range): what a bag coupled to an unworn one follows. The paper's
+    /// coupling is linear, so a minimum-jerk ramp through it is the ramp of the mapped ends.
+    pub(crate) fn mapped(&self, f: impl Fn(f64) -> f64) -> Option<CommandSpec> {
+        let angle = |deg: &Finite| Finite::new(f(deg.get())).ok();
+        Some(match self {
+            CommandSpec::Step { target_deg } => CommandSpec::Step {
+                target_deg: angle(target_deg)?,
+            },
+            CommandSpec::Ramp {
+                target_deg,
+                start_s,
+                duration_s,
+            } => CommandSpec::Ramp {
+                target_deg: angle(target_deg)?,
+                start_s: *start_s,
+                duration_s: *duration_s,
+            },
+            CommandSpec::Waypoints { points } => CommandSpec::Waypoints {
+                points: points.map_values(f).ok()?,
+            },
+            CommandSpec::Coupled { .. } => return None,
+        })
+    }
 }
 
 /// What a coupled command follows.
@@ -212,6 +258,11 @@ impl PidControlSpec {
 }
 
 impl ActuatorSpec {
+    /// Its name in the outputs: `name`, or its joint's.
+    pub fn name(&self) -> &str {
+        self.name.as_deref().unwrap_or(&self.joint)
+    }
+
     /// The bag's pressure cap, gauge kPa: `cap_kpa`, its older name `relief_kpa`, or the
     /// default.
     pub fn cap_kpa(&self) -> Positive {
@@ -306,6 +357,9 @@ pub struct ValveSpec {
     pub max_flow_dm3_min: Positive,
     /// Largest outflow, dm^3/min (negative).
     pub min_flow_dm3_min: NonPositive,
+    /// The valve's worn mass, kg, in the control box at the waist (on the trunk, 0.1 m above
+    /// the hip, multibody); default 0: the shipped scenarios count the box in the payload.
+    pub mass_kg: NonNegative,
 }
 
 impl Default for ValveSpec {
@@ -318,6 +372,7 @@ impl Default for ValveSpec {
             lag_s: None,
             max_flow_dm3_min: Positive::constant(70.0),
             min_flow_dm3_min: NonPositive::constant(-70.0),
+            mass_kg: NonNegative::ZERO,
         }
     }
 }

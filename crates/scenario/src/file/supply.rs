@@ -37,6 +37,10 @@ pub enum SupplyRule {
     /// Valves are served whole in `priority` order until the limit is spent; the next gets what
     /// is left, the rest nothing.
     Priority,
+    /// By what each bag can use: a bag whose measured pressure is within 1 kPa of its cap gets
+    /// nothing (what it is sent would leave through its relief valve), and the others share
+    /// the limit in proportion to their requests.
+    Usable,
 }
 
 impl Supply {

@@ -25,12 +25,7 @@ impl ScenarioFile {
         }
         for (i, a) in self.actuators.iter().enumerate() {
             let field = |name: &str| format!("actuators[{i}].{name}");
-            if self.actuators[..i].iter().any(|b| b.joint == a.joint) {
-                return bad(
-                    field("joint"),
-                    format!("joint '{}' has two actuators", a.joint),
-                );
-            }
+            check_name(self, i, a, &field)?;
             if let CommandSpec::Coupled { to, .. } = &a.command
                 && self.leader(a).is_none()
             {
@@ -98,8 +93,17 @@ impl ScenarioFile {
     fn check_faults(&self) -> Result<(), ScenarioError> {
         for (i, fault) in self.faults.iter().enumerate() {
             let field = |name: &str| format!("faults[{i}].{name}");
-            if !self.actuators.iter().any(|a| a.joint == fault.joint) {
-                let known: Vec<&str> = self.actuators.iter().map(|a| a.joint.as_str()).collect();
+            if !self
+                .actuators
+                .iter()
+                .any(|a| a.worn && a.name() == fault.joint)
+            {
+                let known: Vec<&str> = self
+                    .actuators
+                    .iter()
+                    .filter(|a| a.worn)
+                    .map(|a| a.name())
+                    .collect();
                 return bad(
                     field("joint"),
                     format!(
@@ -247,6 +251,47 @@ impl ScenarioFile {
         let own = self.actuators[index].command.own_target().is_some();
         (pair && own).then_some(index)
     }
+}
+
+/// An actuator's name: its own among the file's (a second bag on a joint needs a `name`), and
+/// one an output column can carry (lower-case letters, digits and `_`, starting with a letter).
+fn check_name(
+    f: &ScenarioFile,
+    i: usize,
+    a: &ActuatorSpec,
+    field: &dyn Fn(&str) -> String,
+) -> Result<(), ScenarioError> {
+    let name = a.name();
+    let well_formed = name.starts_with(|c: char| c.is_ascii_lowercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+    if !well_formed {
+        return bad(
+            field("name"),
+            format!(
+                "'{name}': a name is lower-case letters, digits and '_', starting with a letter"
+            ),
+        );
+    }
+    if let Some(b) = f.actuators[..i].iter().find(|b| b.name() == name) {
+        return bad(
+            if a.name.is_some() {
+                field("name")
+            } else {
+                field("joint")
+            },
+            if b.joint == a.joint && a.name.is_none() {
+                format!(
+                    "joint '{}' has an actuator already: give a second (stacked) bag a name of its own",
+                    a.joint
+                )
+            } else {
+                format!("two actuators are named '{name}'")
+            },
+        );
+    }
+    Ok(())
 }
 
 /// A fault's sizes: only its own kind's, each within what a real part can show, spikes no

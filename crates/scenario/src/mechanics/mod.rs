@@ -11,7 +11,7 @@ mod preflight;
 pub use closed_form::{ClosedForm, ClosedFormJoint, LoadLaw};
 pub(crate) use effort::{EffortStats, OSCILLATION_HZ};
 pub(crate) use human::movement;
-pub(crate) use multibody::Multibody;
+pub(crate) use multibody::{Multibody, hip_bag_start_deg};
 pub use preflight::HoldDemand;
 pub(crate) use preflight::{hold_demands, short_reaches};
 

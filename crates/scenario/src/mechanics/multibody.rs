@@ -42,7 +42,7 @@ impl VentedBag {
 /// condition refuses it).
 fn vented_bags(f: &ScenarioFile, leg: &Leg) -> Result<Vec<VentedBag>, ScenarioError> {
     let mut bags = Vec::with_capacity(f.actuators.len());
-    for (i, a) in f.actuators.iter().enumerate() {
+    for (i, a) in f.actuators.iter().enumerate().filter(|(_, a)| a.worn) {
         let map = crate::theta_map(&a.joint).ok_or_else(|| ScenarioError::Invalid {
             field: format!("actuators[{i}].joint"),
             message: format!(
@@ -73,14 +73,18 @@ fn effort_stats(leg: &Leg) -> Vec<EffortStats> {
 /// Distance from the joint along each segment at which a worn actuator's halves sit, m.
 const STRAP_OFFSET_M: f64 = 0.08;
 
+/// Height of the control box (the valves) above the hip, on the trunk, m: a belt.
+const BOX_ABOVE_HIP_M: f64 = 0.10;
+
 /// The description with each worn actuator's mass strapped on, half on each segment its joint
-/// joins (on the root, the foot, it changes nothing that moves).
+/// joins (on the root, the foot, it changes nothing that moves), and its valve's in the control
+/// box on the trunk.
 fn worn_description(
     f: &ScenarioFile,
     description: &LegDescription,
 ) -> Result<LegDescription, ScenarioError> {
     let mut worn = description.clone();
-    for (i, a) in f.actuators.iter().enumerate() {
+    for (i, a) in f.actuators.iter().enumerate().filter(|(_, a)| a.worn) {
         let m = a.mass_kg.get();
         let Some(j) = description.joint(&a.joint) else {
             continue;
@@ -99,26 +103,81 @@ fn worn_description(
                 field: field(),
                 message: e.to_string(),
             })?;
+        // The valve sits in the control box at the waist: on the trunk, above the hip.
+        let valve_kg = a.valve.mass_kg.get();
+        if valve_kg > 0.0 {
+            let trunk = description
+                .joint("hip")
+                .map(|hip| hip.child.clone())
+                .ok_or_else(|| ScenarioError::Invalid {
+                    field: format!("actuators[{i}].valve.mass_kg"),
+                    message: "the leg has no hip, whose trunk would carry the control box".into(),
+                })?;
+            worn.add_point_mass(&trunk, valve_kg, [0.0, 0.0, BOX_ABOVE_HIP_M])
+                .map_err(|e| ScenarioError::Invalid {
+                    field: format!("actuators[{i}].valve.mass_kg"),
+                    message: e.to_string(),
+                })?;
+        }
     }
     Ok(worn)
 }
 
-/// How far a hip bag's start angle may be from where the person's balance puts the hip, deg.
-pub(crate) const HIP_START_TOLERANCE_DEG: f64 = 2.0;
+/// The knee and ankle (deg) where the human wearer's movement starts.
+fn movement_start_deg(m: &Movement) -> (f64, f64) {
+    let knee = ThetaMap::KNEE.theta(m.start_q_rad()).to_degrees();
+    (knee, Coupling::AnkleFollowsKnee.follower_deg(knee))
+}
 
-/// A hip bag starts where the person's balance puts the hip (the hip is not posed from the
-/// file): its `start_deg`, which sets its start mass and its estimator's, must say so.
-fn check_hip_start(i: usize, ch: &Channel, balanced_rad: f64) -> Result<(), ScenarioError> {
-    let (given, balanced) = (ch.spec.start_rad.to_degrees(), balanced_rad.to_degrees());
-    if (given - balanced).abs() <= HIP_START_TOLERANCE_DEG {
-        return Ok(());
+/// The leg of `description` at the start: the file's payload, time step and gravity, the knee
+/// and ankle at `knee_ankle_deg`, the hip where balance puts it; with the balance rule and that
+/// hip coordinate (rad).
+fn start_leg(
+    f: &ScenarioFile,
+    description: &LegDescription,
+    (knee_deg, ankle_deg): (f64, f64),
+) -> Result<(LegConfig, Leg, Balance, f64), ScenarioError> {
+    let mut config = LegConfig {
+        // Rapier needs mass on every link: a 1 g payload stands in for none (a payload
+        // beyond f64's range is refused by the file's type before this).
+        payload_kg: Some(Positive::new(f.payload_kg.get().max(1e-3)).unwrap_or(ONE_GRAM_KG)),
+        dt_s: f.physics.dt_s,
+        gravity_m_s2: f.physics.gravity_m_s2.into(),
+        ..LegConfig::default()
+    };
+    if f.physics.segments == Segments::NearMassless {
+        config.segment_mass_fraction_of_payload = Some(Positive::constant(1e-3));
     }
-    Err(ScenarioError::Invalid {
-        field: format!("actuators[{i}].start_deg"),
-        message: format!(
-            "{given:.1} deg, but the person's balance puts the hip at {balanced:.1} deg in the start squat with this payload (give it within {HIP_START_TOLERANCE_DEG} deg)"
+    config.initial_q = vec![
+        ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
+        ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
+    ];
+    let mut leg = Leg::new(description.clone(), &config)?;
+    let balance = Balance::for_leg(&leg)?;
+    let hip_q = balance.hip_target(&leg).q_rad;
+    leg.set_posture(&[(balance.hip, hip_q)])?;
+    Ok((config, leg, balance, hip_q))
+}
+
+/// Where a worn hip bag starts on the leg, deg of its bending angle: where the person's balance
+/// puts the hip in the start squat, with the device's mass worn (the file does not pose the
+/// hip, so a hip bag's `start_deg` gives way to this).
+pub(crate) fn hip_bag_start_deg(f: &ScenarioFile, assets: &Assets) -> Result<f64, ScenarioError> {
+    let description = worn_description(f, &assets.description)?;
+    let posture = match f.wearer.kind {
+        WearerKind::Human => movement_start_deg(&human::movement(f)?),
+        WearerKind::Cooperative => knee_ankle_deg(
+            |name| {
+                f.actuators
+                    .iter()
+                    .find(|a| a.worn && a.joint == name)
+                    .map(|a| a.start_deg.get())
+            },
+            (40.0, 60.0),
         ),
-    })
+    };
+    let (_, _, _, hip_q) = start_leg(f, &description, posture)?;
+    Ok(ThetaMap::HIP.theta(hip_q).to_degrees())
 }
 
 /// The leg, its wearer, and the buffers of one step.
@@ -230,38 +289,14 @@ impl Multibody {
             WearerKind::Human => Some(human::movement(f)?),
             WearerKind::Cooperative => None,
         };
-        let mut config = LegConfig {
-            // Rapier needs mass on every link: a 1 g payload stands in for none (a payload
-            // beyond f64's range is refused by the file's type before this).
-            payload_kg: Some(Positive::new(f.payload_kg.get().max(1e-3)).unwrap_or(ONE_GRAM_KG)),
-            dt_s: f.physics.dt_s,
-            gravity_m_s2: f.physics.gravity_m_s2.into(),
-            ..LegConfig::default()
-        };
-        if f.physics.segments == Segments::NearMassless {
-            config.segment_mass_fraction_of_payload = Some(Positive::constant(1e-3));
-        }
         let (knee_deg, ankle_deg) = match &movement {
-            Some(m) => {
-                let knee = ThetaMap::KNEE.theta(m.start_q_rad()).to_degrees();
-                (knee, Coupling::AnkleFollowsKnee.follower_deg(knee))
-            }
+            Some(m) => movement_start_deg(m),
             None => start_posture_deg(channels),
         };
-        config.initial_q = vec![
-            ("knee".into(), ThetaMap::KNEE.q(knee_deg.to_radians())),
-            ("ankle".into(), ThetaMap::ANKLE.q(ankle_deg.to_radians())),
-        ];
-        let mut leg = Leg::new(description.clone(), &config)?;
-        let balance = Balance::for_leg(&leg)?;
-        let hip_q = balance.hip_target(&leg).q_rad;
-        leg.set_posture(&[(balance.hip, hip_q)])?;
-        for (i, ch) in channels.iter_mut().enumerate() {
-            let id = leg.joint(&ch.spec.joint)?;
-            ch.spec.joint_id = Some(id);
-            if id == balance.hip {
-                check_hip_start(i, ch, ch.spec.map.theta(hip_q))?;
-            }
+        let (mut config, mut leg, balance, hip_q) =
+            start_leg(f, &description, (knee_deg, ankle_deg))?;
+        for ch in channels.iter_mut() {
+            ch.spec.joint_id = Some(leg.joint(&ch.spec.joint)?);
         }
         let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
         let w = &f.wearer;

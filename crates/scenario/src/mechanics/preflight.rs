@@ -155,7 +155,7 @@ pub(crate) fn short_reaches(
         .iter()
         .enumerate()
         .filter_map(|(i, a)| match &a.control {
-            Some(ControlSpec::TorqueAssist(t)) => Some((i, t.assist_ratio.get())),
+            Some(ControlSpec::TorqueAssist(t)) if a.worn => Some((i, t.assist_ratio.get())),
             _ => None,
         })
         .collect();

@@ -44,6 +44,9 @@ impl Leads {
     }
 }
 
+/// How close to its cap a bag's measured pressure is taken as at it, Pa.
+const AT_CAP_PA: f64 = 1_000.0;
+
 impl Simulation<'_> {
     /// One control period's work at time `t`: sensors and estimator, set-points, the controllers,
     /// the valves.
@@ -81,14 +84,14 @@ impl Simulation<'_> {
                 .update(&ctx, i)
                 .map_err(|source| ScenarioError::Controller {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     controller: ch.controller.kind().to_string(),
                     source: Box::new(source),
                 })?;
             if !u.is_finite() {
                 return Err(ScenarioError::NonFiniteFlow {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     controller: ch.controller.kind().to_string(),
                     flow_m3_s: u,
                 });
@@ -96,7 +99,7 @@ impl Simulation<'_> {
             if let Some(what) = ch.controller.take_warning() {
                 self.events.push(Event {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     level: Level::Warning,
                     what,
                 });
@@ -121,6 +124,21 @@ impl Simulation<'_> {
             flows[i] = u;
         }
         // The valves draw on one supply: it shares what it can pass, then they are commanded.
+        self.command_valves(t, &signals, &mut flows, period);
+        self.signals = signals;
+        self.flows_m3_s = flows;
+        Ok(())
+    }
+
+    /// This period's flow commands shared by the supply, then issued to the valves (a box that
+    /// is off commands nothing); `flows` ends as what each valve took.
+    fn command_valves(
+        &mut self,
+        t: f64,
+        signals: &[ActuatorSignals],
+        flows: &mut [f64],
+        period: f64,
+    ) {
         let mut valve_max = std::mem::take(&mut self.valve_max_m3_s);
         valve_max.clear();
         valve_max.extend(
@@ -128,7 +146,16 @@ impl Simulation<'_> {
                 .iter()
                 .map(|ch| ch.actuator.valve().config().max_flow_m3_s.get()),
         );
-        self.supply.share(&mut flows, &valve_max, period);
+        // A bag within 1 kPa of its cap, as measured: what it is sent would vent.
+        let at_cap: Vec<bool> = self
+            .channels
+            .iter()
+            .zip(signals)
+            .map(|(ch, s)| {
+                s.estimate.p_gauge_pa >= ch.actuator.config().relief_gauge_pa.get() - AT_CAP_PA
+            })
+            .collect();
+        self.supply.share(flows, &valve_max, &at_cap, period);
         for (i, ch) in self.channels.iter_mut().enumerate() {
             if ch.faults.is_off(t) {
                 flows[i] = 0.0;
@@ -139,11 +166,8 @@ impl Simulation<'_> {
             ch.timing.note_command(issued, ch.actuator.valve());
             flows[i] = issued;
         }
-        self.supply.note_issued(&flows);
+        self.supply.note_issued(flows);
         self.valve_max_m3_s = valve_max;
-        self.signals = signals;
-        self.flows_m3_s = flows;
-        Ok(())
     }
 
     /// The faults due at `t` applied to every channel, and a box whose outage ends now
@@ -162,7 +186,7 @@ impl Simulation<'_> {
                 ch.faults.monitor.restart(t);
                 self.events.push(Event {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     level: Level::Warning,
                     what: "control box restarted: integrated mass back at the start mass".into(),
                 });
@@ -183,7 +207,7 @@ impl Simulation<'_> {
                 .sense(theta)
                 .map_err(|source| ScenarioError::Actuator {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     part: "plant",
                     source: Box::new(source),
                 })?;
@@ -229,7 +253,7 @@ impl Simulation<'_> {
         if at_top && !ch.state.at_mass_limit {
             self.events.push(Event {
                 time_s: t,
-                joint: ch.spec.joint.clone(),
+                joint: ch.spec.name.clone(),
                 level: Level::Warning,
                 what: format!(
                     "estimated air mass and the air on its way ({:.2} g) near the nets' top \
@@ -322,7 +346,7 @@ fn estimate(
         .sample(t, flow_mean_m3_s, p_true_pa)
         .map_err(|source| ScenarioError::Actuator {
             time_s: t,
-            joint: ch.spec.joint.clone(),
+            joint: ch.spec.name.clone(),
             part: "estimator",
             source: Box::new(source),
         })
@@ -345,7 +369,7 @@ fn watch(
                 .density_kg_m3(p_true)
                 .map_err(|source| ScenarioError::Actuator {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     part: "estimator",
                     source: Box::new(source),
                 })?;
@@ -360,7 +384,7 @@ fn watch(
         );
     }
     if !ch.faults.is_off(t)
-        && let Some(event) = ch.faults.observe(&ch.spec.joint, est)
+        && let Some(event) = ch.faults.observe(&ch.spec.name, est)
     {
         events.push(event);
     }
@@ -374,7 +398,7 @@ fn note_out_of_box(events: &mut Vec<Event>, ch: &mut Channel, t: f64) {
     if growing && !ch.state.outside_active {
         events.push(Event {
             time_s: t,
-            joint: ch.spec.joint.clone(),
+            joint: ch.spec.name.clone(),
             level: Level::Warning,
             what: "a net was evaluated outside its confidence box".into(),
         });
@@ -421,7 +445,7 @@ impl DataLimits {
     ) -> Result<DataLimits, ScenarioError> {
         let estimate_error = |source| ScenarioError::Actuator {
             time_s: t,
-            joint: ch.spec.joint.clone(),
+            joint: ch.spec.name.clone(),
             part: "estimator",
             source: Box::new(source),
         };

@@ -58,7 +58,7 @@ pub(crate) fn onsets(
 /// itself), the others at their onsets ([`apply_due`]).
 pub(crate) fn inject(f: &ScenarioFile, onsets: &[f64], channels: &mut [Channel]) {
     for (fault, &onset_s) in f.faults.iter().zip(onsets) {
-        let Some(ch) = channels.iter_mut().find(|c| c.spec.joint == fault.joint) else {
+        let Some(ch) = channels.iter_mut().find(|c| c.spec.name == fault.joint) else {
             continue;
         };
         let reading = match fault.kind {
@@ -107,7 +107,7 @@ pub(crate) fn inject(f: &ScenarioFile, onsets: &[f64], channels: &mut [Channel])
 /// on the timeline: the plant's side, not the box's).
 pub(crate) fn apply_due(t: f64, ch: &mut Channel) -> Vec<Event> {
     let mut events = Vec::new();
-    let joint = ch.spec.joint.clone();
+    let joint = ch.spec.name.clone();
     for k in 0..ch.faults.injected.len() {
         let fault = &ch.faults.injected[k];
         if t < fault.onset_s - EPS_S {

@@ -81,7 +81,7 @@ impl Simulation<'_> {
             fresh.extend(
                 all[*seen..]
                     .iter()
-                    .map(|e| actuator_event(&ch.spec.joint, e)),
+                    .map(|e| actuator_event(&ch.spec.name, e)),
             );
             *seen = all.len();
         }
@@ -279,10 +279,10 @@ impl Simulation<'_> {
         let movement_start_s = movement.as_ref().map_or(0.0, Movement::start_s);
         for ch in &self.channels {
             for e in ch.actuator.events() {
-                events.push(actuator_event(&ch.spec.joint, e));
+                events.push(actuator_event(&ch.spec.name, e));
             }
             actuators.insert(
-                ch.spec.joint.clone(),
+                ch.spec.name.clone(),
                 ActuatorSummary::compute(&ch.record(tol, movement_start_s)),
             );
         }
@@ -346,7 +346,7 @@ impl Simulation<'_> {
         let faults: BTreeMap<String, crate::summary::FaultReport> = self
             .channels
             .iter()
-            .filter_map(|ch| Some((ch.spec.joint.clone(), ch.faults.report(response)?)))
+            .filter_map(|ch| Some((ch.spec.name.clone(), ch.faults.report(response)?)))
             .collect();
         if self.channels.is_empty() {
             return None;
@@ -354,7 +354,7 @@ impl Simulation<'_> {
         let monitor = self
             .channels
             .iter()
-            .map(|ch| (ch.spec.joint.clone(), ch.faults.monitor.peaks()))
+            .map(|ch| (ch.spec.name.clone(), ch.faults.monitor.peaks()))
             .collect();
         let range_exceeded_deg = self
             .mechanics
@@ -375,7 +375,7 @@ impl Simulation<'_> {
             .iter()
             .map(|ch| {
                 (
-                    ch.spec.joint.clone(),
+                    ch.spec.name.clone(),
                     softleg_units::convert::kg_to_g(ch.actuator.hole_leaked_kg()),
                 )
             })

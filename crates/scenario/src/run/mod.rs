@@ -108,6 +108,7 @@ fn observed<E: std::error::Error + Send + Sync + 'static>(
 fn ignored_paper_options(f: &ScenarioFile) -> Vec<Event> {
     f.actuators
         .iter()
+        .filter(|a| a.worn)
         .filter_map(|a| {
             let spec = &a.closed_form;
             let set: Vec<&str> = [
@@ -213,6 +214,8 @@ impl<'a> Simulation<'a> {
         if (f.load, condition.device()) == (LoadMode::Multibody, Device::Assisting) {
             events.extend(ignored_paper_options(f));
         }
+        let joints: Vec<&str> = channels.iter().map(|c| c.spec.joint.as_str()).collect();
+        let supply = supply::SharedSupply::new(&f.supply, &joints);
         Ok(Simulation {
             scenario,
             assets,
@@ -227,13 +230,7 @@ impl<'a> Simulation<'a> {
             emitted_per_channel: vec![0; n],
             signals: vec![ActuatorSignals::default(); n],
             faulted,
-            supply: supply::SharedSupply::new(
-                &f.supply,
-                &f.actuators
-                    .iter()
-                    .map(|a| a.joint.as_str())
-                    .collect::<Vec<_>>(),
-            ),
+            supply,
             flows_m3_s: vec![0.0; n],
             valve_max_m3_s: Vec::with_capacity(n),
         })
@@ -241,10 +238,7 @@ impl<'a> Simulation<'a> {
 
     /// The actuated joints, in the run's order.
     pub fn actuated(&self) -> Vec<&str> {
-        self.channels
-            .iter()
-            .map(|c| c.spec.joint.as_str())
-            .collect()
+        self.channels.iter().map(|c| c.spec.name.as_str()).collect()
     }
 
     /// Replaces the controller of the actuator on `joint`.
@@ -257,7 +251,7 @@ impl<'a> Simulation<'a> {
         let ch = self
             .channels
             .iter_mut()
-            .find(|c| c.spec.joint == joint)
+            .find(|c| c.spec.name == joint)
             .ok_or_else(|| ScenarioError::Invalid {
                 field: "actuators".into(),
                 message: format!("no actuator on joint '{joint}' (there are: {known})"),
@@ -275,7 +269,7 @@ impl<'a> Simulation<'a> {
         let f = &self.scenario.file;
         let period = f.control.period_s.get();
         let ticks = (f.duration_s.get() / period).round() as usize;
-        let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.joint.clone()).collect();
+        let actuated: Vec<String> = self.channels.iter().map(|c| c.spec.name.clone()).collect();
         let wearer_joints = self.mechanics.wearer_only_names();
         let leg_joints = self.mechanics.joint_names();
         let mut columns = series::columns(&actuated, &leg_joints);
@@ -293,6 +287,7 @@ impl<'a> Simulation<'a> {
                 provenance: &provenance,
                 description: &self.assets.description,
                 actuated,
+                actuated_joints: self.channels.iter().map(|c| c.spec.joint.clone()).collect(),
                 wearer_joints,
             })
             .map_err(observed(0.0))?;
@@ -377,7 +372,7 @@ impl<'a> Simulation<'a> {
             {
                 self.events.push(Event {
                     time_s: end_s,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     level: Level::Error,
                     what: format!(
                         "fault missed: {} changed the device from {:.2} s and the control box never found it",
@@ -428,7 +423,7 @@ impl<'a> Simulation<'a> {
             if let Some(source) = ch.actuator.take_fault() {
                 return Err(ScenarioError::Actuator {
                     time_s: t,
-                    joint: ch.spec.joint.clone(),
+                    joint: ch.spec.name.clone(),
                     part: "plant",
                     source: Box::new(source),
                 });

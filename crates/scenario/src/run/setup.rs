@@ -139,10 +139,57 @@ pub(crate) fn channels(
 ) -> Result<Vec<Channel>, ScenarioError> {
     let shared = shared(f, assets)?;
     let mut channels = Vec::with_capacity(f.actuators.len());
-    for (i, a) in f.actuators.iter().enumerate() {
-        channels.push(channel(f, assets, &shared, (i, seed), a)?);
+    let hip_start = hip_start(f, assets)?;
+    for (i, a) in f.actuators.iter().enumerate().filter(|(_, a)| a.worn) {
+        match hip_start {
+            Some(deg) if a.joint == "hip" => {
+                let mut a = a.clone();
+                a.start_deg = hip_in_nets(assets, deg, &|name| format!("actuators[{i}].{name}"))?;
+                channels.push(channel(f, assets, &shared, (i, seed), &a)?);
+            }
+            _ => channels.push(channel(f, assets, &shared, (i, seed), a)?),
+        }
     }
     Ok(channels)
+}
+
+/// Where a worn hip bag starts on the leg (deg; `None` without one, or in closed-form mode,
+/// which has no hip): where the person's balance puts the hip.
+fn hip_start(f: &ScenarioFile, assets: &Assets) -> Result<Option<f64>, ScenarioError> {
+    let worn_hip = f.actuators.iter().any(|a| a.worn && a.joint == "hip");
+    if !worn_hip || f.load != LoadMode::Multibody {
+        return Ok(None);
+    }
+    crate::mechanics::hip_bag_start_deg(f, assets).map(Some)
+}
+
+/// How far below the nets' smallest angle a hip bag may start, deg: the shipped squat puts the
+/// hip at 29.3 deg, 0.14 deg under the data's 29.44, and 28.1 deg at 30 kg.
+const NETS_ANGLE_SLACK_DEG: f64 = 2.0;
+
+/// The hip's start angle as a bending angle, refused (naming the joint) where the nets' angle
+/// range cannot serve it.
+fn hip_in_nets(
+    assets: &Assets,
+    deg: f64,
+    field: &dyn Fn(&str) -> String,
+) -> Result<BendingDeg, ScenarioError> {
+    let (lo, hi) = assets
+        .net_c
+        .net
+        .outputs()
+        .first()
+        .map_or((0.0, 180.0), |r| (r.min, r.max));
+    if deg < lo - NETS_ANGLE_SLACK_DEG || deg > hi + NETS_ANGLE_SLACK_DEG {
+        return Err(invalid(
+            field("joint"),
+            format!(
+                "the person's balance puts the hip at {deg:.1} deg in the start squat with this payload, outside the nets' angle range {lo:.1}..{hi:.1} deg"
+            ),
+        ));
+    }
+    BendingDeg::new(deg.clamp(0.0, 180.0))
+        .map_err(|e| invalid(field("start_deg"), format!("the hip's start {e}")))
 }
 
 /// The joint's range as bending angles within the actuator's own 0..180 deg.
@@ -244,6 +291,7 @@ fn channel(
     };
     Ok(Channel {
         spec: ChannelSpec {
+            name: a.name().to_string(),
             joint: a.joint.clone(),
             map,
             joint_id: None,
@@ -337,18 +385,28 @@ fn estimator(
     .with_sensors(&shared.sensors, seed))
 }
 
-/// A fresh controller for actuator `index` of the file, at rest (a control box that restarts).
+/// A fresh controller for channel `channel` (the file's worn actuators, in order), at rest (a
+/// control box that restarts).
 pub(crate) fn fresh_controller(
     f: &ScenarioFile,
     assets: &Assets,
-    index: usize,
+    channel: usize,
 ) -> Result<Box<dyn Controller>, ScenarioError> {
-    let a = f.actuators.get(index).ok_or_else(|| {
-        invalid(
-            "actuators".into(),
-            format!("no actuator {index} in a file of {}", f.actuators.len()),
-        )
-    })?;
+    let (index, a) = f
+        .actuators
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.worn)
+        .nth(channel)
+        .ok_or_else(|| {
+            invalid(
+                "actuators".into(),
+                format!(
+                    "no worn actuator {channel} in a file of {}",
+                    f.actuators.len()
+                ),
+            )
+        })?;
     let gas = GasConditions {
         temp_k: f.gas.temp_c.kelvin(),
         p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
@@ -429,6 +487,22 @@ fn setpoint(
                         ),
                     )
                 })?;
+            if !f.actuators[leader].worn {
+                // The leader is not worn: its command, through the coupling, is this bag's own.
+                let mut own = a.clone();
+                own.command = f.actuators[leader]
+                    .command
+                    .mapped(|deg| coupling.follower_deg(deg))
+                    .ok_or_else(|| {
+                        invalid(
+                            field("command.to"),
+                            format!("'{to}' (not worn) has a command the coupling cannot follow"),
+                        )
+                    })?;
+                return setpoint(f, &own, field, within);
+            }
+            // The channels are the worn actuators, in the file's order.
+            let leader = f.actuators[..leader].iter().filter(|b| b.worn).count();
             (
                 Setpoint::Coupled {
                     leader,

@@ -45,8 +45,15 @@ impl SharedSupply {
     /// Cuts this period's flow commands (m^3/s, one per channel; venting ones are negative and
     /// untouched) to the supply, each first taken at most its valve's largest inflow
     /// (`valve_max_m3_s`, what the valve would pass of it); commands are left as they are while
-    /// the valves together stay within the limit. Counts the time limited over `period_s`.
-    pub fn share(&mut self, flows_m3_s: &mut [f64], valve_max_m3_s: &[f64], period_s: f64) {
+    /// the valves together stay within the limit. `at_cap` says which bags are at their relief
+    /// cap (the `usable` rule serves them last). Counts the time limited over `period_s`.
+    pub fn share(
+        &mut self,
+        flows_m3_s: &mut [f64],
+        valve_max_m3_s: &[f64],
+        at_cap: &[bool],
+        period_s: f64,
+    ) {
         let Some(limit) = self.limit_m3_s else {
             return;
         };
@@ -57,7 +64,11 @@ impl SharedSupply {
             for (u, max) in flows_m3_s.iter_mut().zip(valve_max_m3_s) {
                 *u = u.min(*max);
             }
-            share(flows_m3_s, limit, self.rule, &self.order);
+            if self.rule == SupplyRule::Usable {
+                usable(flows_m3_s, limit, at_cap);
+            } else {
+                share(flows_m3_s, limit, self.rule, &self.order);
+            }
         }
     }
 
@@ -68,11 +79,42 @@ impl SharedSupply {
     }
 }
 
+/// The `usable` rule: the bags below their caps share the limit in proportion to their
+/// requests; the bags at their caps get what is left, in proportion too.
+fn usable(flows: &mut [f64], limit: f64, at_cap: &[bool]) {
+    let capped = |i: usize| at_cap.get(i).copied().unwrap_or(false);
+    let below: f64 = (0..flows.len())
+        .filter(|&i| !capped(i))
+        .map(|i| flows[i].max(0.0))
+        .sum();
+    let (below_share, capped_share) = if below >= limit {
+        (limit / below, 0.0)
+    } else {
+        let at: f64 = (0..flows.len())
+            .filter(|&i| capped(i))
+            .map(|i| flows[i].max(0.0))
+            .sum();
+        (
+            1.0,
+            if at > 0.0 {
+                ((limit - below) / at).min(1.0)
+            } else {
+                0.0
+            },
+        )
+    };
+    for (i, u) in flows.iter_mut().enumerate() {
+        if *u > 0.0 {
+            *u *= if capped(i) { capped_share } else { below_share };
+        }
+    }
+}
+
 /// Cuts the positive entries of `flows` so that they sum to `limit` (which they exceed): all
 /// by the same fraction, or whole in `order` until the limit is spent.
 fn share(flows: &mut [f64], limit: f64, rule: SupplyRule, order: &[usize]) {
     match rule {
-        SupplyRule::Proportional => {
+        SupplyRule::Proportional | SupplyRule::Usable => {
             let wanted: f64 = flows.iter().map(|u| u.max(0.0)).sum();
             let fraction = limit / wanted;
             for u in flows.iter_mut().filter(|u| **u > 0.0) {
@@ -118,7 +160,7 @@ mod tests {
         // 70 + 50 asked, one venting: 60 shared as 35 and 25; the vent is not the supply's.
         let mut u = [70.0 * DM3_MIN, 50.0 * DM3_MIN, -30.0 * DM3_MIN];
         let n = u.len();
-        s.share(&mut u, &[f64::INFINITY; 3][..n], 0.05);
+        s.share(&mut u, &[f64::INFINITY; 3][..n], &[false; 3][..n], 0.05);
         s.note_issued(&u);
         assert!((u[0] / DM3_MIN - 35.0).abs() < 1e-9, "{}", u[0] / DM3_MIN);
         assert!((u[1] / DM3_MIN - 25.0).abs() < 1e-9);
@@ -135,12 +177,12 @@ mod tests {
         );
         // 100 asked of a 70 valve counts 70: 70 + 50 shared as 35 and 25.
         let mut u = [100.0 * DM3_MIN, 50.0 * DM3_MIN];
-        s.share(&mut u, &[70.0 * DM3_MIN; 2], 0.05);
+        s.share(&mut u, &[70.0 * DM3_MIN; 2], &[false; 2], 0.05);
         assert!((u[0] / DM3_MIN - 35.0).abs() < 1e-9, "{}", u[0] / DM3_MIN);
         assert!((u[1] / DM3_MIN - 25.0).abs() < 1e-9);
         // Under the limit once capped (70 + 0 > 60? no: 50 + 5): left as asked, 100 included.
         let mut u = [100.0 * DM3_MIN, 5.0 * DM3_MIN];
-        s.share(&mut u, &[50.0 * DM3_MIN; 2], 0.05);
+        s.share(&mut u, &[50.0 * DM3_MIN; 2], &[false; 2], 0.05);
         assert_eq!(u, [100.0 * DM3_MIN, 5.0 * DM3_MIN]);
     }
 
@@ -152,12 +194,42 @@ mod tests {
         );
         let mut u = [40.0 * DM3_MIN, 30.0 * DM3_MIN, 35.0 * DM3_MIN];
         let n = u.len();
-        s.share(&mut u, &[f64::INFINITY; 3][..n], 0.05);
+        s.share(&mut u, &[f64::INFINITY; 3][..n], &[false; 3][..n], 0.05);
         s.note_issued(&u);
         // hip whole (35), then the knee the 25 left, the ankle nothing.
         assert!((u[2] / DM3_MIN - 35.0).abs() < 1e-9);
         assert!((u[0] / DM3_MIN - 25.0).abs() < 1e-9);
         assert_eq!(u[1], 0.0);
+    }
+
+    #[test]
+    fn usable_serves_the_bags_below_their_caps_first() {
+        let mut s = SharedSupply::new(
+            &supply(60.0, SupplyRule::Usable, &[]),
+            &["knee", "ankle", "hip"],
+        );
+        // The hip at its cap: the knee and ankle share 60 as 40 : 30 would, the hip nothing.
+        let mut u = [40.0 * DM3_MIN, 30.0 * DM3_MIN, 70.0 * DM3_MIN];
+        let n = u.len();
+        s.share(
+            &mut u,
+            &[f64::INFINITY; 3][..n],
+            &[false, false, true],
+            0.05,
+        );
+        assert!((u[0] / DM3_MIN - 60.0 * 4.0 / 7.0).abs() < 1e-9);
+        assert!((u[1] / DM3_MIN - 60.0 * 3.0 / 7.0).abs() < 1e-9);
+        assert_eq!(u[2], 0.0);
+        // What the others leave goes to the capped bag.
+        let mut u = [20.0 * DM3_MIN, 10.0 * DM3_MIN, 70.0 * DM3_MIN];
+        s.share(
+            &mut u,
+            &[f64::INFINITY; 3][..n],
+            &[false, false, true],
+            0.05,
+        );
+        assert!((u[0] / DM3_MIN - 20.0).abs() < 1e-9 && (u[1] / DM3_MIN - 10.0).abs() < 1e-9);
+        assert!((u[2] / DM3_MIN - 30.0).abs() < 1e-9);
     }
 
     #[test]
@@ -167,7 +239,7 @@ mod tests {
             let asked = [40.0 * DM3_MIN, 59.0 * DM3_MIN];
             let mut u = asked;
             let n = u.len();
-            s.share(&mut u, &[f64::INFINITY; 3][..n], 0.05);
+            s.share(&mut u, &[f64::INFINITY; 3][..n], &[false; 3][..n], 0.05);
             s.note_issued(&u);
             assert_eq!(u, asked);
             assert_eq!(s.limited_s, 0.0);
@@ -175,7 +247,7 @@ mod tests {
         let mut s = SharedSupply::new(&Supply::default(), &["knee"]);
         let mut u = [1.0];
         let n = u.len();
-        s.share(&mut u, &[f64::INFINITY; 3][..n], 0.05);
+        s.share(&mut u, &[f64::INFINITY; 3][..n], &[false; 3][..n], 0.05);
         s.note_issued(&u);
         assert_eq!(u, [1.0]);
     }

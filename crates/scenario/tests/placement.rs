@@ -1,7 +1,8 @@
-//! A bag at the hip, and one air supply shared by every valve: the hip bag pushes the way the
-//! hip extends, takes the hip's load off the person where no knee or ankle bag does, and starts
-//! only where the person's balance puts the hip; a supply limit holds, its rule shares it, and the
-//! air ledger balances over the whole device.
+//! Where the bags go: a bag at the hip pushes the way the hip extends, takes the hip's load off
+//! the person where no knee or ankle bag does, and starts where the person's balance puts the
+//! hip (refused where the nets' angles cannot serve it); stacked bags add their torques, each
+//! with its own valve; a bag left unworn runs nothing; one supply limit holds, its rule shares it,
+//! and the air ledger balances over the whole device.
 #![allow(clippy::unwrap_used)]
 
 use softleg_scenario::file::{Supply, SupplyRule};
@@ -58,7 +59,8 @@ fn a_hip_bag_takes_the_hips_load_off_where_knee_and_ankle_bags_do_not() {
 }
 
 #[test]
-fn a_hip_bag_that_does_not_start_where_balance_puts_the_hip_is_refused_naming_the_field() {
+fn a_hip_bag_starts_where_balance_puts_the_hip_and_is_refused_where_the_nets_cannot_serve() {
+    // A start_deg off the balance is told, and the bag starts where the hip is.
     let mut s = Scenario::shipped("squat_to_stand_hip_45kg").unwrap();
     s.edit(|f| {
         f.protocol.conditions = vec![Condition::Assist];
@@ -67,11 +69,84 @@ fn a_hip_bag_that_does_not_start_where_balance_puts_the_hip_is_refused_naming_th
         hip.start_deg = softleg_units::BendingDeg::new(100.0).unwrap();
     })
     .unwrap();
+    let told = s.preflight().unwrap();
+    assert!(
+        told.iter()
+            .any(|n| n.contains("actuators[2].start_deg") && n.contains("29.3 deg")),
+        "{told:?}"
+    );
+    let out = s.run().unwrap();
+    let start = out.series.column("hip_angle_deg").unwrap()[0];
+    assert!((start - 29.3).abs() < 0.1, "{start}");
+    // At 15 kg balance puts the hip at 24 deg, below the nets' data (29.4 deg) by more than
+    // the 2 deg allowed: refused, naming the joint.
+    s.edit(|f| f.payload_kg = softleg_units::NonNegative::constant(15.0))
+        .unwrap();
     let e = s.run().unwrap_err();
     assert!(
-        matches!(&e, ScenarioError::Invalid { field, .. } if field == "actuators[2].start_deg")
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "actuators[2].joint"),
+        "{e}"
     );
-    assert!(e.to_string().contains("29.3 deg"), "{e}");
+    assert!(
+        e.to_string().contains("outside the nets' angle range"),
+        "{e}"
+    );
+}
+
+#[test]
+fn stacked_bags_add_their_torques_each_with_its_own_valve_and_an_unworn_bag_runs_nothing() {
+    let mut s = Scenario::shipped("squat_to_stand_hip_45kg").unwrap();
+    s.edit(|f| {
+        f.protocol.conditions = vec![Condition::Assist];
+        f.protocol.habituation_trials = Some(0);
+        // Knee twice at half the ratio; the ankle and the hip left off (the ankle's command
+        // follows the knee's, the knee's sets the person's movement).
+        let mut second = f.actuators[0].clone();
+        second.name = Some("knee_2".into());
+        f.actuators.push(second);
+        for a in &mut f.actuators {
+            a.worn = a.joint == "knee";
+            if let Some(softleg_scenario::file::ControlSpec::TorqueAssist(t)) = &mut a.control {
+                t.assist_ratio = softleg_units::NonNegative::new(0.4).unwrap();
+            }
+        }
+    })
+    .unwrap();
+    let out = s.run().unwrap();
+    let names: Vec<&String> = out.summary.actuators.keys().collect();
+    assert_eq!(names, ["knee", "knee_2"]);
+    assert!(out.series.column("ankle_angle_deg").is_none());
+    // Each bag its own valve and air; the knee's device torque is the two bags' sum.
+    let (a, b) = (
+        &out.summary.actuators["knee"],
+        &out.summary.actuators["knee_2"],
+    );
+    assert!(
+        a.air_supplied_g > 1.0 && b.air_supplied_g > 1.0,
+        "{a:?} {b:?}"
+    );
+    let col = |c: &str| out.series.column(c).unwrap();
+    let (t1, t2, joint) = (
+        col("knee_torque_nm"),
+        col("knee_2_torque_nm"),
+        col("knee_device_torque_nm"),
+    );
+    let worst = (0..joint.len())
+        .map(|k| (t1[k] + t2[k] - joint[k]).abs())
+        .fold(0.0, f64::max);
+    let largest = joint.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    // The CSV's bag torque is the plant's after the step, the joint's the one applied over it:
+    // one bag's lags by up to 0.2 N m (the knee-only run); were one of the two bags missing
+    // from the joint, the gap would be half the torque.
+    assert!(
+        largest > 20.0 && worst <= 0.02 * largest,
+        "worst {worst} of {largest} N m"
+    );
+    // The ankle and hip carry nothing: no device torque there.
+    for joint in ["ankle", "hip"] {
+        let device = col(&format!("{joint}_device_torque_nm"));
+        assert!(device.iter().all(|x| *x == 0.0), "{joint}");
+    }
 }
 
 #[test]
