@@ -247,21 +247,33 @@ fn print_summary(table: &Table, drawn: &[PathBuf]) -> Result<()> {
     )?;
     let per_cap = cap_summaries(table);
     let caps = largest_payloads(table);
+    let per_layout = softleg_sweep::summaries_by(table, softleg_sweep::LAYOUT_AXIS);
+    let say = |h: &Heaviest| {
+        let payload = h
+            .payload_kg
+            .map_or("none".to_string(), |p| format!("{} kg", plain(p, 6)));
+        let weakest = h
+            .limiting_joint
+            .as_ref()
+            .map_or(String::new(), |j| format!("; weakest joint there: {j}"));
+        match (h.first_failed_kg, h.all_completed) {
+            (_, true) => format!("{payload} (every payload completed)"),
+            (Some(f), false) => format!("{payload} (fails from {} kg{weakest})", plain(f, 6)),
+            (None, false) => payload,
+        }
+    };
+    if !per_layout.is_empty() {
+        outln!("heaviest payload the wearer stands up with, per layout of the bags:")?;
+        for l in &per_layout {
+            outln!(
+                "  {}: with the device {}; without it {}",
+                l.cap_kpa,
+                say(&l.with_device),
+                say(&l.without_device)
+            )?;
+        }
+    }
     if !per_cap.is_empty() {
-        let say = |h: &Heaviest| {
-            let payload = h
-                .payload_kg
-                .map_or("none".to_string(), |p| format!("{} kg", plain(p, 6)));
-            let weakest = h
-                .limiting_joint
-                .as_ref()
-                .map_or(String::new(), |j| format!("; weakest joint there: {j}"));
-            match (h.first_failed_kg, h.all_completed) {
-                (_, true) => format!("{payload} (every payload completed)"),
-                (Some(f), false) => format!("{payload} (fails from {} kg{weakest})", plain(f, 6)),
-                (None, false) => payload,
-            }
-        };
         outln!("heaviest payload the wearer stands up with, at each pressure cap:")?;
         for c in &per_cap {
             let naive = c.naive.as_ref().map_or(String::new(), |n| {

@@ -38,7 +38,8 @@ pub struct SweepFile {
     /// cap of every actuator, [`CAP_AXIS`]; its older name `pressure_cap_kpa` is still read,
     /// with a warning) are the two main axes; any other key is a dotted path into
     /// the scenario (`feedback`, `actuators.0.valve.delay_s`, ...), `actuators.*.` setting it
-    /// in every actuator.
+    /// in every actuator; `layout` ([`crate::LAYOUT_AXIS`]) says which of the base's bags are
+    /// worn (`"knee+hip"`, `"knee*2"` stacked).
     pub axes: toml::Table,
     /// The metrics drawn as heat maps over the two main axes.
     #[serde(default = "default_heatmaps")]
@@ -80,11 +81,12 @@ pub struct Baseline {
 }
 
 /// Whether an axis changes only the device, so that the no-exo run does not depend on it: the
-/// relief cap, anything under `actuators`, `nets`, `sensors`, `faults`, `safety` or `supply`, the
+/// relief cap, the layout, anything under `actuators`, `nets`, `sensors`, `faults`, `safety` or `supply`, the
 /// feedback, the plant and the sensors' seed (no device is worn in no-exo).
 pub fn device_only(axis: &str) -> bool {
     let head = axis.split('.').next().unwrap_or(axis);
     axis == CAP_AXIS
+        || axis == crate::layout::LAYOUT_AXIS
         || matches!(
             head,
             "actuators"
@@ -337,6 +339,9 @@ fn apply(
         return Ok(());
     }
     upgrade_gain_keys(axis, tree);
+    if axis == crate::layout::LAYOUT_AXIS {
+        return crate::layout::apply(tree, value);
+    }
     if axis == CAP_AXIS {
         let n = base
             .get("actuators")

@@ -9,6 +9,7 @@
 
 mod error;
 mod grid;
+mod layout;
 mod table;
 
 use std::io::Write as _;
@@ -22,10 +23,11 @@ use error::io;
 
 pub use error::SweepError;
 pub use grid::{AxisSpec, Baseline, CAP_AXIS, Point, Sweep, SweepFile, describe, device_only};
+pub use layout::LAYOUT_AXIS;
 pub use table::{
     BaselineResult, CapNeed, CapSummary, FULL_REDUCTION_POINTS, Heaviest, OUTSIDE_BOX, Outcome,
     Row, Table, WEARER_JOINTS, cap_summaries, largest_payloads, lowest_caps, protocol_columns,
-    run_baseline,
+    run_baseline, summaries_by,
 };
 
 /// Which slice of the grid this process runs: points with `index % count == shard`.

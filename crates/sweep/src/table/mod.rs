@@ -7,7 +7,7 @@ mod run;
 pub use cells::{BaselineResult, OUTSIDE_BOX, Outcome, WEARER_JOINTS, protocol_columns};
 pub use per_cap::{
     CapNeed, CapSummary, FULL_REDUCTION_POINTS, Heaviest, cap_summaries, largest_payloads,
-    lowest_caps,
+    lowest_caps, summaries_by,
 };
 pub use run::run_baseline;
 
@@ -72,7 +72,7 @@ impl Table {
                 ACTUATOR_METRICS
                     .iter()
                     .filter(|m| m.in_table)
-                    .map(|m| format!("{}_{}", a.joint, m.name)),
+                    .map(|m| format!("{}_{}", a.name(), m.name)),
             );
         }
         if sweep.protocol.is_some() {

@@ -51,7 +51,7 @@ pub struct Heaviest {
 /// with, with the device (habituated, and on first contact) and without it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CapSummary {
-    /// The cap, as in the table, kPa.
+    /// The cap, as in the table, kPa (or the value of the axis [`summaries_by`] groups by).
     pub cap_kpa: String,
     /// With the device, after practice.
     pub with_device: Heaviest,
@@ -77,13 +77,19 @@ fn heaviest(mut rows: Vec<(f64, bool, String)>) -> Heaviest {
 /// Per pressure cap, in the table's order of caps, for a protocol sweep's table (empty when the
 /// table lacks the protocol's columns).
 pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
+    summaries_by(table, crate::CAP_AXIS)
+}
+
+/// The same per value of any axis (`layout` in a placement study: the heaviest payload per
+/// layout), in the table's order; [`CapSummary::cap_kpa`] then holds that axis's value.
+pub fn summaries_by(table: &Table, axis: &str) -> Vec<CapSummary> {
     let c = &table.columns;
     if !c.iter().any(|x| x == "no_exo_completed") {
         return Vec::new();
     }
     let mut caps: Vec<String> = Vec::new();
     for r in &table.rows {
-        if let Some(cap) = r.get(c, crate::CAP_AXIS)
+        if let Some(cap) = r.get(c, axis)
             && !caps.iter().any(|x| x == cap)
         {
             caps.push(cap.to_string());
@@ -93,7 +99,7 @@ pub fn cap_summaries(table: &Table) -> Vec<CapSummary> {
         let rows = table
             .rows
             .iter()
-            .filter(|r| r.get(c, crate::CAP_AXIS) == Some(cap))
+            .filter(|r| r.get(c, axis) == Some(cap))
             .filter_map(|r| {
                 let payload = r.get(c, "payload_kg")?.parse::<f64>().ok()?;
                 let completed = r.get(c, done)? == "true";

@@ -68,12 +68,18 @@ impl Row {
         };
         let mut cells = vec![point.index.to_string()];
         cells.extend(point.params.iter().map(|(_, v)| value_cell(v)));
+        // The table has a column group per actuator of the base scenario: a point's actuator
+        // without one (a bag a layout stacks on) is in the run's figures, not in its own columns.
+        let first_metric = ACTUATOR_METRICS.iter().find(|m| m.in_table).map(|m| m.name);
+        let has_columns =
+            |name: &str| first_metric.is_some_and(|m| columns.contains(&format!("{name}_{m}")));
         let joints: Vec<String> = point
             .scenario
             .file()
             .actuators
             .iter()
-            .map(|a| a.joint.clone())
+            .map(|a| a.name().to_string())
+            .filter(|name| has_columns(name))
             .collect();
         match result {
             Ok(out) => {
