@@ -376,7 +376,7 @@ fn actuators_for(
     takes: impl Fn(&softleg_scenario::file::ActuatorSpec) -> bool,
 ) -> Result<Vec<usize>> {
     let actuators = &scenario.file().actuators;
-    let joints: Vec<&str> = actuators.iter().map(|a| a.joint.as_str()).collect();
+    let joints: Vec<&str> = actuators.iter().map(|a| a.name()).collect();
     let listed = || {
         if joints.is_empty() {
             "none".to_string()
@@ -386,7 +386,7 @@ fn actuators_for(
     };
     match &jv.joint {
         Some(joint) => {
-            let Some(i) = actuators.iter().position(|a| &a.joint == joint) else {
+            let Some(i) = actuators.iter().position(|a| a.name() == joint) else {
                 bail!(
                     "{flag}: no actuator on '{joint}' (actuators on: {})",
                     listed()
@@ -462,7 +462,8 @@ fn write_outputs(
             .file()
             .actuators
             .iter()
-            .map(|a| a.joint.clone())
+            .filter(|a| a.worn)
+            .map(|a| a.name().to_string())
             .collect();
         if protocol.runs.len() > 1 {
             let conditions = protocol.series_by_condition();

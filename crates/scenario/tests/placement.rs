@@ -200,3 +200,40 @@ fn a_supply_limit_holds_is_shared_by_its_rule_and_the_device_ledger_balances() {
     );
     assert!(free.peak_flow_dm3_min > limit_dm3_min, "{free:?}");
 }
+
+#[test]
+fn what_a_layout_cannot_do_is_refused_naming_the_field() {
+    let refused = |change: &dyn Fn(&mut softleg_scenario::ScenarioFile)| {
+        let mut s = Scenario::shipped("squat_to_stand_hip_45kg").unwrap();
+        match s.edit(|f| change(f)) {
+            Err(ScenarioError::Invalid { field, message }) => format!("{field}: {message}"),
+            other => panic!("not refused: {other:?}"),
+        }
+    };
+    let e = refused(&|f| f.supply.priority = vec!["shoulder".into()]);
+    assert!(e.starts_with("supply.priority[0]:"), "{e}");
+    let e = refused(&|f| {
+        let mut second = f.actuators[0].clone();
+        second.name = Some("knee_2".into());
+        f.actuators.push(second);
+        f.actuators.retain(|a| a.joint != "hip");
+        f.wearer.kind = softleg_scenario::file::WearerKind::Cooperative;
+        f.load = softleg_scenario::LoadMode::ClosedForm;
+    });
+    assert!(
+        e.starts_with("actuators[2].joint:") && e.contains("closed-form"),
+        "{e}"
+    );
+    let e = refused(&|f| f.wearer.kind = softleg_scenario::file::WearerKind::Cooperative);
+    assert!(
+        e.starts_with("actuators[2].joint:") && e.contains("human wearer"),
+        "{e}"
+    );
+    let e = refused(&|f| {
+        let second = f.actuators[0].clone();
+        f.actuators.push(second);
+    });
+    assert!(e.contains("give a second (stacked) bag a name"), "{e}");
+    let e = refused(&|f| f.actuators[0].name = Some("Knee 2".into()));
+    assert!(e.starts_with("actuators[0].name:"), "{e}");
+}

@@ -20,8 +20,9 @@ pub struct Supply {
     pub regulator_kpa: Option<Positive>,
     /// How the inflow is shared when the valves together ask for more than the limit.
     pub rule: SupplyRule,
-    /// For `rule = "priority"`: the joints in the order served, first first; a joint not
-    /// named comes after those named, in the file's order.
+    /// For `rule = "priority"`: the bags in the order served, first first, each by its name or
+    /// its joint (a joint names every bag on it); a bag not named comes after those named, in
+    /// the file's order. A name no worn bag has is refused.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub priority: Vec<String>,
 }
@@ -37,9 +38,9 @@ pub enum SupplyRule {
     /// Valves are served whole in `priority` order until the limit is spent; the next gets what
     /// is left, the rest nothing.
     Priority,
-    /// By what each bag can use: a bag whose measured pressure is within 1 kPa of its cap gets
-    /// nothing (what it is sent would leave through its relief valve), and the others share
-    /// the limit in proportion to their requests.
+    /// By what each bag can use: the bags whose measured pressure is more than 1 kPa under their
+    /// caps share the limit first, in proportion to their requests; a bag at its cap (what it is
+    /// sent would leave through its relief valve) gets only what they leave.
     Usable,
 }
 

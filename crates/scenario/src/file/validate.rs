@@ -11,8 +11,9 @@ fn bad(field: String, message: String) -> Result<(), ScenarioError> {
 
 impl ScenarioFile {
     /// Checks the rules between fields: the control period a whole number of physics steps,
-    /// one actuator per joint, a coupled command following the other of knee and ankle, and a
-    /// controller given in one form only.
+    /// a name of its own for each actuator (a second bag on a joint needs one), a coupled command
+    /// following the other of knee and ankle, a controller given in one form only, and what the
+    /// supply's priority names.
     pub(crate) fn check_consistency(&self) -> Result<(), ScenarioError> {
         self.check_ranges()?;
         let (period_s, dt_s) = (self.control.period_s.get(), self.physics.dt_s.get());
@@ -49,6 +50,7 @@ impl ScenarioFile {
         }
         self.check_learning()?;
         self.check_faults()?;
+        self.check_supply()?;
         self.check_protocol()
     }
 
@@ -240,6 +242,23 @@ impl ScenarioFile {
         Ok(())
     }
 
+    /// Every bag the supply's priority names is worn (by its name or its joint).
+    fn check_supply(&self) -> Result<(), ScenarioError> {
+        for (k, named) in self.supply.priority.iter().enumerate() {
+            let worn = self
+                .actuators
+                .iter()
+                .any(|a| a.worn && (a.name() == named || &a.joint == named));
+            if !worn {
+                return bad(
+                    format!("supply.priority[{k}]"),
+                    format!("'{named}' is no worn bag's name or joint"),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// The index of the actuator a coupled command follows: the other of knee and ankle, with a
     /// command of its own. `None` for a command of its own, or a coupling that breaks that rule.
     pub fn leader(&self, a: &ActuatorSpec) -> Option<usize> {
@@ -272,6 +291,27 @@ fn check_name(
             format!(
                 "'{name}': a name is lower-case letters, digits and '_', starting with a letter"
             ),
+        );
+    }
+    if f.load == LoadMode::ClosedForm
+        && a.worn
+        && f.actuators[..i]
+            .iter()
+            .any(|b| b.worn && b.joint == a.joint)
+    {
+        return bad(
+            field("joint"),
+            format!(
+                "closed-form mode has one paper joint per actuator: two bags on '{}' need the multibody leg",
+                a.joint
+            ),
+        );
+    }
+    if a.worn && a.joint == "hip" && f.wearer.kind != WearerKind::Human {
+        return bad(
+            field("joint"),
+            "a hip bag needs the human wearer (the cooperative one servos the hip to its balance)"
+                .into(),
         );
     }
     if let Some(b) = f.actuators[..i].iter().find(|b| b.name() == name) {

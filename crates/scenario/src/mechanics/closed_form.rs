@@ -112,13 +112,8 @@ impl ClosedForm {
     /// The paper's mechanics for each actuator's joint.
     pub(crate) fn new(f: &ScenarioFile, channels: &[Channel]) -> Result<ClosedForm, ScenarioError> {
         let mut joints = Vec::new();
-        for (i, (a, ch)) in f
-            .actuators
-            .iter()
-            .filter(|a| a.worn)
-            .zip(channels)
-            .enumerate()
-        {
+        let worn = f.actuators.iter().enumerate().filter(|(_, a)| a.worn);
+        for ((i, a), ch) in worn.zip(channels) {
             let (law, c, k) = match a.joint.as_str() {
                 "ankle" => (LoadLaw::Ankle, 1.0, 0.05),
                 "knee" => (LoadLaw::Knee, 2.5, 0.02),

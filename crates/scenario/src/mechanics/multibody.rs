@@ -298,7 +298,13 @@ impl Multibody {
         for ch in channels.iter_mut() {
             ch.spec.joint_id = Some(leg.joint(&ch.spec.joint)?);
         }
-        let actuated: Vec<JointId> = channels.iter().filter_map(|c| c.spec.joint_id).collect();
+        // Each joint once, however many bags it carries (stacked ones share it).
+        let mut actuated: Vec<JointId> = Vec::with_capacity(channels.len());
+        for j in channels.iter().filter_map(|c| c.spec.joint_id) {
+            if !actuated.contains(&j) {
+                actuated.push(j);
+            }
+        }
         let w = &f.wearer;
         let wearer: Box<dyn Wearer> = match (w.kind, movement.clone()) {
             (WearerKind::Human, Some(m)) => Box::new(human::wearer(

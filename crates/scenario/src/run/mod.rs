@@ -121,7 +121,7 @@ fn ignored_paper_options(f: &ScenarioFile) -> Vec<Event> {
             .collect();
             (!set.is_empty()).then(|| Event {
                 time_s: 0.0,
-                joint: a.joint.clone(),
+                joint: a.name().to_string(),
                 level: Level::Warning,
                 what: format!(
                     "closed_form.{} is read in closed-form mode only; this run on the leg ignores it (the bag pushes only)",
@@ -214,8 +214,11 @@ impl<'a> Simulation<'a> {
         if (f.load, condition.device()) == (LoadMode::Multibody, Device::Assisting) {
             events.extend(ignored_paper_options(f));
         }
-        let joints: Vec<&str> = channels.iter().map(|c| c.spec.joint.as_str()).collect();
-        let supply = supply::SharedSupply::new(&f.supply, &joints);
+        let bags: Vec<(&str, &str)> = channels
+            .iter()
+            .map(|c| (c.spec.name.as_str(), c.spec.joint.as_str()))
+            .collect();
+        let supply = supply::SharedSupply::new(&f.supply, &bags);
         Ok(Simulation {
             scenario,
             assets,

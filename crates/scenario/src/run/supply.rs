@@ -18,17 +18,18 @@ pub(crate) struct SharedSupply {
 }
 
 impl SharedSupply {
-    /// The supply of `spec` for channels on `joints` (in the run's order).
-    pub fn new(spec: &Supply, joints: &[&str]) -> SharedSupply {
-        let mut order: Vec<usize> = Vec::with_capacity(joints.len());
-        for name in &spec.priority {
-            for (i, j) in joints.iter().enumerate() {
-                if j == name && !order.contains(&i) {
+    /// The supply of `spec` for channels `(name, joint)` (in the run's order); a priority entry
+    /// names a bag by its name or every bag on a joint.
+    pub fn new(spec: &Supply, bags: &[(&str, &str)]) -> SharedSupply {
+        let mut order: Vec<usize> = Vec::with_capacity(bags.len());
+        for named in &spec.priority {
+            for (i, (name, joint)) in bags.iter().enumerate() {
+                if (name == named || joint == named) && !order.contains(&i) {
                     order.push(i);
                 }
             }
         }
-        for i in 0..joints.len() {
+        for i in 0..bags.len() {
             if !order.contains(&i) {
                 order.push(i);
             }
@@ -155,7 +156,7 @@ mod tests {
     fn proportional_keeps_the_ratio_and_spends_exactly_the_limit() {
         let mut s = SharedSupply::new(
             &supply(60.0, SupplyRule::Proportional, &[]),
-            &["knee", "ankle", "hip"],
+            &[("knee", "knee"), ("ankle", "ankle"), ("hip", "hip")],
         );
         // 70 + 50 asked, one venting: 60 shared as 35 and 25; the vent is not the supply's.
         let mut u = [70.0 * DM3_MIN, 50.0 * DM3_MIN, -30.0 * DM3_MIN];
@@ -173,7 +174,7 @@ mod tests {
     fn a_command_counts_only_as_far_as_its_valve_passes_it() {
         let mut s = SharedSupply::new(
             &supply(60.0, SupplyRule::Proportional, &[]),
-            &["knee", "ankle"],
+            &[("knee", "knee"), ("ankle", "ankle")],
         );
         // 100 asked of a 70 valve counts 70: 70 + 50 shared as 35 and 25.
         let mut u = [100.0 * DM3_MIN, 50.0 * DM3_MIN];
@@ -190,7 +191,7 @@ mod tests {
     fn priority_serves_in_order_and_the_unnamed_after() {
         let mut s = SharedSupply::new(
             &supply(60.0, SupplyRule::Priority, &["hip"]),
-            &["knee", "ankle", "hip"],
+            &[("knee", "knee"), ("ankle", "ankle"), ("hip", "hip")],
         );
         let mut u = [40.0 * DM3_MIN, 30.0 * DM3_MIN, 35.0 * DM3_MIN];
         let n = u.len();
@@ -206,7 +207,7 @@ mod tests {
     fn usable_serves_the_bags_below_their_caps_first() {
         let mut s = SharedSupply::new(
             &supply(60.0, SupplyRule::Usable, &[]),
-            &["knee", "ankle", "hip"],
+            &[("knee", "knee"), ("ankle", "ankle"), ("hip", "hip")],
         );
         // The hip at its cap: the knee and ankle share 60 as 40 : 30 would, the hip nothing.
         let mut u = [40.0 * DM3_MIN, 30.0 * DM3_MIN, 70.0 * DM3_MIN];
@@ -235,7 +236,10 @@ mod tests {
     #[test]
     fn under_the_limit_nothing_changes() {
         for rule in [SupplyRule::Proportional, SupplyRule::Priority] {
-            let mut s = SharedSupply::new(&supply(100.0, rule, &[]), &["knee", "ankle"]);
+            let mut s = SharedSupply::new(
+                &supply(100.0, rule, &[]),
+                &[("knee", "knee"), ("ankle", "ankle")],
+            );
             let asked = [40.0 * DM3_MIN, 59.0 * DM3_MIN];
             let mut u = asked;
             let n = u.len();
@@ -244,7 +248,7 @@ mod tests {
             assert_eq!(u, asked);
             assert_eq!(s.limited_s, 0.0);
         }
-        let mut s = SharedSupply::new(&Supply::default(), &["knee"]);
+        let mut s = SharedSupply::new(&Supply::default(), &[("knee", "knee")]);
         let mut u = [1.0];
         let n = u.len();
         s.share(&mut u, &[f64::INFINITY; 3][..n], &[false; 3][..n], 0.05);
