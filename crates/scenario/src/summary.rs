@@ -366,11 +366,9 @@ pub struct SupplySummary {
     pub air_supplied_sl: f64,
 }
 
-/// Air's density at 0 degC and 101.325 kPa, g per litre: `p M / (R T)` with the gas module's
-/// constants.
+/// Air's density at 0 degC and 101.325 kPa, g per litre (kg/m^3, the gas module's).
 pub fn standard_air_g_per_l() -> f64 {
-    use softleg_pneumatics::gas::{AIR_MOLAR_MASS_KG_PER_MOL, GAS_CONSTANT_J_PER_MOL_K};
-    101_325.0 * AIR_MOLAR_MASS_KG_PER_MOL / (GAS_CONSTANT_J_PER_MOL_K * 273.15)
+    softleg_pneumatics::gas::density_kg_m3(101_325.0, 273.15)
 }
 
 /// One actuator's fault: what was injected (the simulation's side) and what the control box

@@ -139,23 +139,23 @@ impl Simulation<'_> {
         flows: &mut [f64],
         period: f64,
     ) {
-        let mut valve_max = std::mem::take(&mut self.valve_max_m3_s);
-        valve_max.clear();
-        valve_max.extend(
-            self.channels
+        if self.supply.is_limited() {
+            let valve_max: Vec<f64> = self
+                .channels
                 .iter()
-                .map(|ch| ch.actuator.valve().config().max_flow_m3_s.get()),
-        );
-        // A bag within 1 kPa of its cap, as measured: what it is sent would vent.
-        let at_cap: Vec<bool> = self
-            .channels
-            .iter()
-            .zip(signals)
-            .map(|(ch, s)| {
-                s.estimate.p_gauge_pa >= ch.actuator.config().relief_gauge_pa.get() - AT_CAP_PA
-            })
-            .collect();
-        self.supply.share(flows, &valve_max, &at_cap, period);
+                .map(|ch| ch.actuator.valve().config().max_flow_m3_s.get())
+                .collect();
+            // A bag within 1 kPa of its cap, as measured: what it is sent would vent.
+            let at_cap: Vec<bool> = self
+                .channels
+                .iter()
+                .zip(signals)
+                .map(|(ch, s)| {
+                    s.estimate.p_gauge_pa >= ch.actuator.config().relief_gauge_pa.get() - AT_CAP_PA
+                })
+                .collect();
+            self.supply.share(flows, &valve_max, &at_cap, period);
+        }
         for (i, ch) in self.channels.iter_mut().enumerate() {
             if ch.faults.is_off(t) {
                 flows[i] = 0.0;
@@ -167,7 +167,6 @@ impl Simulation<'_> {
             flows[i] = issued;
         }
         self.supply.note_issued(flows);
-        self.valve_max_m3_s = valve_max;
     }
 
     /// The faults due at `t` applied to every channel, and a box whose outage ends now

@@ -328,10 +328,10 @@ impl Simulation<'_> {
         let air_g: f64 = self
             .channels
             .iter()
-            .map(|c| 1e3 * c.actuator.ledger().supplied_kg)
+            .map(|c| softleg_units::convert::kg_to_g(c.actuator.ledger().supplied_kg))
             .sum();
         Some(crate::summary::SupplySummary {
-            peak_flow_dm3_min: self.supply.peak_m3_s * 60e3,
+            peak_flow_dm3_min: softleg_units::convert::m3_s_to_dm3_min(self.supply.peak_m3_s),
             limited_s: self.supply.limited_s,
             air_supplied_g: air_g,
             air_supplied_sl: air_g / crate::summary::standard_air_g_per_l(),

@@ -79,8 +79,6 @@ pub struct Simulation<'a> {
     /// The air supply the valves share, and this period's flow commands before it shares them.
     supply: supply::SharedSupply,
     flows_m3_s: Vec<f64>,
-    /// Each valve's largest inflow this period, m^3/s (kept to spare an allocation).
-    valve_max_m3_s: Vec<f64>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -235,7 +233,6 @@ impl<'a> Simulation<'a> {
             faulted,
             supply,
             flows_m3_s: vec![0.0; n],
-            valve_max_m3_s: Vec::with_capacity(n),
         })
     }
 

@@ -43,6 +43,11 @@ impl SharedSupply {
         }
     }
 
+    /// Whether the supply has a limit (without one, [`SharedSupply::share`] changes nothing).
+    pub fn is_limited(&self) -> bool {
+        self.limit_m3_s.is_some()
+    }
+
     /// Cuts this period's flow commands (m^3/s, one per channel; venting ones are negative and
     /// untouched) to the supply, each first taken at most its valve's largest inflow
     /// (`valve_max_m3_s`, what the valve would pass of it); commands are left as they are while
