@@ -30,7 +30,8 @@ pub struct BenchArgs {
     /// (default: the protocol's, 0).
     #[arg(long)]
     seed: Option<u64>,
-    /// Number of samples (rows, one per 0.05 s; default: the protocol's, 128, the paper's).
+    /// Number of samples of the paper's protocol (rows, one per 0.05 s; default: the
+    /// protocol's, 128, the paper's). A segment protocol sets its own.
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     samples: Option<usize>,
     /// Readings averaged to tare the flow meter, gauge and tension meter before the session
@@ -109,14 +110,33 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 Some(path) => {
                     let text = std::fs::read_to_string(path)
                         .with_context(|| format!("cannot read {}", path.display()))?;
-                    BenchConfig::from_toml(&text, &path.display().to_string())?
+                    let mut config = BenchConfig::from_toml(&text, &path.display().to_string())?;
+                    resolve_replays(&mut config, path);
+                    config
                 }
                 None => BenchConfig::default(),
             };
+            if args.samples.is_some() && !config.segments.is_empty() {
+                usage!(
+                    "--samples sets the paper's protocol's rows; this protocol's segments set its own"
+                );
+            }
             config.seed = args.seed.unwrap_or(config.seed);
             config.samples = args.samples.unwrap_or(config.samples);
             config.sensors.tare_samples = args.tare_samples.unwrap_or(config.sensors.tare_samples);
             generate(&out, config, args.noise_scale, args.bias_scale)
+        }
+    }
+}
+
+/// A replay segment's relative CSV path is read from the protocol file's directory.
+fn resolve_replays(config: &mut BenchConfig, protocol: &Path) {
+    let dir = protocol.parent().unwrap_or(Path::new(""));
+    for segment in &mut config.segments {
+        if let softleg_bench::protocol::Segment::Replay { csv, .. } = segment
+            && Path::new(csv.as_str()).is_relative()
+        {
+            *csv = dir.join(&*csv).display().to_string();
         }
     }
 }

@@ -50,6 +50,15 @@ pub struct FitArgs {
         allow_negative_numbers = true
     )]
     folds: usize,
+    /// The most training rows Net_D gets (0: all): on a longer log it trains on every k-th
+    /// training row, the smallest k within this budget. The other nets get every row.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = softleg_fit::paper::NET_D_ROWS,
+        allow_negative_numbers = true
+    )]
+    net_d_rows: usize,
     /// Leave Net_D out of the cross-validation (it is by far the slowest to train).
     #[arg(long)]
     skip_net_d_cross_validation: bool,
@@ -92,6 +101,7 @@ pub fn fit(args: FitArgs) -> Result<()> {
     let mut config = FitAllConfig {
         folds: args.folds,
         cross_validate_net_d: !args.skip_net_d_cross_validation,
+        net_d_rows: (args.net_d_rows > 0).then_some(args.net_d_rows),
         ..FitAllConfig::default()
     };
     config.train.seed = args.seed;

@@ -28,6 +28,7 @@ use softleg_units::{BendingDeg, Finite, Positive, TemperatureC};
 use crate::BenchError;
 use crate::actuator::{Actuator, ActuatorParams, GasConditions};
 use crate::log::{BenchLog, BenchRow, COLUMNS};
+use crate::protocol::{ScheduleLimits, Scheduler, Segment, read_replay, start_angle_rad};
 use crate::rng::SeededRng;
 use crate::sensors::{
     SESSION_SENSORS_VERSION, Sensor, SensorErrors, SensorSet, SensorSpec, SessionSensors, quantize,
@@ -99,6 +100,18 @@ pub struct BenchConfig {
     pub substeps: NonZeroUsize,
     /// Seed of the session's random stream (sensor biases and noise).
     pub seed: u64,
+    /// A segment protocol ([`crate::protocol`]): when given, the segments set the rows, and
+    /// `samples`, `hold_angles_deg`, `max_torque_nm` and `max_mass_g` are not used;
+    /// `max_pressure_kpa` is the bench's relief cap, and the lever's brake holds it either way
+    /// (the torque column may go negative). Empty: the paper's protocol.
+    pub segments: Vec<Segment>,
+    /// Lever speed between segments (segment protocols only).
+    pub lever_rate_deg_s: Positive,
+    /// Segment protocols only: at each hold's vented start, tare the gauge (vented) and the flow
+    /// meter (valve shut) again and restart the integrated mass at the bag's known vented mass,
+    /// as a lab does over a long session (the paper's 6.4 s session needs none). Without it
+    /// the drifts build up over the session.
+    pub reanchor_when_vented: bool,
 }
 
 impl Default for BenchConfig {
@@ -125,6 +138,9 @@ impl Default for BenchConfig {
             actuator: ActuatorParams::default(),
             substeps: NonZeroUsize::new(10).unwrap_or(NonZeroUsize::MIN),
             seed: 0,
+            segments: Vec::new(),
+            lever_rate_deg_s: Positive::constant(90.0),
+            reanchor_when_vented: true,
         }
     }
 }
@@ -191,6 +207,9 @@ impl BenchConfig {
     /// angle, each above 0 deg, at least 4 samples per hold angle; and the surrogate's
     /// parameters ([`ActuatorParams::check`]).
     pub fn validate(&self) -> Result<(), BenchError> {
+        if !self.segments.is_empty() {
+            return self.actuator.check();
+        }
         let n = self.hold_angles_deg.len();
         if n == 0 {
             return Err(BenchError::NoHoldAngles);
@@ -213,24 +232,33 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
     config.validate()?;
     let actuator = Actuator::new(config.actuator);
     let plant = Plant::new(&actuator, config);
-    let angles: Vec<f64> = config
-        .hold_angles_deg
-        .iter()
-        .map(|a| a.get().to_radians())
-        .collect();
-    let free_kg = free_masses(&plant, &angles)?;
-    let top_kg = top_masses(&plant, &angles)?;
-    let schedule = schedule(config, &angles, &free_kg, &top_kg);
+    let (schedule, anchors) = if config.segments.is_empty() {
+        (paper_schedule(&plant)?, Vec::new())
+    } else {
+        segment_schedule(&plant)?
+    };
+    let mut anchors = anchors
+        .into_iter()
+        .filter(|_| config.reanchor_when_vented)
+        .peekable();
+    // The paper's rope holds only a pull; a segment protocol's brake holds either way.
+    let torque_floor_nm = if config.segments.is_empty() {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    };
+    let (angle0_rad, mass0_kg) = schedule[0];
 
     let mut rng = SeededRng::new(config.seed);
-    let instruments = Instruments::draw(&config.sensors, &mut rng);
-    let mut integrator = MassIntegrator::new(free_kg[0], GasThermal::Measured)
+    let mut instruments = Instruments::draw(&config.sensors, &mut rng);
+    let session_errors = instruments.errors();
+    let mut integrator = MassIntegrator::new(mass0_kg, GasThermal::Measured)
         .with_flow_reference(FlowReference::LinePressure);
-    let mut state = plant.initial_state(free_kg[0], angles[0])?;
+    let mut state = plant.initial_state(mass0_kg, angle0_rad)?;
     let mut log = BenchLog {
-        rows: Vec::with_capacity(config.samples),
+        rows: Vec::with_capacity(schedule.len()),
     };
-    let mut truth = Vec::with_capacity(config.samples);
+    let mut truth = Vec::with_capacity(schedule.len());
 
     for (n, &(angle_rad, target_kg)) in schedule.iter().enumerate() {
         // The first sample opens the log: no period has passed before it.
@@ -241,13 +269,24 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
             mass_kg: state.mass_kg,
             angle_rad,
             p_gauge_pa: state.p_pa,
-            torque_nm: actuator.torque_nm(angle_rad, state.p_pa).max(0.0),
+            torque_nm: actuator
+                .torque_nm(angle_rad, state.p_pa)
+                .max(torque_floor_nm),
             temp_k: state.temp_k,
             flow_m3_s,
         };
         truth.push(sample);
+        let anchored = anchors.next_if_eq(&n).is_some();
+        if anchored {
+            instruments.retare(config.sensors.tare_samples, sample.time_s, &mut rng);
+        }
         let row = instruments.read(&sample, config.p_atm_kpa.get(), &mut rng);
-        log.rows.push(with_integrated_mass(row, &mut integrator)?);
+        let mut row = with_integrated_mass(row, &mut integrator)?;
+        if anchored {
+            integrator.reanchor(state.mass_kg);
+            row.mass_g = quantize(kg_to_g(state.mass_kg), 10f64.powi(-(COLUMNS[7].1 as i32)));
+        }
+        log.rows.push(row);
     }
     Ok(BenchRun {
         log,
@@ -255,13 +294,60 @@ pub fn run_bench(config: &BenchConfig) -> Result<BenchRun, BenchError> {
         sensors: SessionSensors {
             format_version: SESSION_SENSORS_VERSION,
             seed: config.seed,
-            sensors: instruments
-                .errors()
+            sensors: session_errors
                 .into_iter()
                 .map(|(column, e)| (column.to_string(), e))
                 .collect(),
         },
     })
+}
+
+/// Per row: the lever angle (rad) and the air mass the valve has delivered by then (kg).
+type Schedule = Vec<(f64, f64)>;
+
+/// The paper's protocol: the hold angles in turn, each inflated from its free mass to the top
+/// of the confidence box and vented to the next one's free mass.
+fn paper_schedule(plant: &Plant) -> Result<Schedule, BenchError> {
+    let angles: Vec<f64> = plant
+        .config
+        .hold_angles_deg
+        .iter()
+        .map(|a| a.get().to_radians())
+        .collect();
+    let free_kg = free_masses(plant, &angles)?;
+    let top_kg = top_masses(plant, &angles)?;
+    Ok(schedule(plant.config, &angles, &free_kg, &top_kg))
+}
+
+/// A segment protocol's rows ([`crate::protocol`]), opening vented at the first segment's
+/// start angle.
+fn segment_schedule(plant: &Plant) -> Result<(Schedule, Vec<usize>), BenchError> {
+    let config = plant.config;
+    let replays = config
+        .segments
+        .iter()
+        .map(|s| match s {
+            Segment::Replay {
+                csv,
+                actuator,
+                every,
+            } => read_replay(csv, actuator, *every),
+            _ => Ok(Vec::new()),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let limits = ScheduleLimits {
+        period_s: config.sample_period_s.get(),
+        cap_pa: kpa_to_pa(config.max_pressure_kpa.get()),
+        lever_rate_rad_s: config.lever_rate_deg_s.get().to_radians(),
+    };
+    let start = start_angle_rad(&config.segments[0], &replays[0]);
+    let mut scheduler = Scheduler::new(plant.actuator, plant.at_ambient(), limits, start);
+    for (segment, replay) in config.segments.iter().zip(&replays) {
+        scheduler.segment(segment, replay)?;
+    }
+    let mut anchors = scheduler.anchors;
+    anchors.dedup();
+    Ok((scheduler.rows, anchors))
 }
 
 /// The free (zero-torque) air mass at each hold angle.
@@ -458,6 +544,13 @@ impl Instruments {
             tension,
             angle_meter,
         }
+    }
+
+    /// Tares the gauge (the bag vented) and the flow meter (the valve shut) again, `time_s` into
+    /// the session. The errors reported for the session stay those of the first tare.
+    fn retare(&mut self, samples: usize, time_s: f64, rng: &mut SeededRng) {
+        self.pressure.retare(samples, time_s, rng);
+        self.flow_meter.retare(samples, time_s, rng);
     }
 
     /// Each sensor's drawn errors and tare, by its log column.

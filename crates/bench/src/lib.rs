@@ -8,6 +8,8 @@
 //! * [`calibration`]: its six parameters fitted to the paper's static operating points;
 //! * [`bench`]: the bench protocol (lever held by a winch, stepwise inflation, sensors sampled
 //!   every 0.05 s) that produces a data set shaped like the paper's;
+//! * [`protocol`]: segment protocols (holds at any flow up to the relief cap, sweeps at held
+//!   mass, rests, replays of a run) that cover what a leg does with the bag;
 //! * [`log`]: the CSV schema of a bench log, which a lab with a real bench can fill in too;
 //! * [`solve`]: the one monotone root finder, for the surrogate's inversions and the plant's.
 
@@ -15,6 +17,7 @@ pub mod actuator;
 pub mod bench;
 pub mod calibration;
 pub mod log;
+pub mod protocol;
 pub mod rng;
 pub mod sensors;
 pub mod solve;
@@ -97,6 +100,20 @@ pub enum BenchError {
         found: u32,
         /// The version this build reads.
         expected: u32,
+    },
+    /// A segment protocol that would make more rows than the bench takes.
+    #[error("bench protocol: more than {limit} rows (a rate too slow for its segment?)")]
+    TooManyRows {
+        /// The limit.
+        limit: usize,
+    },
+    /// A replay segment's run CSV that cannot be replayed.
+    #[error("replay {path}: {message}")]
+    Replay {
+        /// The CSV.
+        path: String,
+        /// What is wrong, and where.
+        message: String,
     },
     /// A protocol file that does not parse (the message names the field and the line).
     #[error(transparent)]

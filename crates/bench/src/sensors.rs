@@ -357,6 +357,17 @@ impl Sensor {
         self.errors.tare = sum / samples as f64;
     }
 
+    /// Tares again `time_s` into the session, against the same known zero: the offset and the
+    /// drift so far are taken out (the gain stays).
+    pub fn retare(&mut self, samples: usize, time_s: f64, rng: &mut SeededRng) {
+        if samples == 0 {
+            return;
+        }
+        self.errors.tare = 0.0;
+        let sum: f64 = (0..samples).map(|_| self.read(0.0, time_s, rng)).sum();
+        self.errors.tare = sum / samples as f64;
+    }
+
     /// One reading of `truth` at `time_s` after the session's start, noisy, tared and rounded to
     /// the resolution.
     pub fn read(&self, truth: f64, time_s: f64, rng: &mut SeededRng) -> f64 {

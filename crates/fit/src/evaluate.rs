@@ -125,11 +125,11 @@ impl Monotonicity {
     }
 }
 
-/// Checks the net's trends on a dense grid of actuator states: angle 30-180 deg by 1 deg, gauge
-/// pressure 0-72 kPa by 0.5 kPa, kept where the calibrated surrogate gives a torque of 0-80 N m
-/// and at most 4 g of air (the corners of the paper's box no state reaches are left out), at
-/// 25 °C, and where the net's inputs lie in its confidence box. At each point the derivative
-/// along each trend's input is taken by central differences.
+/// Checks the net's trends on a dense grid of actuator states: angle 20-180 deg by 1 deg, gauge
+/// pressure -25 to 72 kPa by 0.5 kPa, at 25 °C, kept where the net's inputs lie in its
+/// confidence box and, for a net with a hull, inside the hull of its training inputs (where it
+/// was fitted; a paper-protocol net's box leaves the states above 4 g and 80 N m out). At each
+/// point the derivative along each trend's input is taken by central differences.
 pub fn check_trends(
     net: &Net,
     inputs: &[Quantity],
@@ -151,16 +151,13 @@ pub fn check_trends(
     let mut points = 0;
     let mut x = vec![0.0; inputs.len()];
     let mut y = vec![0.0; outputs.len()];
-    for angle_step in 0..=150 {
-        let angle_deg = 30.0 + angle_step as f64;
-        for p_step in 0..=144 {
-            let pressure_kpa = 0.5 * p_step as f64;
+    for angle_step in 0..=160 {
+        let angle_deg = 20.0 + angle_step as f64;
+        for p_step in 0..=194 {
+            let pressure_kpa = -25.0 + 0.5 * p_step as f64;
             let (th, p) = (angle_deg.to_radians(), kpa_to_pa(pressure_kpa));
             let torque = actuator.torque_nm(th, p);
             let mass_g = kg_to_g(actuator.mass_kg(th, p, gas));
-            if !(0.0..=80.0).contains(&torque) || mass_g > 4.0 {
-                continue;
-            }
             for (v, q) in x.iter_mut().zip(inputs) {
                 *v = match q {
                     Quantity::Mass => mass_g,
@@ -170,11 +167,11 @@ pub fn check_trends(
                     Quantity::Temperature => 25.0,
                 };
             }
-            if !x
+            let in_box = x
                 .iter()
                 .zip(&limits)
-                .all(|(v, (lo, hi))| (lo..=hi).contains(&v))
-            {
+                .all(|(v, (lo, hi))| (lo..=hi).contains(&v));
+            if !in_box || net.hull().is_some_and(|h| !h.contains(&x)) {
                 continue;
             }
             points += 1;

@@ -93,6 +93,12 @@ pub struct FitAllConfig {
     pub cross_validate_net_d: bool,
     /// Temperature becomes an input when the data's temperature range exceeds this (K).
     pub temperature_input_above_k: f64,
+    /// The most training rows Net_D gets (`None`: all). Its 522 weights make each
+    /// Levenberg-Marquardt epoch cost the cube of its error terms: on a long bench log it
+    /// trains on every k-th training row, the smallest k that keeps it within this budget
+    /// (held-out and cross-validation metrics still use every held-out row). The other three
+    /// nets always get every training row.
+    pub net_d_rows: Option<usize>,
 }
 
 impl Default for FitAllConfig {
@@ -104,11 +110,27 @@ impl Default for FitAllConfig {
             folds: 5,
             cross_validate_net_d: true,
             temperature_input_above_k: 2.0,
+            net_d_rows: Some(NET_D_ROWS),
         }
     }
 }
 
+/// Net_D's default row budget ([`FitAllConfig::net_d_rows`]): it keeps Net_D's training under
+/// a minute on two cores.
+pub const NET_D_ROWS: usize = 150;
+
 impl FitAllConfig {
+    /// The training rows a net gets: all of them, or for Net_D every k-th within its budget.
+    fn within_budget(&self, spec: &NetSpec, set: Dataset) -> Dataset {
+        match self.net_d_rows {
+            Some(budget) if spec.name == "net_d" && budget > 0 && set.rows() > budget => {
+                let k = set.rows().div_ceil(budget);
+                set.select(|r| r % k == 0)
+            }
+            _ => set,
+        }
+    }
+
     /// Whether row `row` of a bench log is held out of training (every `holdout_every`-th, the
     /// 5th, 10th, ...): the other rows are the ones each net's box and hull are the span of.
     pub fn holds_out(&self, row: usize) -> bool {
@@ -238,7 +260,7 @@ pub fn fit_all_observed(
         .map(|(index, (spec, hidden))| {
             let inputs = inputs_for(spec, log, config.temperature_input_above_k);
             let all = dataset(log, &inputs, spec.outputs);
-            let train_set = all.select(|r| !held_out(r));
+            let train_set = config.within_budget(spec, all.select(|r| !held_out(r)));
             let test_set = all.select(held_out);
             let train_config = TrainConfig {
                 hidden: hidden.clone(),
@@ -257,6 +279,7 @@ pub fn fit_all_observed(
                 if config.folds >= 2 && (spec.name != "net_d" || config.cross_validate_net_d) {
                     Some(cross_validate(
                         &all,
+                        &|set| config.within_budget(spec, set),
                         &train_config,
                         config.folds,
                         &mut |fold| {
@@ -287,13 +310,14 @@ pub fn fit_all_observed(
 
 fn cross_validate(
     all: &Dataset,
+    budget: &dyn Fn(Dataset) -> Dataset,
     config: &TrainConfig,
     folds: usize,
     trained: &mut dyn FnMut(usize),
 ) -> Result<CrossValidation, FitError> {
     let (mut mse, mut r2) = (0.0, 0.0);
     for fold in 0..folds {
-        let fit = train(&all.select(|r| r % folds != fold), config)?;
+        let fit = train(&budget(all.select(|r| r % folds != fold)), config)?;
         trained(fold + 1);
         let m = metrics(&fit.net, &all.select(|r| r % folds == fold))?;
         mse += m.mse / folds as f64;

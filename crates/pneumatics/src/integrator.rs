@@ -96,6 +96,12 @@ impl MassIntegrator {
         self.mass_kg
     }
 
+    /// Sets the mass to a value known from elsewhere (a vented bag at a known angle, say),
+    /// keeping the last sample as the start of the next period.
+    pub fn reanchor(&mut self, mass_kg: f64) {
+        self.mass_kg = mass_kg;
+    }
+
     /// Adds one sample and returns the new mass. A rejected sample leaves the state unchanged.
     pub fn push(&mut self, sample: &FlowSample) -> Result<f64, PneumaticsError> {
         let index = self.pushed;
