@@ -79,6 +79,11 @@ pub struct EvalArgs {
     /// Bench log to evaluate on (all its rows).
     #[arg(long, value_name = "FILE.csv")]
     data: PathBuf,
+    /// A unit calibration (`softleg calibrate --out`): the log's flow and gauge columns, and
+    /// its mass column's increments from the first row, times the unit's factors before the
+    /// nets see them. For a session integrated once from its first row (the paper's protocol).
+    #[arg(long, value_name = "FILE.json")]
+    calibration: Option<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -281,7 +286,12 @@ struct EvalRow {
 }
 
 pub fn eval(args: EvalArgs) -> Result<()> {
-    let log = BenchLog::read_csv(&args.data)?;
+    let mut log = BenchLog::read_csv(&args.data)?;
+    if let Some(path) = &args.calibration {
+        log = crate::calibrate_cmd::read_calibration(path)?
+            .factors
+            .apply_to_log(&log);
+    }
     let mut rows = Vec::new();
     for spec in &PAPER_NETS {
         let file = format!("{}.json", spec.name);

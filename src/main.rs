@@ -13,6 +13,7 @@ mod out;
 
 mod assets;
 mod bench_cmd;
+mod calibrate_cmd;
 mod coverage_cmd;
 mod estimate_cmd;
 mod fit_cmd;
@@ -66,6 +67,10 @@ enum Command {
     /// (where the nets fitted to it extrapolate), per joint: as the estimator and as the plant
     /// see them.
     Coverage(coverage_cmd::CoverageArgs),
+    /// A unit calibration without an angle sensor: reads a calibration session (a syringe's
+    /// known mass step and a ramp on a stop) and writes the unit's flow-meter and gauge factors
+    /// against the unit the nets were fitted on.
+    Calibrate(calibrate_cmd::CalibrateArgs),
 }
 
 fn main() -> ExitCode {
@@ -83,6 +88,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep_cmd::sweep(args),
         Command::SweepMerge(args) => sweep_cmd::merge(args),
         Command::Coverage(args) => coverage_cmd::run(args),
+        Command::Calibrate(args) => calibrate_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

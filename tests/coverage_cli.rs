@@ -98,7 +98,7 @@ fn a_run_inside_the_log_has_nothing_outside() {
     let dir = scratch("coverage-inside");
     let run = knee_run(&dir);
     let wide = dir.join("wide.csv");
-    rectangle_log(&wide, [0.0, 10.0], [-20.0, 100.0], [0.0, 200.0]);
+    rectangle_log(&wide, [0.0, 10.0], [-60.0, 100.0], [0.0, 200.0]);
     let report = coverage_json(&run, &wide);
     let states = column(&run, "time_s").len() as u64;
     assert_eq!(report["states"].as_u64(), Some(states));
@@ -124,7 +124,7 @@ fn states_beyond_the_log_are_counted_and_spanned() {
     // Every pressure and angle of the run, but air masses only up to 2 g.
     let narrow = dir.join("narrow.csv");
     let limit_g = 2.0;
-    rectangle_log(&narrow, [0.0, limit_g], [-20.0, 100.0], [0.0, 200.0]);
+    rectangle_log(&narrow, [0.0, limit_g], [-60.0, 100.0], [0.0, 200.0]);
     let report = coverage_json(&run, &narrow);
     let knee = &report["joints"][0];
     for (test, mass_column) in [
@@ -226,4 +226,49 @@ fn bad_input_is_refused_on_one_line() {
         &bench,
         "garbled.csv: line 2, column knee_mass_g: 'zero' is not a number",
     );
+}
+
+/// The shipped bench protocol covers what the shipped torque-assist scenarios do with the bags
+/// on the leg: with the physical surrogate as the plant (the nets only estimate, as on a real
+/// controller), at most 1 % of each joint's estimator states (estimated mass, measured
+/// pressure) and of its true states lie outside the shipped log's hulls.
+#[test]
+fn the_shipped_bench_log_covers_the_shipped_scenarios_on_the_leg() {
+    let dir = scratch("coverage-shipped");
+    let data = PathBuf::from("assets/bench/bench.csv");
+    for name in ["squat_to_stand_45kg", "squat_cycles_45kg"] {
+        let out = softleg(&[
+            "run",
+            name,
+            "--plant",
+            "bench",
+            "--no-rrd",
+            "--no-png",
+            "--out",
+            path(&dir),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report = coverage_json(&dir.join(format!("{name}.csv")), &data);
+        let joints = report["joints"].as_array().unwrap();
+        assert_eq!(joints.len(), 2, "{name}: knee and ankle");
+        for joint in joints {
+            for of in [
+                "estimator_mass_pressure",
+                "plant_mass_angle",
+                "plant_mass_pressure",
+            ] {
+                let (outside, total) = count(&joint[of]);
+                assert!(total > 200, "{name} {}: {total} states", joint["joint"]);
+                assert!(
+                    outside * 100 <= total,
+                    "{name} {} {of}: {outside} of {total} outside the shipped log's hull",
+                    joint["joint"]
+                );
+            }
+        }
+    }
 }

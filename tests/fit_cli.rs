@@ -18,13 +18,14 @@ fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// The README's recipe for assets/: the bench data set, then the four nets, byte for byte.
-/// This is the test suite's one training of Net_D.
+/// The README's recipe for assets/: the bench data set from the shipped protocol, then the four
+/// nets, byte for byte. This is the test suite's one training of Net_D (on its 150-row budget).
 #[test]
 fn the_shipped_data_and_nets_are_reproduced_by_the_documented_commands() {
     let dir = scratch("reproduce");
     let csv = dir.join("bench.csv");
-    let out = softleg(&["bench", "--out", path(&csv)]);
+    let protocol = repo().join("assets/bench/protocol.toml");
+    let out = softleg(&["bench", "--protocol", path(&protocol), "--out", path(&csv)]);
     assert!(
         out.status.success(),
         "{}",

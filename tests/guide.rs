@@ -544,6 +544,7 @@ macro_rules! page_runs {
 
 page_runs! {
     the_first_run_chapter_runs: "docs/01-first-run.md",
+    the_bench_chapter_runs: "docs/03-bench.md",
     the_nets_chapter_runs: "docs/04-nets.md",
     the_wearer_chapter_runs: "docs/06-wearer.md",
     the_controllers_chapter_runs: "docs/07-controllers.md",

@@ -176,14 +176,14 @@ fn bad_scenarios_are_refused_with_the_field_named() {
         ),
         (
             base.replace("start_deg = 40.0", "start_deg = 240.0"),
-            "line 21: actuators[0].start_deg: must be a bending angle within 0..=180 deg, got 240",
+            "line 26: actuators[0].start_deg: must be a bending angle within 0..=180 deg, got 240",
         ),
         (
             base.replace(
                 "kd_dm3_min_s_per_deg = 0.1 }",
                 "kd_dm3_min_s_per_deg = -0.1 }",
             ),
-            "line 23: actuators[0].pid.kd_dm3_min_s_per_deg: must be >= 0, got -0.1",
+            "line 29: actuators[0].pid.kd_dm3_min_s_per_deg: must be >= 0, got -0.1",
         ),
         (
             base.replace("error_scale = 0.0", "error_scale = -1.0"),
@@ -340,10 +340,15 @@ fn the_protocols_conditions_are_refused_with_the_field_named() {
 fn estimate_replays_a_bench_log_through_the_estimator() {
     let dir = scratch("estimate");
     let out = dir.join("est.csv");
+    // A short session of the paper's protocol (128 rows, 6.4 s): the replay integrates the mass
+    // from the flow column alone, with no re-anchoring, as a controller would.
+    let data = dir.join("paper.csv");
+    let o = softleg(&["bench", "--out", data.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = softleg(&[
         "estimate",
         "--data",
-        "assets/bench/bench.csv",
+        data.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -360,8 +365,8 @@ fn estimate_replays_a_bench_log_through_the_estimator() {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows.len(), 128);
-    // Net_C was fitted to this log with a held-out RMS near 0.9 deg; the replay integrates its
-    // own mass from the flow and pressure columns, so it lands close to that.
+    // Net_C's held-out RMS on its own session is near 1.1 deg; this session's sensors are the
+    // shipped session's (the same seed), so the replay lands close to that.
     let rms = (rows.iter().map(|r| r[6] * r[6]).sum::<f64>() / rows.len() as f64).sqrt();
     assert!(rms < 1.5, "angle error RMS {rms}");
     assert_refused(

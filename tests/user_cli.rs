@@ -343,10 +343,15 @@ fn the_main_job_fits_on_a_screen_and_says_who_completed() {
     )
     .unwrap();
     let main = summary["warnings"].as_u64().unwrap();
-    assert!(
-        stdout.contains(&format!("warnings (on stderr): {main} in the assist run")),
-        "{stdout}"
-    );
+    if stderr.lines().any(|l| l.starts_with("warning:")) {
+        assert!(
+            stdout.contains(&format!("warnings (on stderr): {main} in the assist run")),
+            "{stdout}"
+        );
+    } else {
+        // With nothing to warn of, no count line at all.
+        assert!(!stdout.contains("warnings (on stderr)"), "{stdout}");
+    }
 
     assert!(
         stdout.contains("in short: the person stood up in"),
@@ -390,10 +395,16 @@ fn the_sweep_says_the_lowest_cap_that_gives_the_full_reduction() {
     );
     let csv = std::fs::read_to_string(dir.join("out/results.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains(",cap_kpa,"));
-    assert!(
-        csv.contains("; outside the box: knee "),
-        "the outcome names the nets"
-    );
+    // The shipped nets' data reach the relief cap: at both caps no net is read outside its
+    // box, so the outcome names none (with the paper-protocol nets both rows said
+    // "; outside the box: knee ...").
+    assert!(!csv.contains("outside the box"), "{csv}");
+    let outcomes: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(3))
+        .collect();
+    assert_eq!(outcomes, ["completed", "completed"], "{csv}");
 }
 
 /// The subcommands a help text lists (without `help`).

@@ -146,9 +146,11 @@ impl TorqueAssist {
         let excess = |m_kg: f64| -> Result<f64, ActuatorError> {
             Ok(model.evaluate(m_kg, theta_rad, &mut count)?.1 - torque_nm)
         };
+        // Within the masses the nets' data cover at this angle.
+        let range = model.mass_span_kg(theta_rad).unwrap_or(self.mass_range_kg);
         Ok(solve::increasing_root(
             excess,
-            self.mass_range_kg,
+            range,
             Ends::Clamp,
             HOLD_SOLVE,
         )?)

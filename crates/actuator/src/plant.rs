@@ -158,13 +158,29 @@ impl Plant {
                 let target = pa_to_kpa(p_gauge_pa);
                 let excess_kpa =
                     |m_g: f64| Ok(net_a.eval1(&[m_g.clamp(m_box.min, m_box.max), angle])? - target);
-                let bracket = [m_box.min, kg_to_g(mass_hi_kg).min(m_box.max)];
+                let [lo, hi] = nets_mass_span_g(net_a, angle);
+                let bracket = [lo, kg_to_g(mass_hi_kg).clamp(lo, hi)];
                 Ok(g_to_kg(solve::increasing_root(
                     excess_kpa,
                     bracket,
                     Ends::Clamp,
                     MASS_SOLVE,
                 )?))
+            }
+        }
+    }
+
+    /// The masses to solve over at this angle, kg: for the nets, from the bottom of Net_A's box
+    /// to the most air its data hold at this angle (the top of its hull's chord there); `None`
+    /// for the surrogate, which has no edge of its own. Solving along the mass above it would
+    /// read the nets where they only extrapolate (at 40 deg the shipped data stop at 2.2 g; the
+    /// box runs to 9.8 g).
+    pub fn mass_span_kg(&self, theta_rad: f64) -> Option<[f64; 2]> {
+        match &self.model {
+            PlantModel::Surrogate(_) => None,
+            PlantModel::Nets { net_a, .. } => {
+                let [lo, hi] = nets_mass_span_g(net_a, theta_rad.to_degrees());
+                Some([g_to_kg(lo), g_to_kg(hi)])
             }
         }
     }
@@ -184,18 +200,33 @@ impl Plant {
                     let p_kpa = net_a.eval1(&[m_g, angle_deg])?;
                     Ok(net_b.eval1(&[m_g, p_kpa])?)
                 };
-                let bracket = [m_box.min, m_box.max];
+                let no_free_state = || ActuatorError::NoFreeState {
+                    angle_deg: theta_rad.to_degrees(),
+                    mass_min_g: m_box.min,
+                    mass_max_g: m_box.max,
+                };
+                let bracket = nets_mass_span_g(net_a, angle_deg);
                 let free_g = solve::increasing_root(torque, bracket, Ends::Refuse, MASS_SOLVE)
                     .map_err(|e| match e {
                         SolveError::Function(e) => e,
-                        _ => ActuatorError::NoFreeState {
-                            angle_deg: theta_rad.to_degrees(),
-                            mass_min_g: m_box.min,
-                            mass_max_g: m_box.max,
-                        },
+                        _ => no_free_state(),
                     })?;
                 Ok(g_to_kg(free_g))
             }
         }
     }
+}
+
+/// The masses to solve over at `angle_deg`, g: from the bottom of Net_A's box up to the top of
+/// its hull's chord there (the most air its data hold at that angle), or the whole box where it
+/// has no hull or the angle is off the hull. Only the top is cut: above the data a net's
+/// pressure and torque need not keep rising with the mass, and a root found there is the net's
+/// extrapolation, not the bag's.
+fn nets_mass_span_g(net_a: &Net, angle_deg: f64) -> [f64; 2] {
+    let m_box = &net_a.inputs()[0];
+    let top = net_a
+        .hull()
+        .and_then(|h| h.chord_at(angle_deg))
+        .map_or(m_box.max, |[_, hi]| hi.min(m_box.max));
+    [m_box.min, top.max(m_box.min)]
 }

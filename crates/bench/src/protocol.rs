@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use std::num::NonZeroUsize;
 
 use softleg_pneumatics::gas::density_kg_m3;
-use softleg_units::convert::{dm3_min_to_m3_s, g_to_kg, kpa_to_pa};
+use softleg_units::convert::{dm3_min_to_m3_s, dm3_to_m3, g_to_kg, kpa_to_pa};
 use softleg_units::{BendingDeg, NonNegative, Positive};
 
 use crate::BenchError;
@@ -43,6 +43,8 @@ pub const MAX_ROWS: usize = 1_000_000;
 /// hold = { angle_deg = 40, inflate_dm3_min = 35, vent_dm3_min = 70, rest_s = 1 }
 /// [[segments]]
 /// sweep = { from_deg = 60, to_deg = 180, rate_deg_s = 30, mass_g = 3.5 }
+/// [[segments]]
+/// stroke = { angle_deg = 40, volume_dm3 = 1.0, duration_s = 2 }
 /// [[segments]]
 /// rest = { duration_s = 2 }
 /// [[segments]]
@@ -84,6 +86,17 @@ pub enum Segment {
         /// Line flow that sets `mass_g`, dm^3/min.
         #[serde(default = "default_fill_dm3_min")]
         fill_dm3_min: Positive,
+    },
+    /// A calibration syringe: with the lever at `angle_deg` and the bag brought to zero gauge
+    /// (an anchor), `volume_dm3` of room air (at the true atmosphere and room temperature) is
+    /// pushed through the flow meter into the bag over `duration_s`: a known mass step.
+    Stroke {
+        /// The held bending angle.
+        angle_deg: BendingDeg,
+        /// The syringe's volume at room conditions, dm^3.
+        volume_dm3: Positive,
+        /// How long the stroke takes.
+        duration_s: Positive,
     },
     /// Nothing moves for `duration_s`.
     Rest {
@@ -236,11 +249,24 @@ impl<'a> Scheduler<'a> {
         Ok(())
     }
 
-    /// The segment's rows, after the lever has moved to its start.
+    /// The lever to `angle_rad` (valve shut), then the bag to zero gauge at `flow_m3_s`: a
+    /// known state, marked as an anchor. Returns the vented mass.
+    fn vent_at(&mut self, angle_rad: f64, flow_m3_s: f64) -> Result<f64, BenchError> {
+        self.move_lever(angle_rad, self.limits.lever_rate_rad_s)?;
+        let vented_kg = self.actuator.mass_kg(angle_rad, 0.0, self.gas);
+        self.flow_to(vented_kg, flow_m3_s)?;
+        self.anchors.push(self.rows.len() - 1);
+        Ok(vented_kg)
+    }
+
+    /// Rows for `duration_s` at the sample period (at least one).
+    fn rows_for(&self, duration_s: f64) -> usize {
+        (duration_s / self.limits.period_s).round() as usize
+    }
+
+    /// The segment's rows, the lever moving to its start first.
     pub fn segment(&mut self, segment: &Segment, replay: &[(f64, f64)]) -> Result<(), BenchError> {
-        let period_s = self.limits.period_s;
-        let lever = self.limits.lever_rate_rad_s;
-        let (actuator, gas) = (self.actuator, self.gas);
+        let full_flow = dm3_min_to_m3_s(default_fill_dm3_min().get());
         match segment {
             Segment::Hold {
                 angle_deg,
@@ -250,15 +276,14 @@ impl<'a> Scheduler<'a> {
                 rest_s,
             } => {
                 let angle = angle_deg.get().to_radians();
-                self.move_lever(angle, lever)?;
                 let vent = dm3_min_to_m3_s(vent_dm3_min.get());
-                let vented_kg = actuator.mass_kg(angle, 0.0, gas);
-                self.flow_to(vented_kg, vent)?;
-                self.anchors.push(self.rows.len() - 1);
+                let vented_kg = self.vent_at(angle, vent)?;
                 let top_pa = to_kpa.map_or(self.limits.cap_pa, |p| kpa_to_pa(p.get()));
-                let top_kg = actuator.mass_kg(angle, top_pa.min(self.limits.cap_pa), gas);
+                let top_kg = self
+                    .actuator
+                    .mass_kg(angle, top_pa.min(self.limits.cap_pa), self.gas);
                 self.flow_to(top_kg, dm3_min_to_m3_s(inflate_dm3_min.get()))?;
-                self.rest((rest_s.get() / period_s).round() as usize)?;
+                self.rest(self.rows_for(rest_s.get()))?;
                 self.flow_to(vented_kg, vent)
             }
             Segment::Sweep {
@@ -269,25 +294,36 @@ impl<'a> Scheduler<'a> {
                 fill_dm3_min,
             } => {
                 let from = from_deg.get().to_radians();
-                self.move_lever(from, lever)?;
+                self.move_lever(from, self.limits.lever_rate_rad_s)?;
                 if let Some(m) = mass_g {
-                    // Vent to zero gauge first (a known state, an anchor), then fill.
                     let fill = dm3_min_to_m3_s(fill_dm3_min.get());
-                    self.flow_to(actuator.mass_kg(from, 0.0, gas), fill)?;
-                    self.anchors.push(self.rows.len() - 1);
+                    self.vent_at(from, fill)?;
                     self.flow_to(g_to_kg(m.get()), fill)?;
                 }
                 self.move_lever(to_deg.get().to_radians(), rate_deg_s.get().to_radians())
             }
-            Segment::Rest { duration_s } => {
-                self.rest((duration_s.get() / period_s).round() as usize)
+            Segment::Stroke {
+                angle_deg,
+                volume_dm3,
+                duration_s,
+            } => {
+                let angle = angle_deg.get().to_radians();
+                let start_kg = self.vent_at(angle, full_flow)?;
+                let step_kg =
+                    density_kg_m3(self.gas.p_atm_pa, self.gas.temp_k) * dm3_to_m3(volume_dm3.get());
+                let rows = self.rows_for(duration_s.get()).max(1);
+                for j in 1..=rows {
+                    self.push(angle, start_kg + step_kg * j as f64 / rows as f64)?;
+                }
+                Ok(())
             }
+            Segment::Rest { duration_s } => self.rest(self.rows_for(duration_s.get())),
             Segment::Replay { .. } => {
                 let Some(&(a0, m0)) = replay.first() else {
                     return Ok(());
                 };
-                self.move_lever(a0, lever)?;
-                self.flow_to(m0, dm3_min_to_m3_s(default_fill_dm3_min().get()))?;
+                self.move_lever(a0, self.limits.lever_rate_rad_s)?;
+                self.flow_to(m0, full_flow)?;
                 for &(angle, mass) in &replay[1..] {
                     self.push(angle, mass)?;
                 }
@@ -300,7 +336,9 @@ impl<'a> Scheduler<'a> {
 /// The angle a segment starts at (the session opens vented at the first one's).
 pub fn start_angle_rad(segment: &Segment, replay: &[(f64, f64)]) -> f64 {
     match segment {
-        Segment::Hold { angle_deg, .. } => angle_deg.get().to_radians(),
+        Segment::Hold { angle_deg, .. } | Segment::Stroke { angle_deg, .. } => {
+            angle_deg.get().to_radians()
+        }
         Segment::Sweep { from_deg, .. } => from_deg.get().to_radians(),
         Segment::Rest { .. } => std::f64::consts::FRAC_PI_2,
         Segment::Replay { .. } => replay.first().map_or(std::f64::consts::FRAC_PI_2, |r| r.0),

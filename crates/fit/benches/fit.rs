@@ -1,6 +1,7 @@
 //! Training speed on the shipped bench data set (assets/bench/bench.csv), default settings
-//! (3 restarts, up to 3000 epochs). Goals on a 2-core machine: Net_A + Net_B + Net_C in at
-//! most 1 s together, Net_D in at most 60 s.
+//! (3 restarts, up to 3000 epochs; Net_D on its row budget, as `softleg fit` trains it). Goals
+//! on a 2-core machine: Net_D in at most 60 s. Net_A + Net_B + Net_C had a goal of 1 s together
+//! on the paper's 128-row session; the shipped session gives them 1,081 training rows.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use softleg_bench::BenchLog;
 use softleg_fit::paper::{PAPER_NETS, dataset};
-use softleg_fit::{Dataset, TrainConfig, train};
+use softleg_fit::{Dataset, FitAllConfig, TrainConfig, train};
 
 fn training_sets() -> Vec<(Dataset, TrainConfig)> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/bench/bench.csv");
@@ -17,10 +18,14 @@ fn training_sets() -> Vec<(Dataset, TrainConfig)> {
         Ok(log) => log,
         Err(e) => panic!("benchmark needs the shipped bench data: {e}"),
     };
+    let fit_all = FitAllConfig::default();
     PAPER_NETS
         .iter()
         .map(|spec| {
-            let data = dataset(&log, spec.inputs, spec.outputs).select(|r| r % 5 != 4);
+            let data = fit_all.within_budget(
+                spec,
+                dataset(&log, spec.inputs, spec.outputs).select(|r| !fit_all.holds_out(r)),
+            );
             (
                 data,
                 TrainConfig {

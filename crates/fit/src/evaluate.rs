@@ -126,7 +126,9 @@ impl Monotonicity {
 }
 
 /// Checks the net's trends on a dense grid of actuator states: angle 20-180 deg by 1 deg, gauge
-/// pressure -25 to 72 kPa by 0.5 kPa, at 25 °C, kept where the net's inputs lie in its
+/// pressure 0-72 kPa by 0.5 kPa (the paper's claim is for its box; below the atmosphere the
+/// surrogate's own torque rises with mass at a fixed pressure wherever `A''(theta) G(P)`
+/// exceeds the elastic slope, so that trend is not a physical one there), at 25 °C, kept where the net's inputs lie in its
 /// confidence box and, for a net with a hull, inside the hull of its training inputs (where it
 /// was fitted; a paper-protocol net's box leaves the states above 4 g and 80 N m out). At each
 /// point the derivative along each trend's input is taken by central differences.
@@ -153,8 +155,8 @@ pub fn check_trends(
     let mut y = vec![0.0; outputs.len()];
     for angle_step in 0..=160 {
         let angle_deg = 20.0 + angle_step as f64;
-        for p_step in 0..=194 {
-            let pressure_kpa = -25.0 + 0.5 * p_step as f64;
+        for p_step in 0..=144 {
+            let pressure_kpa = 0.5 * p_step as f64;
             let (th, p) = (angle_deg.to_radians(), kpa_to_pa(pressure_kpa));
             let torque = actuator.torque_nm(th, p);
             let mass_g = kg_to_g(actuator.mass_kg(th, p, gas));

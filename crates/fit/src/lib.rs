@@ -7,6 +7,8 @@
 //!   k-fold cross-validation.
 //! * [`evaluate`]: error metrics on any data set, and a monotonicity check of each fitted
 //!   function over the feasible part of the confidence box.
+//! * [`unit`]: a unit calibration without an angle sensor (a syringe's known mass step and a
+//!   ramp on a stop) that gives a unit's flow-meter and gauge factors against the nets' unit.
 //! * [`coverage`]: which states of a run lie outside the convex hull of a bench log's training
 //!   inputs (the hull each fitted 2-input net carries).
 
@@ -18,6 +20,7 @@ pub mod paper;
 mod problem;
 mod quantity;
 pub mod trainbr;
+pub mod unit;
 
 pub use paper::{
     FitAllConfig, FitProgress, FittedNet, NetSpec, PAPER_NETS, fit_all, fit_all_observed,

@@ -120,8 +120,9 @@ impl Default for FitAllConfig {
 pub const NET_D_ROWS: usize = 150;
 
 impl FitAllConfig {
-    /// The training rows a net gets: all of them, or for Net_D every k-th within its budget.
-    fn within_budget(&self, spec: &NetSpec, set: Dataset) -> Dataset {
+    /// The training rows a net gets from `set`: all of them, or for Net_D every k-th within its
+    /// budget ([`FitAllConfig::net_d_rows`]).
+    pub fn within_budget(&self, spec: &NetSpec, set: Dataset) -> Dataset {
         match self.net_d_rows {
             Some(budget) if spec.name == "net_d" && budget > 0 && set.rows() > budget => {
                 let k = set.rows().div_ceil(budget);

@@ -10,6 +10,10 @@
 //! let hull = Hull::from_points(&[[0.0, 0.0], [4.0, 0.0], [4.0, 72.0], [2.0, 10.0]])?;
 //! assert!(hull.contains(&[3.0, 20.0]));
 //! assert!(!hull.contains(&[1.0, 60.0])); // inside the box [0, 4] x [0, 72], outside the hull
+//! // (2, 10) lies inside the triangle of the other three. Its chord at y = 36: from the edge
+//! // (0, 0)-(4, 72), at x = 2, to the edge x = 4.
+//! assert_eq!(hull.chord_at(36.0), Some([2.0, 4.0]));
+//! assert_eq!(hull.chord_at(80.0), None);
 //! # Ok::<(), softleg_nets::HullError>(())
 //! ```
 
@@ -247,6 +251,32 @@ impl Hull {
     /// The vertices, counter-clockwise, in the inputs' units.
     pub fn vertices(&self) -> &[[f64; 2]] {
         &self.vertices
+    }
+
+    /// The range of the first coordinate along the line where the second equals `y`: the chord
+    /// of the hull at `y`, `[lo, hi]` (a single point at a vertex), or `None` if the line misses
+    /// the hull. For a (mass, angle) hull: the masses the data cover at one angle.
+    pub fn chord_at(&self, y: f64) -> Option<[f64; 2]> {
+        let n = self.vertices.len();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..n {
+            let [x0, y0] = self.vertices[k];
+            let [x1, y1] = self.vertices[(k + 1) % n];
+            if (y0 - y) * (y1 - y) > 0.0 {
+                continue;
+            }
+            let x = if y1 == y0 {
+                // A horizontal edge on the line: both its ends.
+                lo = lo.min(x0.min(x1));
+                hi = hi.max(x0.max(x1));
+                continue;
+            } else {
+                x0 + (x1 - x0) * (y - y0) / (y1 - y0)
+            };
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        (lo <= hi).then_some([lo, hi])
     }
 
     /// Whether `point` (two coordinates, in the hull's units and order) lies in the hull or on

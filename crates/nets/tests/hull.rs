@@ -229,3 +229,26 @@ fn points_along_an_edge_up_to_rounding_are_not_corners_and_survive_an_ulp() {
         assert!(Hull::from_vertices(&moved).is_ok());
     }
 }
+
+#[test]
+fn a_chord_spans_the_hull_where_a_line_crosses_it_and_nowhere_else() {
+    // A triangle with a horizontal base and its apex off centre.
+    let hull = softleg_nets::Hull::from_points(&[[0.0, 0.0], [6.0, 0.0], [2.0, 4.0]]).unwrap();
+    // Along the base, its two ends; at the apex, one point; halfway up, x from 1 to 4.
+    assert_eq!(hull.chord_at(0.0), Some([0.0, 6.0]));
+    assert_eq!(hull.chord_at(4.0), Some([2.0, 2.0]));
+    let [lo, hi] = hull.chord_at(2.0).unwrap();
+    assert!(
+        (lo - 1.0).abs() < 1e-12 && (hi - 4.0).abs() < 1e-12,
+        "{lo} {hi}"
+    );
+    assert_eq!(hull.chord_at(-0.1), None);
+    assert_eq!(hull.chord_at(4.1), None);
+    // Every point of a chord is inside the hull.
+    for y in [0.5, 1.7, 3.3] {
+        let [lo, hi] = hull.chord_at(y).unwrap();
+        for x in [lo, 0.5 * (lo + hi), hi] {
+            assert!(hull.contains(&[x, y]), "({x}, {y})");
+        }
+    }
+}

@@ -299,7 +299,7 @@ fn the_recording_opens_on_sim_time_with_each_joint_named_and_warnings_as_warning
             .text_log
             .iter()
             .zip(&contents.text_log_levels)
-            .any(|(t, l)| t.contains("outside its confidence box") && l == "WARN"),
+            .any(|(t, l)| t.contains("ends before the movement does") && l == "WARN"),
         "{:?}",
         contents.text_log
     );

@@ -25,6 +25,13 @@ pub const NETS: [(&str, &str); 4] = [
 /// `assets/nets/sensors.json`: the errors the shipped bench session's sensors drew.
 pub const SENSORS: &str = include_str!("../../../assets/nets/sensors.json");
 
+/// `assets/nets/calibration.json`: the shipped bench unit's own calibration session, measured
+/// (the reference another unit's `softleg calibrate` divides by).
+pub const CALIBRATION: &str = include_str!("../../../assets/nets/calibration.json");
+
+/// `assets/bench/calibration.toml`: the unit calibration session's protocol.
+pub const CALIBRATION_PROTOCOL: &str = include_str!("../../../assets/bench/calibration.toml");
+
 /// The shipped scenarios: (name, file text).
 pub const SCENARIOS: [(&str, &str); 7] = [
     (

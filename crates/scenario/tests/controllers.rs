@@ -102,21 +102,25 @@ fn no_controller_can_push_air_past_the_nets_top() {
     // A step of the valve's full inflow from the first period, on the surrogate plant, which has
     // no full bag of its own: all that keeps the air under the nets' top is the run's limit,
     // and it must count the 0.2 s of air already in the valve's delay.
-    let mut scenario = Scenario::shipped("ankle_45kg").unwrap();
+    // The knee, which the full bag opens to its 180 deg stop, with a 100 kPa cap: there the
+    // cap holds more air (12 g) than the nets were fitted on (9.5 g), so the top binds first.
+    let mut scenario = Scenario::shipped("knee_45kg").unwrap();
     scenario
         .edit(|f| {
             f.plant = PlantKind::Bench;
             f.sensors = LineSensors::default();
+            f.actuators[0].max_air_g = None;
+            f.actuators[0].set_cap_kpa(softleg_units::Positive::constant(100.0));
         })
         .unwrap();
     let assets = scenario.assets().unwrap();
     let mut sim = Simulation::new(&scenario, &assets).unwrap();
-    sim.set_controller("ankle", Box::new(Greedy)).unwrap();
+    sim.set_controller("knee", Box::new(Greedy)).unwrap();
     let out = sim.run(&mut Unobserved).unwrap();
     let top_g = assets.net_c.net.inputs()[0].max;
-    let estimate = out.series.column("ankle_mass_estimate_g").unwrap();
-    let plant = out.series.column("ankle_mass_g").unwrap();
-    let command = out.series.column("ankle_flow_command_dm3_min").unwrap();
+    let estimate = out.series.column("knee_mass_estimate_g").unwrap();
+    let plant = out.series.column("knee_mass_g").unwrap();
+    let command = out.series.column("knee_flow_command_dm3_min").unwrap();
     assert_eq!(command[0], 70.0, "saturated by the valve");
     let largest = |xs: &[f64]| xs.iter().copied().fold(f64::MIN, f64::max);
     // The estimate never passes the top, and the plant holds no more than the flow meter's

@@ -137,7 +137,8 @@ fn the_air_a_puncture_lets_out_is_in_the_ledger() {
     let knee = &out.summary.actuators["knee"];
     let safety = out.summary.safety.as_ref().unwrap();
     assert!(knee.air_leaked_g > 0.5, "leaked {} g", knee.air_leaked_g);
-    assert_eq!(knee.air_leaked_g, safety.leaked_g["knee"]);
+    // Two sums of the same leak, kept by the bag's ledger and by the safety report.
+    assert!((knee.air_leaked_g - safety.leaked_g["knee"]).abs() < 1e-12);
     assert_eq!(safety.leaked_g["ankle"], 0.0);
     // initial + supplied - drawn - vented - leaked = what the bag holds at the end.
     let balance = knee.air_initial_g + knee.air_supplied_g

@@ -78,9 +78,9 @@ fn a_hip_bag_starts_where_balance_puts_the_hip_and_is_refused_where_the_nets_can
     let out = s.run().unwrap();
     let start = out.series.column("hip_angle_deg").unwrap()[0];
     assert!((start - 29.3).abs() < 0.1, "{start}");
-    // At 15 kg balance puts the hip at 24 deg, below the nets' data (29.4 deg) by more than
+    // At 5 kg balance puts the hip at 5.8 deg, below the nets' data (19.1 deg) by more than
     // the 2 deg allowed: refused, naming the joint.
-    s.edit(|f| f.payload_kg = softleg_units::NonNegative::constant(15.0))
+    s.edit(|f| f.payload_kg = softleg_units::NonNegative::constant(5.0))
         .unwrap();
     let e = s.run().unwrap_err();
     assert!(

@@ -208,14 +208,17 @@ fn gain_paths_work_in_the_form_the_base_scenario_uses_and_the_other_is_refused_w
 
 #[test]
 fn a_failed_run_keeps_its_error_and_every_cause_in_its_row() {
-    // The knee with the surrogate as the plant, its nets refusing any input outside their box:
-    // at 1.5 s the gauge reads more than Net_C was fitted on. The row must say where, and why,
-    // down to the net's own words.
+    // The ankle with the surrogate as the plant, its nets refusing any input outside their
+    // box, and the bag allowed past the data: a 95 kPa cap and an air budget at the nets' top.
+    // At 1.9 s the gauge reads more than Net_C was fitted on. The row must say where, and
+    // why, down to the net's own words.
     let text = r#"
-base = "knee_45kg"
+base = "ankle_45kg"
 [axes]
 plant = ["bench"]
 "nets.outside_policy" = ["error"]
+cap_kpa = [95.0]
+"actuators.0.max_air_g" = [9.9]
 "#;
     let sweep = Sweep::from_text(text, None, "fail.toml").unwrap();
     let dir = scratch("failed-row");
@@ -223,8 +226,8 @@ plant = ["bench"]
     let row = report.table.rows[0].cells.join(",");
     for part in [
         "error",
-        "at t = 1.500 s",
-        "the estimator of the actuator on 'knee'",
+        "at t = 1.900 s",
+        "the estimator of the actuator on 'ankle'",
         "input pressure_kpa = ",
         "is outside the net's confidence box",
     ] {

@@ -53,6 +53,8 @@ pub(crate) struct ChannelSpec {
     /// The run stops inflating when the estimated mass reaches this (just under the nets' top),
     /// kg.
     pub mass_limit_kg: f64,
+    /// What sets it, as the run's warning names it: "the nets' top" or the file's air budget.
+    pub mass_limit_from: &'static str,
     /// The run stops drawing air out when the measured pressure is under this, Pa.
     pub pressure_floor_pa: f64,
 }

@@ -28,6 +28,11 @@ pub struct ActuatorSpec {
     /// Air mass at the start, g; default: the plant's free (zero-torque) state at the start
     /// angle, the paper's pre-inflated start.
     pub initial_mass_g: Option<Positive>,
+    /// The air budget, g: the run stops inflating when the estimated mass and the air on its
+    /// way reach it (default: just under the nets' largest training mass, 9.75 g for the
+    /// shipped nets). A limit the control box keeps, as it keeps the nets' top.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_air_g: Option<Positive>,
     /// The set-point profile.
     pub command: CommandSpec,
     /// The controller: `[actuators.control]` with its `kind` and its settings (default: the

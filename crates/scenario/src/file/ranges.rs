@@ -139,7 +139,7 @@ pub(super) const AIR_MASS_G: Rated = Rated {
     high: 10.0,
     typical: 2.0,
     unit: "g",
-    why: "air in one bag (the shipped nets: 0.4 to 4 g)",
+    why: "air in one bag (the shipped nets: 0.43 to 9.5 g)",
     slips: MASS_G_SLIPS,
 };
 pub(super) const VALVE_FLOW_DM3_MIN: Rated = Rated {

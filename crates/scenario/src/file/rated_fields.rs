@@ -107,6 +107,9 @@ impl ScenarioFile {
             if let Some(m) = a.initial_mass_g {
                 v.push((field("initial_mass_g"), m.get(), &AIR_MASS_G));
             }
+            if let Some(m) = a.max_air_g {
+                v.push((field("max_air_g"), m.get(), &AIR_MASS_G));
+            }
             if let CommandSpec::Ramp {
                 start_s,
                 duration_s,

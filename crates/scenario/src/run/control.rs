@@ -250,17 +250,8 @@ impl Simulation<'_> {
         let (in_flight_kg, at_top) = (limits.in_flight_kg, limits.at_top());
         let told_kg = limits.told_kg;
         if at_top && !ch.state.at_mass_limit {
-            self.events.push(Event {
-                time_s: t,
-                joint: ch.spec.name.clone(),
-                level: Level::Warning,
-                what: format!(
-                    "estimated air mass and the air on its way ({:.2} g) near the nets' top \
-                     ({:.2} g): inflow limited",
-                    kg_to_g(est.mass_kg + in_flight_kg),
-                    kg_to_g(ch.spec.mass_limit_kg)
-                ),
-            });
+            self.events
+                .push(mass_limit_warning(ch, t, est.mass_kg + in_flight_kg));
         }
         ch.state.at_mass_limit = at_top;
         // The nets' top binds before the cap: the inflow held back while the pressure is still
@@ -480,5 +471,21 @@ impl DataLimits {
     /// Whether the top binds: the inflow it allows is less than the valve's largest.
     fn at_top(&self) -> bool {
         self.top_flow_m3_s < self.valve_max_m3_s
+    }
+}
+
+/// The warning that the inflow is held back at the channel's mass limit (the nets' top or its
+/// air budget), with `mass_kg` of air estimated and on its way.
+fn mass_limit_warning(ch: &Channel, time_s: f64, mass_kg: f64) -> Event {
+    Event {
+        time_s,
+        joint: ch.spec.name.clone(),
+        level: Level::Warning,
+        what: format!(
+            "estimated air mass and the air on its way ({:.2} g) near {} ({:.2} g): inflow limited",
+            kg_to_g(mass_kg),
+            ch.spec.mass_limit_from,
+            kg_to_g(ch.spec.mass_limit_kg)
+        ),
     }
 }

@@ -48,11 +48,15 @@ fn flow_si<Q: Quantity>(field: &str, q: Q) -> Result<Q, ScenarioError> {
 }
 
 /// The run stops inflating at this fraction of the largest mass Net_C was fitted on (1 % under
-/// it, 40 mg for the shipped nets): with the valve shut the flow meter's noise and drift still
+/// it, 98 mg for the shipped nets): with the valve shut the flow meter's noise and drift still
 /// integrate into the estimated mass, a few milligrams over a run (3 to 8 mg in the shipped
 /// runs), and the margin keeps the estimate inside the data it was fitted on.
 const TOP_FRACTION: f64 = 0.99;
 
+/// The run stops drawing air out when the measured pressure is this far above the higher of
+/// zero gauge and the lowest pressure Net_C was fitted on. The valve vents to the atmosphere: it
+/// draws no air out of a bag at or below atmospheric pressure (a bag goes below it only when
+/// the joint opens it at a held mass), and the nets know nothing under their data.
 const FLOOR_MARGIN_KPA: f64 = 0.5;
 
 /// What every channel of a run shares.
@@ -267,8 +271,14 @@ fn channel(
         seed.wrapping_add(i as u64),
     )?;
     let controller = controller(f, a, assets, shared.gas, &field)?;
-    let mass_limit_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
-    let pressure_floor_pa = kpa_to_pa(assets.net_c.net.inputs()[1].min + FLOOR_MARGIN_KPA);
+    let nets_top_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
+    let (mass_limit_kg, mass_limit_from) = match a.max_air_g {
+        Some(m) if g_to_kg(m.get()) < nets_top_kg => {
+            (g_to_kg(m.get()), "its air budget (max_air_g)")
+        }
+        _ => (nets_top_kg, "the nets' top"),
+    };
+    let pressure_floor_pa = kpa_to_pa(assets.net_c.net.inputs()[1].min.max(0.0) + FLOOR_MARGIN_KPA);
     let (timing, faults) = timing_and_faults(
         f,
         a,
@@ -300,6 +310,7 @@ fn channel(
             settled_from_s: settled,
             extension_stop_rad: range[1].to_radians(),
             mass_limit_kg,
+            mass_limit_from,
             pressure_floor_pa,
         },
         setpoint,
