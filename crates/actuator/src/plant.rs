@@ -173,8 +173,8 @@ impl Plant {
     /// The masses to solve over at this angle, kg: for the nets, from the bottom of Net_A's box
     /// to the most air its data hold at this angle (the top of its hull's chord there); `None`
     /// for the surrogate, which has no edge of its own. Solving along the mass above it would
-    /// read the nets where they only extrapolate (at 40 deg the shipped data stop at 2.2 g; the
-    /// box runs to 9.8 g).
+    /// read the nets where they only extrapolate (at 40 deg the shipped nets' chord ends at
+    /// 2.9 g; the box runs to 9.8 g).
     pub fn mass_span_kg(&self, theta_rad: f64) -> Option<[f64; 2]> {
         match &self.model {
             PlantModel::Surrogate(_) => None,
