@@ -5,19 +5,35 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use softleg_bench::BenchLog;
-use softleg_fit::unit::{CalibrationSetup, SensorFactors, UnitCalibration, calibrate};
+use softleg_bench::sensors::SensorSpec;
+use softleg_bench::{BenchConfig, BenchLog, run_bench};
+use softleg_fit::unit::{CalibrationSetup, SensorFactors, UnitCalibration, UnitOrigin, calibrate};
 use softleg_scenario::shipped;
+use softleg_units::Finite;
 
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("session").required(true).args(["data", "scenario"])))]
 pub struct CalibrateArgs {
     /// The calibration session's bench log (the shipped session:
     /// `softleg bench --protocol assets/bench/calibration.toml`).
     #[arg(long, value_name = "FILE.csv")]
-    data: PathBuf,
-    /// Where to write the unit's calibration (JSON), which `softleg eval --calibration` and a
-    /// run's `sensors.calibration` read.
-    #[arg(long, value_name = "FILE.json")]
+    data: Option<PathBuf>,
+    /// Instead of a log: run the shipped calibration session (or --protocol's) through the
+    /// flow meter and gauge each actuator of this scenario reads in a run of --seed, and write
+    /// one calibration per actuator, DIR/NAME.json, which `softleg run --calibration DIR` and
+    /// `actuators[].calibration` read.
+    #[arg(long, value_name = "SCENARIO")]
+    scenario: Option<String>,
+    /// With --scenario: the run seed whose instruments are calibrated (default: the file's).
+    #[arg(long, requires = "scenario")]
+    seed: Option<u64>,
+    /// With --scenario: the calibration session's protocol (default: the shipped
+    /// assets/bench/calibration.toml).
+    #[arg(long, value_name = "FILE.toml", requires = "scenario")]
+    protocol: Option<PathBuf>,
+    /// Where to write the calibration (JSON; with --scenario a directory for one file per
+    /// actuator).
+    #[arg(long, value_name = "PATH")]
     out: PathBuf,
     /// The bending angle the stop holds during the session, deg (the shipped session's: 150).
     #[arg(long, default_value_t = 150.0, allow_negative_numbers = true)]
@@ -48,8 +64,6 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     if !(args.stroke_dm3.is_finite() && args.stroke_dm3 > 0.0) {
         usage!("--stroke-dm3 must be above 0, got {}", args.stroke_dm3);
     }
-    let log = BenchLog::read_csv(&args.data)?;
-    let (_, net_a) = crate::assets::net(args.nets.as_deref(), "net_a.json")?;
     let reference = if args.no_reference {
         None
     } else {
@@ -62,8 +76,13 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         stop_angle_deg: args.stop_angle_deg,
         stroke_volume_dm3: args.stroke_dm3,
     };
+    let Some(data) = &args.data else {
+        return scenario_units(&args, setup, reference);
+    };
+    let log = BenchLog::read_csv(data)?;
+    let (_, net_a) = crate::assets::net(args.nets.as_deref(), "net_a.json")?;
     let unit = calibrate(&log, &net_a, setup, reference)
-        .with_context(|| format!("calibrating from {}", args.data.display()))?;
+        .with_context(|| format!("calibrating from {}", data.display()))?;
     write(&unit, &args.out)?;
     outln!(
         "syringe {:.4} g, flow meter {:.4} g; gauge fitted on {} ramp rows at {} deg",
@@ -86,6 +105,98 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     )?;
     outln!("wrote {}", args.out.display())?;
     Ok(())
+}
+
+/// `--scenario`: the calibration session through each actuator's run instruments, one file
+/// per actuator.
+fn scenario_units(
+    args: &CalibrateArgs,
+    setup: CalibrationSetup,
+    reference: Option<SensorFactors>,
+) -> Result<()> {
+    let name = args.scenario.as_deref().unwrap_or_default();
+    let mut scenario = crate::run_cmd::load(Some(name))?;
+    if let Some(seed) = args.seed {
+        scenario
+            .edit(|f| f.seed = seed)
+            .with_context(|| format!("--seed {seed}"))?;
+    }
+    if args.nets.is_some() {
+        let nets = args
+            .nets
+            .as_deref()
+            .map(crate::assets::absolute)
+            .transpose()?;
+        scenario
+            .edit(|f| f.nets.dir = nets.clone())
+            .context("--nets")?;
+    }
+    let assets = scenario.assets()?;
+    let seed = scenario.file().seed;
+    // The reference is the unit of the nets the scenario runs on.
+    let reference = match (
+        &scenario.file().nets.dir,
+        &args.reference,
+        args.nets.is_some(),
+    ) {
+        (Some(dir), None, false) if reference.is_some() => {
+            let dir = scenario
+                .base_dir
+                .as_deref()
+                .map_or(dir.clone(), |b| b.join(dir));
+            Some(reference_factors(None, Some(&dir))?)
+        }
+        _ => reference,
+    };
+    let (units, gains) = scenario.unit_instruments(&assets, seed)?;
+    let mut config = match &args.protocol {
+        Some(path) => BenchConfig::from_toml(&read(path)?, &path.display().to_string())?,
+        None => BenchConfig::from_toml(
+            shipped::CALIBRATION_PROTOCOL,
+            "assets/bench/calibration.toml (shipped)",
+        )?,
+    };
+    for (k, (actuator, instruments)) in units.iter().enumerate() {
+        // The unit's own flow meter and gauge: their classes and gains. Their offsets, drift and
+        // noise are another power-up's, drawn by the session from the seed (and scaled by the
+        // protocol's error_scale, 1 in the shipped one).
+        config.sensors.flow_dm3_s =
+            fixed_gain(instruments.flow.spec(), instruments.flow.errors().gain)?;
+        config.sensors.p_gauge_kpa = fixed_gain(
+            instruments.pressure.spec(),
+            instruments.pressure.errors().gain,
+        )?;
+        config.seed = seed.wrapping_add(k as u64);
+        let session =
+            run_bench(&config).with_context(|| format!("the {actuator} bag's session"))?;
+        let mut unit = calibrate(&session.log, &assets.net_a.net, setup, reference)
+            .with_context(|| format!("calibrating the {actuator} bag's unit"))?;
+        unit.unit = Some(UnitOrigin {
+            actuator: actuator.clone(),
+            seed,
+            gains,
+        });
+        let out = args.out.join(format!("{actuator}.json"));
+        write(&unit, &out)?;
+        outln!(
+            "{actuator}: flow meter gain {:+.4}, gauge gain {:+.4}; factors flow x{:.5}, gauge x{:.5}; wrote {}",
+            instruments.flow.errors().gain,
+            instruments.pressure.errors().gain,
+            unit.factors.flow_factor,
+            unit.factors.gauge_factor,
+            out.display()
+        )?;
+    }
+    Ok(())
+}
+
+/// A sensor's spec with its gain fixed to `gain`.
+fn fixed_gain(spec: &SensorSpec, gain: f64) -> Result<SensorSpec> {
+    let gain = Finite::new(gain).map_err(|e| anyhow::anyhow!("a drawn gain {e}"))?;
+    Ok(SensorSpec {
+        gain: Some(gain),
+        ..*spec
+    })
 }
 
 /// The reference unit's measured factors: a file, the nets' directory's calibration.json, or the

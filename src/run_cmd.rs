@@ -75,6 +75,10 @@ pub struct RunArgs {
     /// (default: the built-in assets/nets).
     #[arg(long, value_name = "DIR")]
     nets: Option<PathBuf>,
+    /// A unit's calibrations, DIR/NAME.json for each worn actuator (`softleg calibrate
+    /// --scenario ... --out DIR`); overrides the file's actuators[].calibration.
+    #[arg(long, value_name = "DIR")]
+    calibration: Option<PathBuf>,
     /// Output directory for NAME.csv, NAME.summary.json, NAME.rrd and NAME.png.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -141,7 +145,7 @@ impl std::fmt::Display for JointValue {
 
 /// The scenario the argument names: a shipped scenario's bare name (no folder, no `.toml`)
 /// unless a file of that name is here, else a file; without one, the built-in default.
-fn load(arg: Option<&str>) -> Result<Scenario> {
+pub(crate) fn load(arg: Option<&str>) -> Result<Scenario> {
     let Some(arg) = arg else {
         return Ok(Scenario::shipped(shipped::DEFAULT_SCENARIO)?);
     };
@@ -363,6 +367,14 @@ fn apply_settings(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
     }
     if let Some(n) = &nets {
         edit(scenario, "--nets", &|f| f.nets.dir = Some(n.clone()))?;
+    }
+    if let Some(dir) = &args.calibration {
+        let dir = crate::assets::absolute(dir)?;
+        edit(scenario, "--calibration", &|f| {
+            for a in f.actuators.iter_mut().filter(|a| a.worn) {
+                a.calibration = Some(dir.join(format!("{}.json", a.name())));
+            }
+        })?;
     }
     Ok(())
 }

@@ -74,7 +74,7 @@ joint = "ankle"
 start_deg = 60.0
 command = { kind = "coupled", to = "knee" }
 "#,
-    // The older forms of the PID's gains and of the cap.
+    // The older forms of the PID's gains and of the cap; a unit calibration; no re-zeroing.
     r#"duration_s = 1.0
 payload_kg = 45.0
 [[actuators]]
@@ -82,9 +82,12 @@ joint = "knee"
 start_deg = 40.0
 relief_kpa = 60.0
 initial_mass_g = 1.0
+calibration = "knee.json"
 command = { kind = "step", target_deg = 157.1 }
 pid = { kd_dm3_min_s_per_deg = 0.3 }
 pid_multibody = { kd_dm3_min_s_per_deg = 0.3 }
+[control.rezero]
+when_held = false
 [sensors.flow_dm3_s]
 gain_bound = 0.03
 offset_bound = 0.0083

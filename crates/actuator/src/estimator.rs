@@ -6,11 +6,13 @@ use std::sync::Arc;
 use softleg_bench::BenchRow;
 use softleg_bench::rng::SeededRng;
 use softleg_bench::sensors::{LineSensors, Sensor};
+use softleg_bench::unit::SensorFactors;
 use softleg_nets::{Net, OutOfBoxCount, OutsidePolicy};
 use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
 use crate::ActuatorError;
 use crate::fault::FaultyReading;
+use crate::zero::MeterZero;
 
 /// The random stream of a run's sensors, for every seed (a bench session uses stream 0).
 const SENSOR_STREAM: u64 = 1;
@@ -34,6 +36,12 @@ impl LineInstruments {
         flow.tare(specs.tare_samples, rng);
         pressure.tare(specs.tare_samples, rng);
         LineInstruments { flow, pressure }
+    }
+
+    /// The instruments a run's estimator of sensor seed `seed` reads through
+    /// ([`Estimator::with_sensors`] draws these same ones): for a calibration of that unit.
+    pub fn of_seed(specs: &LineSensors, seed: u64) -> LineInstruments {
+        LineInstruments::draw(specs, &mut SeededRng::with_stream(seed, SENSOR_STREAM))
     }
 }
 
@@ -64,6 +72,11 @@ pub struct Estimator {
     net_c: Arc<Net>,
     net_b: Arc<Net>,
     instruments: Option<LineInstruments>,
+    /// The unit calibration's factors on the flow meter's and the gauge's readings, if one was
+    /// given.
+    calibration: Option<SensorFactors>,
+    /// The flow meter's zero, tracked from readings with the valve shut, if it is tracked.
+    meter_zero: Option<MeterZero>,
     rng: SeededRng,
     p_atm_pa: f64,
     thermal: Thermal,
@@ -104,6 +117,8 @@ impl Estimator {
             net_c,
             net_b,
             instruments: None,
+            calibration: None,
+            meter_zero: None,
             rng: SeededRng::new(0),
             p_atm_pa,
             thermal,
@@ -153,6 +168,33 @@ impl Estimator {
         self
     }
 
+    /// The same estimator with a unit calibration: every flow and gauge reading (after any
+    /// injected fault, which acts on the sensor) is multiplied by its factor before it is
+    /// integrated and given to the nets, as the control box would do with the factors
+    /// `softleg calibrate` measured for this unit.
+    pub fn with_calibration(mut self, factors: SensorFactors) -> Estimator {
+        self.calibration = Some(factors);
+        self
+    }
+
+    /// The unit calibration's factors it applies, if it was given one.
+    pub fn calibration(&self) -> Option<SensorFactors> {
+        self.calibration
+    }
+
+    /// The same estimator tracking its flow meter's zero from `zero` on: every reading has the
+    /// zero predicted at its time taken off, and [`Estimator::sample_shut`] takes readings with
+    /// the valve known shut into it.
+    pub fn with_meter_zero(mut self, zero: MeterZero) -> Estimator {
+        self.meter_zero = Some(zero);
+        self
+    }
+
+    /// The flow meter's zero it tracks, if it does.
+    pub fn meter_zero(&self) -> Option<&MeterZero> {
+        self.meter_zero.as_ref()
+    }
+
     /// The sensors it reads through (`None`: exact readings).
     pub fn instruments(&self) -> Option<&LineInstruments> {
         self.instruments.as_ref()
@@ -191,10 +233,46 @@ impl Estimator {
         true_mean_flow_m3_s: f64,
         true_p_gauge_pa: f64,
     ) -> Result<Estimate, ActuatorError> {
-        let Thermal::Isothermal { temp_k } = self.thermal else {
-            return Err(ActuatorError::NoTemperatureReading);
+        let (flow_dm3_s, p_kpa, exact) = self.read(time_s, true_mean_flow_m3_s, true_p_gauge_pa);
+        let factors = self.calibration.unwrap_or(SensorFactors::IDENTITY);
+        let reported = match exact && factors.flow_factor == 1.0 {
+            // Exact, uncalibrated readings keep the true flow's bits.
+            true => true_mean_flow_m3_s,
+            false => dm3_to_m3(flow_dm3_s * factors.flow_factor),
         };
-        // The nets take the gauge's reading in its own unit, kPa, as it reads it.
+        let integrated = match &self.meter_zero {
+            None => reported,
+            Some(zero) => dm3_to_m3((flow_dm3_s - zero.offset_at(time_s)) * factors.flow_factor),
+        };
+        self.estimate_from(time_s, [integrated, reported], p_kpa)
+    }
+
+    /// As [`Estimator::sample`], over a period in which the box knows its valve shut (the last
+    /// flow it commanded is through): no air came in or out, so no flow is integrated, and the
+    /// flow meter's reading, which can only be its zero, goes to the tracked zero (if any).
+    pub fn sample_shut(
+        &mut self,
+        time_s: f64,
+        true_mean_flow_m3_s: f64,
+        true_p_gauge_pa: f64,
+    ) -> Result<Estimate, ActuatorError> {
+        let (flow_dm3_s, p_kpa, _) = self.read(time_s, true_mean_flow_m3_s, true_p_gauge_pa);
+        let factor = self.calibration.map_or(1.0, |c| c.flow_factor);
+        if let Some(zero) = &mut self.meter_zero {
+            zero.update(time_s, flow_dm3_s);
+        }
+        let reported = dm3_to_m3(flow_dm3_s * factor);
+        self.estimate_from(time_s, [0.0, reported], p_kpa)
+    }
+
+    /// The flow meter's reading (dm^3/s, any fault applied, not calibrated), the gauge's (kPa,
+    /// calibrated) and whether the flow reading is the truth untouched.
+    fn read(
+        &mut self,
+        time_s: f64,
+        true_mean_flow_m3_s: f64,
+        true_p_gauge_pa: f64,
+    ) -> (f64, f64, bool) {
         // Each reading in its own unit (flow dm^3/s, gauge kPa), then any injected fault on it.
         let (flow_dm3_s, p_kpa) = match &self.instruments {
             Some(line) => (
@@ -211,21 +289,36 @@ impl Estimator {
             reading
         };
         let faulty_flow_dm3_s = faulty(&mut self.flow_fault, flow_dm3_s, 0);
-        let p_kpa = faulty(&mut self.gauge_fault, p_kpa, 1);
-        let flow = match &self.instruments {
-            // Exact readings keep the true flow's bits.
-            None if faulty_flow_dm3_s == flow_dm3_s => true_mean_flow_m3_s,
-            _ => dm3_to_m3(faulty_flow_dm3_s),
+        let factors = self.calibration.unwrap_or(SensorFactors::IDENTITY);
+        // The nets take the gauge's reading in its own unit, kPa, as it reads it.
+        let p_kpa = faulty(&mut self.gauge_fault, p_kpa, 1) * factors.gauge_factor;
+        let exact = self.instruments.is_none() && faulty_flow_dm3_s == flow_dm3_s;
+        (faulty_flow_dm3_s, p_kpa, exact)
+    }
+
+    /// The estimate from this period's flow as integrated (less the tracked zero, if any) and as
+    /// the meter read it (calibrated: what the monitor and the dead-time identifier watch),
+    /// m^3/s, and the gauge's reading.
+    fn estimate_from(
+        &mut self,
+        time_s: f64,
+        [flow_m3_s, reported_m3_s]: [f64; 2],
+        p_kpa: f64,
+    ) -> Result<Estimate, ActuatorError> {
+        let Thermal::Isothermal { temp_k } = self.thermal else {
+            return Err(ActuatorError::NoTemperatureReading);
         };
-        let p = kpa_to_pa(p_kpa);
         let reading = FlowSample {
             time_s,
-            flow_m3_s: flow,
-            p_gauge_pa: p,
+            flow_m3_s,
+            p_gauge_pa: kpa_to_pa(p_kpa),
             p_atm_pa: self.p_atm_pa,
             temp_k,
         };
-        self.estimate(&reading, p_kpa)
+        let mut estimate = self.estimate(&reading, p_kpa)?;
+        estimate.flow_m3_s = reported_m3_s;
+        self.last = Some(estimate);
+        Ok(estimate)
     }
 
     /// Takes one row of a bench log: its readings are the sensors' own, so no sensor errors are

@@ -33,6 +33,7 @@ mod pid;
 mod plant;
 mod soft;
 mod valve;
+pub mod zero;
 
 pub use assist::{TorqueAssist, TorqueAssistConfig};
 pub use command::{Command, WaypointError, Waypoints};
@@ -45,6 +46,7 @@ pub use soft::{
     ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops, TorqueSign,
 };
 pub use valve::{DeadTimeModel, DeadTimes, FlowDirection, Valve, ValveConfig};
+pub use zero::{MeterZero, ValveHold, ZeroConfig, ZeroSchedule};
 
 /// Errors of the actuator, its plant, the estimator and the controller: one variant per kind of
 /// failure, with its data and, where there is one, its cause as `source()`.

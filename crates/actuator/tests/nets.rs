@@ -5,10 +5,12 @@
 use softleg_units::Finite;
 use std::sync::Arc;
 
+use softleg_actuator::zero::MeterZero;
 use softleg_actuator::{Estimator, Plant, PlantModel, Prediction};
 use softleg_bench::BenchRow;
 use softleg_bench::GasConditions;
 use softleg_bench::sensors::LineSensors;
+use softleg_bench::unit::SensorFactors;
 use softleg_nets::{Activation, Layer, Net, OutsidePolicy, Signal};
 use softleg_pneumatics::Thermal;
 
@@ -250,6 +252,101 @@ fn the_run_tares_its_gauge_before_use_and_keeps_its_gain_error() {
     // Untared: 30 * 1.02 + 2 = 32.6 kPa; tared: the 2 kPa is gone, the 0.6 kPa of gain stays.
     assert!((reading_kpa(0) - 32.6).abs() < 1e-9, "{}", reading_kpa(0));
     assert!((reading_kpa(20) - 30.6).abs() < 1e-9, "{}", reading_kpa(20));
+}
+
+#[test]
+fn a_unit_calibration_brings_a_gained_flow_meter_and_gauge_back_to_the_truth() {
+    // A flow meter 3 % high and a gauge 2.5 % low, no noise, offset or drift: the class edges.
+    let mut sensors = LineSensors::ideal();
+    sensors.flow_dm3_s.gain = Some(Finite::constant(0.03));
+    sensors.p_gauge_kpa.gain = Some(Finite::constant(-0.025));
+    let factors = SensorFactors {
+        flow_factor: 1.0 / 1.03,
+        gauge_factor: 1.0 / 0.975,
+    };
+    let isothermal = Thermal::Isothermal { temp_k: 298.15 };
+    // The same steady inflow at 30 kPa through exact readings, the gained sensors, and the
+    // gained sensors with the calibration.
+    let mut exact = estimator(isothermal);
+    let mut gained = estimator(isothermal).with_sensors(&sensors, 3);
+    let mut calibrated = estimator(isothermal)
+        .with_sensors(&sensors, 3)
+        .with_calibration(factors);
+    assert_eq!(calibrated.calibration(), Some(factors));
+    assert_eq!(gained.calibration(), None);
+    let (mut e, mut g, mut c) = (None, None, None);
+    for k in 1..=40 {
+        let t = 0.05 * f64::from(k);
+        e = Some(exact.sample(t, 0.5e-3, 30e3).unwrap());
+        g = Some(gained.sample(t, 0.5e-3, 30e3).unwrap());
+        c = Some(calibrated.sample(t, 0.5e-3, 30e3).unwrap());
+    }
+    let (e, g, c) = (e.unwrap(), g.unwrap(), c.unwrap());
+    // Resolutions (1e-5 dm3/s, 1e-3 kPa) are all that is left after the calibration.
+    assert!((c.p_gauge_pa - 30e3).abs() < 1.5, "{}", c.p_gauge_pa);
+    assert!((g.p_gauge_pa - 29.25e3).abs() < 1.5, "{}", g.p_gauge_pa);
+    let added = |x: &softleg_actuator::Estimate| x.mass_kg - 1e-3;
+    assert!((added(&c) / added(&e) - 1.0).abs() < 1e-4, "{c:?} {e:?}");
+    // Uncalibrated, the mass gained 3 % more, at a density 2.5 % of 30 kPa lower.
+    let line = |p: f64| (101_325.0 + p) / (101_325.0 + 30e3);
+    let expected = 1.03 * line(29.25e3);
+    assert!((added(&g) / added(&e) - expected).abs() < 1e-4, "{g:?}");
+}
+
+#[test]
+fn readings_with_the_valve_shut_become_the_meters_zero_and_its_drift_stops_integrating() {
+    // A flow meter reading 0.004 dm3/s high, growing by 1e-4 dm3/s each second, untared, with
+    // no noise; a steady 0.5 dm3/s at 30 kPa except in two shut windows (no flow).
+    let mut sensors = LineSensors::ideal();
+    sensors.tare_samples = 0;
+    sensors.flow_dm3_s.offset = Some(Finite::constant(0.004));
+    sensors.flow_dm3_s.drift_per_s = Some(Finite::constant(1e-4));
+    let isothermal = Thermal::Isothermal { temp_k: 298.15 };
+    let zero = MeterZero::after_tare(0.005, 1e-4, 1e-5, 0.0);
+    let mut plain = estimator(isothermal).with_sensors(&sensors, 5);
+    let mut zeroed = estimator(isothermal)
+        .with_sensors(&sensors, 5)
+        .with_meter_zero(zero);
+    // The same flows through exact readings: the mass the two should have.
+    let mut exact = estimator(isothermal);
+    let shut = |k: u32| (100..120).contains(&k) || (300..320).contains(&k);
+    let (mut m_plain, mut m_zeroed, mut m_exact) = (0.0, 0.0, 0.0);
+    for k in 1..=600 {
+        let t = 0.05 * f64::from(k);
+        let flow = if shut(k) { 0.0 } else { 0.5e-3 };
+        m_exact = exact.sample(t, flow, 30e3).unwrap().mass_kg;
+        m_plain = plain.sample(t, flow, 30e3).unwrap().mass_kg;
+        m_zeroed = match shut(k) {
+            true => zeroed.sample_shut(t, flow, 30e3).unwrap().mass_kg,
+            false => zeroed.sample(t, flow, 30e3).unwrap().mass_kg,
+        };
+    }
+    let zero = zeroed.meter_zero().unwrap();
+    assert_eq!((zero.updates(), zero.rejected()), (40, 0));
+    // The density at 30 kPa gauge and 25 C, kg per dm3.
+    let rho = softleg_pneumatics::gas::density_kg_m3(101_325.0 + 30e3, 298.15) * 1e-3;
+    // Untracked, the offset and its drift integrate over samples 2..=600 (the first opens the
+    // series): 0.05 * sum of (0.004 + 1e-4 t_k) dm3.
+    let error_dm3 = |from: u32, to: u32| {
+        (from..=to)
+            .map(|k| 0.05 * (0.004 + 1e-4 * 0.05 * f64::from(k)))
+            .sum::<f64>()
+    };
+    let untracked = rho * error_dm3(2, 600);
+    // Within the readings' rounding to 1e-5 dm3/s (at most 1.5e-4 dm3 over the 30 s, 0.1 %).
+    assert!(
+        ((m_plain - m_exact) / untracked - 1.0).abs() < 1.5e-3,
+        "{m_plain} {m_exact} {untracked}"
+    );
+    // Tracked, only the samples before the first window (2..=99) integrate the zero's error;
+    // the windows learn it to well under 1e-4 dm3/s, about 2 % of the error's own offset.
+    let before = rho * error_dm3(2, 99);
+    assert!(
+        (m_zeroed - m_exact - before).abs() < 0.05 * before,
+        "{} g off against {} g before the first window",
+        (m_zeroed - m_exact) * 1e3,
+        before * 1e3
+    );
 }
 
 #[allow(clippy::unwrap_used)]

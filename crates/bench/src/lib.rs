@@ -11,7 +11,8 @@
 //! * [`protocol`]: segment protocols (holds at any flow up to the relief cap, sweeps at held
 //!   mass, rests, replays of a run) that cover what a leg does with the bag;
 //! * [`log`]: the CSV schema of a bench log, which a lab with a real bench can fill in too;
-//! * [`solve`]: the one monotone root finder, for the surrogate's inversions and the plant's.
+//! * [`solve`]: the one monotone root finder, for the surrogate's inversions and the plant's;
+//! * [`unit`]: a unit's calibration file (its flow meter's and gauge's factors).
 
 pub mod actuator;
 pub mod bench;
@@ -21,6 +22,7 @@ pub mod protocol;
 pub mod rng;
 pub mod sensors;
 pub mod solve;
+pub mod unit;
 
 pub use actuator::{Actuator, ActuatorParams, ActuatorState, GasConditions};
 pub use bench::{BenchConfig, BenchRun, run_bench};

@@ -21,14 +21,13 @@
 //! factors a run applies are this unit's over the reference's. The bench's own unit then gets
 //! exactly 1 and 1.
 
-use serde::{Deserialize, Serialize};
 use softleg_bench::BenchLog;
+pub use softleg_bench::unit::{
+    CALIBRATION_VERSION, CalibrationSetup, FactorError, SensorFactors, UnitCalibration, UnitOrigin,
+};
 use softleg_nets::Net;
 use softleg_pneumatics::{FlowReference, FlowSample, Thermal, integrate_mass};
 use softleg_units::convert::{celsius_to_kelvin, dm3_to_m3, g_to_kg, kg_to_g, kpa_to_pa};
-
-/// The layout version of a calibration file.
-pub const CALIBRATION_VERSION: u32 = 1;
 
 /// Flow below this (dm^3/s, in magnitude) is a shut valve: a rest.
 const REST_FLOW_DM3_S: f64 = 0.02;
@@ -68,114 +67,9 @@ pub enum CalibrationError {
     /// Net_A is not a (mass, angle) -> pressure net.
     #[error("the reference nets' Net_A: {0}")]
     Net(String),
-    /// A file's factors that are not positive and finite.
-    #[error("{name} must be positive and finite, got {value}")]
-    Factor {
-        /// The factor's name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
-}
-
-/// A flow meter's and a gauge's factors: a reading times its factor is what the reference unit
-/// would read.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorFactors {
-    /// Multiplies the flow meter's readings.
-    pub flow_factor: f64,
-    /// Multiplies the gauge's readings.
-    pub gauge_factor: f64,
-}
-
-impl SensorFactors {
-    /// No correction.
-    pub const IDENTITY: SensorFactors = SensorFactors {
-        flow_factor: 1.0,
-        gauge_factor: 1.0,
-    };
-
-    /// Checks both factors are positive and finite.
-    pub fn check(&self) -> Result<(), CalibrationError> {
-        for (name, value) in [
-            ("flow_factor", self.flow_factor),
-            ("gauge_factor", self.gauge_factor),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(CalibrationError::Factor { name, value });
-            }
-        }
-        Ok(())
-    }
-
-    /// A bench log as the reference unit would have logged it: flow and gauge columns times
-    /// their factors, and the mass column's increments from its first row times the flow
-    /// factor. For a session integrated once from its first row (the paper's protocol), not for
-    /// one re-anchored at its holds.
-    pub fn apply_to_log(&self, log: &BenchLog) -> BenchLog {
-        let m0 = log.rows.first().map_or(0.0, |r| r.mass_g);
-        BenchLog {
-            rows: log
-                .rows
-                .iter()
-                .map(|r| softleg_bench::BenchRow {
-                    flow_dm3_s: r.flow_dm3_s * self.flow_factor,
-                    p_gauge_kpa: r.p_gauge_kpa * self.gauge_factor,
-                    mass_g: m0 + (r.mass_g - m0) * self.flow_factor,
-                    ..*r
-                })
-                .collect(),
-        }
-    }
-}
-
-/// The session's known quantities: the stop's angle and the syringe's volume.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CalibrationSetup {
-    /// The bending angle the stop holds, deg.
-    pub stop_angle_deg: f64,
-    /// The syringe's volume at room conditions, dm^3.
-    pub stroke_volume_dm3: f64,
-}
-
-/// One unit's calibration: what was measured, against which reference, and the factors a run
-/// applies.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UnitCalibration {
-    /// [`CALIBRATION_VERSION`].
-    pub format_version: u32,
-    /// The session's known quantities.
-    pub setup: CalibrationSetup,
-    /// The syringe's mass from the room readings, g.
-    pub known_step_g: f64,
-    /// The flow meter's integrated mass over the stroke, g.
-    pub measured_step_g: f64,
-    /// Ramp rows used for the gauge.
-    pub ramp_rows: usize,
-    /// This unit's factors against the syringe (flow) and Net_A (gauge).
-    pub measured: SensorFactors,
-    /// The reference unit's measured factors (the nets' `calibration.json`), if one was given.
-    pub reference: Option<SensorFactors>,
-    /// What a run applies: `measured` over `reference` (or `measured` without one).
-    pub factors: SensorFactors,
-}
-
-impl UnitCalibration {
-    /// Reads a calibration file and checks its version and factors.
-    pub fn from_json(text: &str) -> Result<UnitCalibration, String> {
-        let c: UnitCalibration = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        if c.format_version != CALIBRATION_VERSION {
-            return Err(format!(
-                "format_version {}, this build reads {CALIBRATION_VERSION}",
-                c.format_version
-            ));
-        }
-        c.factors.check().map_err(|e| e.to_string())?;
-        Ok(c)
-    }
+    /// Factors that are not positive and finite.
+    #[error(transparent)]
+    Factor(#[from] FactorError),
 }
 
 /// Reads a calibration session (a bench log: a stroke from the vented bag, a rest, then a
@@ -246,6 +140,7 @@ pub fn calibrate(
         measured,
         reference,
         factors,
+        unit: None,
     })
 }
 

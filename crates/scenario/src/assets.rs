@@ -1,10 +1,12 @@
 //! What a run runs on besides its file: the leg's description and the nets, each with the hash
 //! of the text it was read from.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use sha2::{Digest, Sha256};
 use softleg_bench::sensors::SessionSensors;
+use softleg_bench::unit::UnitCalibration;
 use softleg_leg::LegDescription;
 use softleg_nets::Net;
 
@@ -32,6 +34,9 @@ pub struct Assets {
     /// The errors of the bench session's sensors the nets were fitted on (`sensors.json` beside
     /// the nets), if the nets came with them.
     pub bench_sensors: Option<SessionSensors>,
+    /// The unit calibrations the file's actuators name (`actuators[].calibration`), by actuator
+    /// name.
+    pub calibrations: BTreeMap<String, UnitCalibration>,
 }
 
 /// A net and the file it came from.

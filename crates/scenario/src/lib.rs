@@ -46,7 +46,9 @@ pub use run::{RunOutput, Simulation, Trial};
 pub use scenario::{NEAR_STRENGTH, Scenario};
 pub use series::{Series, SeriesError};
 pub use softleg_actuator::{ActuatorSignals, ControlContext, Controller};
-pub use summary::{ActuatorSummary, Event, Level, Provenance, Summary, SupplySummary};
+pub use summary::{
+    ActuatorSummary, Event, Level, Provenance, RezeroFigures, Summary, SupplySummary,
+};
 
 use softleg_leg::ThetaMap;
 

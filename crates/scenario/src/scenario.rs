@@ -1,10 +1,12 @@
 //! A scenario: its checked file and where it came from, the loading of what it runs on
 //! ([`Assets`]), and what it is told before it runs.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use softleg_bench::sensors::SessionSensors;
+use softleg_bench::unit::UnitCalibration;
 use softleg_nets::NetFile;
 
 use crate::assets::{Assets, NetAsset, sha256_hex};
@@ -254,7 +256,19 @@ impl Scenario {
                 "assets/nets/sensors.json (shipped)",
             )?),
         };
+        let mut calibrations = BTreeMap::new();
+        for (i, a) in self.file.actuators.iter().enumerate() {
+            let Some(path) = &a.calibration else { continue };
+            let p = self.resolve(path);
+            let unit =
+                UnitCalibration::from_json(&read(&p)?).map_err(|e| ScenarioError::Invalid {
+                    field: format!("actuators[{i}].calibration"),
+                    message: format!("{}: {e}", p.display()),
+                })?;
+            calibrations.insert(a.name().to_string(), unit);
+        }
         Ok(Assets {
+            calibrations,
             urdf_sha256: sha256_hex(urdf_text.as_bytes()),
             description,
             bench_sensors,

@@ -11,6 +11,9 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use softleg_actuator::ActuatorEvent;
 use softleg_bench::sensors::SensorErrors;
+use softleg_bench::unit::SensorFactors;
+
+pub use crate::channel::RezeroFigures;
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 
 use crate::channel::ActuatorRecord;
@@ -91,6 +94,13 @@ macro_rules! actuator_metrics {
             /// gains are the bench session's).
             #[serde(skip_serializing_if = "BTreeMap::is_empty")]
             pub sensors: BTreeMap<String, SensorErrors>,
+            /// The unit calibration's factors the estimator applied to those readings
+            /// (`actuators[].calibration`; left out without one).
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub calibration: Option<SensorFactors>,
+            /// The flow meter's re-zeroing (`[control.rezero] when_held`; left out when off).
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub rezero: Option<RezeroFigures>,
         }
 
         /// Every figure of [`ActuatorSummary`], in its order.
@@ -110,6 +120,8 @@ macro_rules! actuator_metrics {
                     $( $name: { let $r = record; $e }, )*
                     controller: record.controller.iter().cloned().collect(),
                     sensors: record.sensors.clone(),
+                    calibration: record.calibration,
+                    rezero: record.rezero,
                 }
             }
         }

@@ -8,10 +8,12 @@ use std::path::PathBuf;
 use softleg_sweep::{Shard, Sweep, Table, run_sweep, summaries_by};
 
 // The three-bag squat at 45 kg, which the person stands up with unaided, and at 60 kg, where
-// unaided (and with knee and ankle bags) the hip gives up.
+// unaided (and with knee and ankle bags) the hip gives up; with valves of 0.15 kg, as the
+// shipped placement sweep has them.
 const STUDY: &str = r#"
 base = "squat_to_stand_hip_45kg"
 [axes]
+"actuators.*.valve.mass_kg" = [0.15]
 layout = ["knee+ankle", "knee+ankle+hip"]
 payload_kg = [45.0, 60.0]
 "#;

@@ -2,7 +2,7 @@
 //! itself, its estimator, its controller, the state its control loop carries between periods,
 //! and what the run records of it.
 
-use softleg_actuator::{Command, Controller, Estimator, SoftActuator};
+use softleg_actuator::{Command, Controller, Estimator, SoftActuator, ZeroSchedule};
 use softleg_leg::paper::Coupling;
 use softleg_leg::{JointId, ThetaMap};
 
@@ -14,6 +14,7 @@ mod record;
 
 pub(crate) use delay::{DelayFigures, ValveTiming};
 pub(crate) use faults::ChannelFaults;
+pub use record::RezeroFigures;
 pub(crate) use record::{ActuatorRecord, JointStats, Tick};
 
 /// Where a channel's set-point comes from.
@@ -128,6 +129,8 @@ pub(crate) struct Channel {
     pub faults: ChannelFaults,
     /// The valve's dead-time schedule, the box's identification of it, and its account.
     pub timing: ValveTiming,
+    /// The pauses that re-zero the flow meter (`[control.rezero] when_held`), if on.
+    pub zero: Option<ZeroSchedule>,
 }
 
 impl Channel {
@@ -167,6 +170,20 @@ impl Channel {
                     .collect()
                 })
                 .unwrap_or_default(),
+            calibration: self.estimator.calibration(),
+            rezero: match (&self.zero, self.estimator.meter_zero()) {
+                (Some(schedule), Some(zero)) => {
+                    let end_s = self.ticks.last().map_or(0.0, |t| t.time_s);
+                    Some(RezeroFigures {
+                        pauses: schedule.pauses(),
+                        zero_readings: zero.updates(),
+                        zero_rejected: zero.rejected(),
+                        zero_dm3_min: zero.offset_at(end_s) * 60.0,
+                        zero_sd_dm3_min: zero.offset_sd_at(end_s) * 60.0,
+                    })
+                }
+                _ => None,
+            },
         }
     }
 }

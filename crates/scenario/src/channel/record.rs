@@ -1,8 +1,10 @@
 //! What a channel keeps for its summary: its statistics over the physics steps, its control
 //! samples, and the record its summary figures are computed from.
 
+use serde::Serialize;
 use softleg_actuator::{ActuatorEvent, AirLedger};
 use softleg_bench::sensors::SensorErrors;
+use softleg_bench::unit::SensorFactors;
 use softleg_nets::OutOfBoxCount;
 use std::collections::BTreeMap;
 
@@ -89,6 +91,10 @@ pub(crate) struct ActuatorRecord<'a> {
     pub estimator_count: OutOfBoxCount,
     /// The estimator's sensors' drawn errors, by column (empty: exact readings).
     pub sensors: BTreeMap<String, SensorErrors>,
+    /// The unit calibration's factors on those readings (`None`: none applied).
+    pub calibration: Option<SensorFactors>,
+    /// The flow meter's re-zeroing, if on.
+    pub rezero: Option<RezeroFigures>,
 }
 
 impl ActuatorRecord<'_> {
@@ -215,4 +221,19 @@ impl ActuatorRecord<'_> {
         }
         settle
     }
+}
+
+/// What re-zeroing the flow meter did in a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RezeroFigures {
+    /// Pauses with the valve shut for it.
+    pub pauses: usize,
+    /// Readings taken as the meter's zero.
+    pub zero_readings: usize,
+    /// Readings with the valve shut refused as the zero (too far from it for a healthy meter).
+    pub zero_rejected: usize,
+    /// The zero tracked at the end, dm^3/min.
+    pub zero_dm3_min: f64,
+    /// The standard deviation of that zero, dm^3/min.
+    pub zero_sd_dm3_min: f64,
 }

@@ -1,5 +1,7 @@
 //! `[[actuators]]`: one soft actuator, its command, its controller, its valve.
 
+use std::path::PathBuf;
+
 use serde::{Deserialize, Serialize};
 use softleg_actuator::{TorqueSign, Waypoints};
 use softleg_units::{BendingDeg, Finite, NonNegative, NonPositive, Positive};
@@ -33,6 +35,11 @@ pub struct ActuatorSpec {
     /// shipped nets). A limit the control box keeps, as it keeps the nets' top.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_air_g: Option<Positive>,
+    /// This bag's unit calibration (a file `softleg calibrate --scenario` writes, one per
+    /// actuator), relative to the scenario file: the estimator multiplies its flow meter's and
+    /// gauge's readings by the file's factors. Default: none, the readings as they come.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<PathBuf>,
     /// The set-point profile.
     pub command: CommandSpec,
     /// The controller: `[actuators.control]` with its `kind` and its settings (default: the

@@ -247,12 +247,65 @@ impl Default for Physics {
 pub struct Control {
     /// Sample period of sensors, estimator and PID, s (the paper: 0.05).
     pub period_s: Positive,
+    /// Re-zeroing the flow meter with the valve shut while the posture is held
+    /// (`[control.rezero]`; default off, the paper's estimator).
+    pub rezero: RezeroSpec,
 }
 
 impl Default for Control {
     fn default() -> Self {
         Control {
             period_s: Positive::constant(0.05),
+            rezero: RezeroSpec::default(),
+        }
+    }
+}
+
+/// `[control.rezero]`: when the box shuts a valve to read its flow meter's zero (see
+/// [`softleg_actuator::zero`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RezeroSpec {
+    /// Shut the valve while the estimated posture is held, take the flow meter's readings then
+    /// as its zero, and integrate no flow while shut. Default: on for a torque-assist bag on
+    /// the leg (multibody), where the person holds the posture; off for the angle PID (the
+    /// paper's controller positions the joint itself, and its integrator would wind up over a
+    /// pause) and in closed-form mode (the paper's estimator integrates from the start alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub when_held: Option<bool>,
+    /// Length of each of the two windows of estimated angle compared, s.
+    pub window_s: Positive,
+    /// Held: the two windows' mean estimated angles differ by less than this, deg.
+    pub held_deg: Positive,
+    /// How long the valve stays shut for one zero, s.
+    pub shut_s: Positive,
+    /// Least time from one zero's end to the next one's start, s.
+    pub every_s: Positive,
+    /// A torque controller is settled (and may be paused) when its command and the estimated
+    /// torque differ by less than this on the mean over a window, N m.
+    pub settled_nm: Positive,
+}
+
+impl RezeroSpec {
+    /// Whether the re-zeroing is on for actuator `a` under `load` (see `when_held`).
+    pub fn is_on(&self, load: LoadMode, a: &ActuatorSpec) -> bool {
+        self.when_held.unwrap_or(
+            load == LoadMode::Multibody && matches!(a.control, Some(ControlSpec::TorqueAssist(_))),
+        )
+    }
+}
+
+impl Default for RezeroSpec {
+    fn default() -> Self {
+        let zero = softleg_actuator::ZeroConfig::default();
+        let positive = |v: f64| Positive::new(v).unwrap_or(Positive::constant(1.0));
+        RezeroSpec {
+            when_held: None,
+            window_s: positive(zero.hold_window_s),
+            held_deg: positive(zero.held_deg),
+            shut_s: positive(zero.shut_s),
+            every_s: positive(zero.every_s),
+            settled_nm: positive(zero.settled_nm),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! One control period: every actuator's sensors and estimate first, then every controller.
 
-use softleg_actuator::{ActuatorSignals, ControlContext, DeadTimes, Estimate};
+use softleg_actuator::{ActuatorSignals, ControlContext, DeadTimes, Estimate, ValveHold};
 use softleg_units::convert::kg_to_g;
 
 use super::Simulation;
@@ -106,6 +106,18 @@ impl Simulation<'_> {
             }
             let u = u.clamp(s.flow_min_m3_s, s.flow_max_m3_s);
             let command_nm = ch.controller.torque_command_nm().unwrap_or(f64::NAN);
+            // A pause to read the flow meter's zero holds the valve shut.
+            let u = match &mut ch.zero {
+                Some(zero) => {
+                    let error_nm = ch
+                        .controller
+                        .torque_command_nm()
+                        .map(|c| c - s.estimate.torque_nm);
+                    zero.observe(t, s.estimate.angle_deg, error_nm);
+                    if zero.valve_shut() { 0.0 } else { u }
+                }
+                None => u,
+            };
             if let Some(tick) = ch.ticks.last_mut() {
                 tick.command_nm = command_nm;
             }
@@ -332,14 +344,21 @@ fn estimate(
     if ch.faults.is_off(t) {
         return Ok(ch.estimator.last().copied().unwrap_or_default());
     }
-    ch.estimator
-        .sample(t, flow_mean_m3_s, p_true_pa)
-        .map_err(|source| ScenarioError::Actuator {
-            time_s: t,
-            joint: ch.spec.name.clone(),
-            part: "estimator",
-            source: Box::new(source),
-        })
+    let shut = ch
+        .zero
+        .as_ref()
+        .is_some_and(|z| z.state_at(t) == ValveHold::Zeroing);
+    let est = match shut {
+        true => ch.estimator.sample_shut(t, flow_mean_m3_s, p_true_pa),
+        false => ch.estimator.sample(t, flow_mean_m3_s, p_true_pa),
+    }
+    .map_err(|source| ScenarioError::Actuator {
+        time_s: t,
+        joint: ch.spec.name.clone(),
+        part: "estimator",
+        source: Box::new(source),
+    })?;
+    Ok(est)
 }
 
 /// Channel `ch`'s sample at `t` (of `period_s`) for its faults: the simulation's account of

@@ -10,12 +10,14 @@
 mod control;
 mod faults;
 mod finish;
+mod sensors;
 mod setup;
 mod supply;
 
 use std::time::Instant;
 
-use softleg_actuator::{ActuatorSignals, Controller, TorqueSign};
+use softleg_actuator::{ActuatorSignals, Controller, LineInstruments, TorqueSign};
+use softleg_bench::sensors::Gains;
 use softleg_units::convert::{kg_to_g, m3_s_to_dm3_min, pa_to_kpa};
 use softleg_wearer::Adaptation;
 
@@ -460,6 +462,17 @@ impl<'a> Simulation<'a> {
 }
 
 impl Scenario {
+    /// The flow meter and gauge each worn actuator's estimator reads through in a run of seed
+    /// `seed`, by actuator name, and where their gains come from (`[sensors] gains`): the unit
+    /// a calibration session (`softleg calibrate --scenario`) measures.
+    pub fn unit_instruments(
+        &self,
+        assets: &Assets,
+        seed: u64,
+    ) -> Result<(Vec<(String, LineInstruments)>, Gains), ScenarioError> {
+        sensors::unit_instruments(self.file(), assets, seed)
+    }
+
     /// Runs the scenario once: one trial of its main condition (the device assisting, if it
     /// has actuators), by a person with no practice. [`Scenario::run_protocol`] runs the
     /// protocol's conditions, each after its practice.

@@ -6,9 +6,9 @@ use std::sync::Arc;
 use softleg_actuator::{
     Command, Controller, DeadTimeModel, Estimator, PidController, PidGains, Plant, PlantModel,
     Prediction, SoftActuator, SoftActuatorConfig, Stops, TorqueAssist, TorqueAssistConfig,
-    TorqueSign, ValveConfig,
+    TorqueSign, ValveConfig, ZeroSchedule,
 };
-use softleg_bench::sensors::{Gains, LineSensors};
+use softleg_bench::sensors::LineSensors;
 use softleg_bench::{Actuator, GasConditions};
 use softleg_leg::ThetaMap;
 use softleg_nets::OutsidePolicy;
@@ -69,55 +69,9 @@ struct Shared {
     sensors: LineSensors,
 }
 
-/// The file's line sensors; with `gains = "bench"` the flow meter's and the gauge's gains are
-/// those of the bench session the nets were fitted on (a gain the file fixes wins). The neural
-/// plant already speaks in those sensors' terms (Net_A gives the pressure the bench's gauge
-/// logged), so through the same gauge it reads with no gain error; the surrogate is the true
-/// actuator, which the bench's instruments read with their gains.
-fn line_sensors(f: &ScenarioFile, assets: &Assets) -> Result<LineSensors, ScenarioError> {
-    let mut sensors = f.sensors;
-    if sensors.gains == Gains::Drawn {
-        return Ok(sensors);
-    }
-    if f.plant == PlantKind::Nn {
-        for spec in [&mut sensors.flow_dm3_s, &mut sensors.p_gauge_kpa] {
-            spec.gain = spec.gain.or(Some(Finite::ZERO));
-        }
-        return Ok(sensors);
-    }
-    let session = assets.bench_sensors.as_ref().ok_or_else(|| {
-        invalid(
-            "sensors.gains".into(),
-            "\"bench\" needs the bench session's sensors.json beside the nets (softleg fit \
-             copies it from NAME.sensors.json beside the log); give gains = \"drawn\" or fix \
-             each gain"
-                .into(),
-        )
-    })?;
-    for (spec, column) in [
-        (&mut sensors.flow_dm3_s, "flow_dm3_s"),
-        (&mut sensors.p_gauge_kpa, "p_gauge_kpa"),
-    ] {
-        let gain = session.get(column).map(|e| e.gain).ok_or_else(|| {
-            invalid(
-                "sensors.gains".into(),
-                format!("the nets' sensors.json has no '{column}'"),
-            )
-        })?;
-        let gain = Finite::new(gain).map_err(|e| {
-            invalid(
-                "sensors.gains".into(),
-                format!("the bench's {column} gain {e}"),
-            )
-        })?;
-        spec.gain = spec.gain.or(Some(gain));
-    }
-    Ok(sensors)
-}
-
 fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
     Ok(Shared {
-        sensors: line_sensors(f, assets)?,
+        sensors: super::sensors::line_sensors(f, assets)?,
         gas: GasConditions {
             temp_k: f.gas.temp_c.kelvin(),
             p_atm_pa: kpa_to_pa(f.gas.p_atm_kpa.get()),
@@ -264,11 +218,12 @@ fn channel(
     .map_err(refused(field("joint")))?;
     let initial_mass_kg = initial_mass_kg(a, &plant, start_rad, &field)?;
     let actuator = actuator(f, assets, a, (map, range), plant, initial_mass_kg, &field)?;
-    let estimator = estimator(
-        assets,
-        shared,
-        initial_mass_kg.get(),
-        seed.wrapping_add(i as u64),
+    let (estimator, zero) = channel_estimator(
+        (f, assets, shared),
+        (i, seed),
+        a,
+        (initial_mass_kg.get(), &actuator),
+        &field,
     )?;
     let controller = controller(f, a, assets, shared.gas, &field)?;
     let nets_top_kg = TOP_FRACTION * g_to_kg(assets.net_c.net.inputs()[0].max);
@@ -323,6 +278,7 @@ fn channel(
         ticks: Vec::new(),
         faults,
         timing,
+        zero,
     })
 }
 
@@ -374,11 +330,30 @@ fn timing_and_faults(
     (timing, faults)
 }
 
+/// Actuator `i`'s estimator for a trial of sensor seed `seed`, with its unit calibration and its
+/// flow meter's re-zeroing. The unit (its instruments' gains) is the file's seed's; a practice
+/// trial is another power-up of the same unit, with offsets, drift and noise of its own seed.
+fn channel_estimator(
+    (f, assets, shared): (&ScenarioFile, &Assets, &Shared),
+    (i, seed): (usize, u64),
+    a: &ActuatorSpec,
+    (initial_mass_kg, actuator): (f64, &SoftActuator),
+    field: &dyn Fn(&str) -> String,
+) -> Result<(Estimator, Option<ZeroSchedule>), ScenarioError> {
+    let unit_seed = f.seed.wrapping_add(i as u64);
+    let sensors = super::sensors::unit_sensors(&shared.sensors, unit_seed);
+    let trial_seed = seed.wrapping_add(i as u64);
+    let estimator = estimator(assets, (shared, &sensors), initial_mass_kg, trial_seed)?;
+    let estimator =
+        super::sensors::calibrated(estimator, assets, a, (sensors.gains, f.seed), field)?;
+    Ok(super::sensors::rezero(f, a, &sensors, estimator, actuator))
+}
+
 /// The sensorless estimator of one actuator, starting from `initial_mass_kg`, its sensors'
 /// errors drawn from `seed`.
 fn estimator(
     assets: &Assets,
-    shared: &Shared,
+    (shared, sensors): (&Shared, &LineSensors),
     initial_mass_kg: f64,
     seed: u64,
 ) -> Result<Estimator, ScenarioError> {
@@ -393,7 +368,7 @@ fn estimator(
         shared.policy,
     )
     .map_err(refused("nets".into()))?
-    .with_sensors(&shared.sensors, seed))
+    .with_sensors(sensors, seed))
 }
 
 /// A fresh controller for channel `channel` (the file's worn actuators, in order), at rest (a
