@@ -259,7 +259,8 @@ impl<'a> Scheduler<'a> {
         Ok(vented_kg)
     }
 
-    /// Rows for `duration_s` at the sample period (at least one).
+    /// Rows for `duration_s` at the sample period, rounded (zero for a duration under half a
+    /// period; the stroke asks for at least one itself).
     fn rows_for(&self, duration_s: f64) -> usize {
         (duration_s / self.limits.period_s).round() as usize
     }

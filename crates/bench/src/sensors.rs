@@ -349,12 +349,7 @@ impl Sensor {
     /// Tares at the session's start against a true zero: the mean of `samples` readings becomes
     /// the value subtracted from every later reading (no change for 0 samples).
     pub fn tare(&mut self, samples: usize, rng: &mut SeededRng) {
-        if samples == 0 {
-            return;
-        }
-        self.errors.tare = 0.0;
-        let sum: f64 = (0..samples).map(|_| self.read(0.0, 0.0, rng)).sum();
-        self.errors.tare = sum / samples as f64;
+        self.retare(samples, 0.0, rng);
     }
 
     /// Tares again `time_s` into the session, against the same known zero: the offset and the
