@@ -64,21 +64,14 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     if !(args.stroke_dm3.is_finite() && args.stroke_dm3 > 0.0) {
         usage!("--stroke-dm3 must be above 0, got {}", args.stroke_dm3);
     }
-    let reference = if args.no_reference {
-        None
-    } else {
-        Some(reference_factors(
-            args.reference.as_deref(),
-            args.nets.as_deref(),
-        )?)
-    };
     let setup = CalibrationSetup {
         stop_angle_deg: args.stop_angle_deg,
         stroke_volume_dm3: args.stroke_dm3,
     };
     let Some(data) = &args.data else {
-        return scenario_units(&args, setup, reference);
+        return scenario_units(&args, setup);
     };
+    let reference = reference(&args, args.nets.as_deref())?;
     let log = BenchLog::read_csv(data)?;
     let (_, net_a) = crate::assets::net(args.nets.as_deref(), "net_a.json")?;
     let unit = calibrate(&log, &net_a, setup, reference)
@@ -109,11 +102,7 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
 
 /// `--scenario`: the calibration session through each actuator's run instruments, one file
 /// per actuator.
-fn scenario_units(
-    args: &CalibrateArgs,
-    setup: CalibrationSetup,
-    reference: Option<SensorFactors>,
-) -> Result<()> {
+fn scenario_units(args: &CalibrateArgs, setup: CalibrationSetup) -> Result<()> {
     let name = args.scenario.as_deref().unwrap_or_default();
     let mut scenario = crate::run_cmd::load(Some(name))?;
     if let Some(seed) = args.seed {
@@ -133,21 +122,14 @@ fn scenario_units(
     }
     let assets = scenario.assets()?;
     let seed = scenario.file().seed;
-    // The reference is the unit of the nets the scenario runs on.
-    let reference = match (
-        &scenario.file().nets.dir,
-        &args.reference,
-        args.nets.is_some(),
-    ) {
-        (Some(dir), None, false) if reference.is_some() => {
-            let dir = scenario
-                .base_dir
-                .as_deref()
-                .map_or(dir.clone(), |b| b.join(dir));
-            Some(reference_factors(None, Some(&dir))?)
-        }
-        _ => reference,
-    };
+    // The reference is the unit of the nets the scenario runs on (--nets has set them).
+    let nets_dir = scenario.file().nets.dir.as_ref().map(|dir| {
+        scenario
+            .base_dir
+            .as_deref()
+            .map_or(dir.clone(), |b| b.join(dir))
+    });
+    let reference = reference(args, nets_dir.as_deref())?;
     let (units, gains) = scenario.unit_instruments(&assets, seed)?;
     let mut config = match &args.protocol {
         Some(path) => BenchConfig::from_toml(&read(path)?, &path.display().to_string())?,
@@ -197,6 +179,15 @@ fn fixed_gain(spec: &SensorSpec, gain: f64) -> Result<SensorSpec> {
         gain: Some(gain),
         ..*spec
     })
+}
+
+/// The reference unit's factors the flags ask for: none with --no-reference, else --reference
+/// or the calibration beside `nets_dir` (or the built-in one).
+fn reference(args: &CalibrateArgs, nets_dir: Option<&Path>) -> Result<Option<SensorFactors>> {
+    if args.no_reference {
+        return Ok(None);
+    }
+    reference_factors(args.reference.as_deref(), nets_dir).map(Some)
 }
 
 /// The reference unit's measured factors: a file, the nets' directory's calibration.json, or the

@@ -315,21 +315,25 @@ impl Estimator {
             p_atm_pa: self.p_atm_pa,
             temp_k,
         };
-        let mut estimate = self.estimate(&reading, p_kpa)?;
-        estimate.flow_m3_s = reported_m3_s;
-        self.last = Some(estimate);
-        Ok(estimate)
+        self.estimate(&reading, p_kpa, reported_m3_s)
     }
 
     /// Takes one row of a bench log: its readings are the sensors' own, so no sensor errors are
     /// added. The row's flow, pressure, atmosphere and (under [`Thermal::Measured`]) temperature
     /// integrate the mass; the nets take its pressure in kPa as logged.
     pub fn sample_logged(&mut self, row: &BenchRow) -> Result<Estimate, ActuatorError> {
-        self.estimate(&row.flow_sample(), row.p_gauge_kpa)
+        let reading = row.flow_sample();
+        self.estimate(&reading, row.p_gauge_kpa, reading.flow_m3_s)
     }
 
-    /// Integrates the mass over `reading` and evaluates Net_C and Net_B at it and `p_kpa`.
-    fn estimate(&mut self, reading: &FlowSample, p_kpa: f64) -> Result<Estimate, ActuatorError> {
+    /// Integrates the mass over `reading` and evaluates Net_C and Net_B at it and `p_kpa`; the
+    /// estimate reports `reported_m3_s` as the period's flow reading.
+    fn estimate(
+        &mut self,
+        reading: &FlowSample,
+        p_kpa: f64,
+        reported_m3_s: f64,
+    ) -> Result<Estimate, ActuatorError> {
         let mass_kg = self.integrator.push(reading)?;
         let input = [kg_to_g(mass_kg), p_kpa];
         let mut out = [0.0];
@@ -340,7 +344,7 @@ impl Estimator {
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
         let estimate = Estimate {
             time_s: reading.time_s,
-            flow_m3_s: reading.flow_m3_s,
+            flow_m3_s: reported_m3_s,
             p_gauge_pa: reading.p_gauge_pa,
             mass_kg,
             theta_rad: angle_deg.to_radians(),

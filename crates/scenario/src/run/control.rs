@@ -213,15 +213,7 @@ impl Simulation<'_> {
         let theta = self.mechanics.bending_rad(i, &self.channels[i]);
         let feedback = self.scenario.file.feedback;
         let ch = &mut self.channels[i];
-        let (p_true, tau_true) =
-            ch.actuator
-                .sense(theta)
-                .map_err(|source| ScenarioError::Actuator {
-                    time_s: t,
-                    joint: ch.spec.name.clone(),
-                    part: "plant",
-                    source: Box::new(source),
-                })?;
+        let (p_true, tau_true) = ch.actuator.sense(theta).map_err(failed(ch, t, "plant"))?;
         let flow_mean = ch.actuator.take_mean_flow_m3_s();
         ch.state.mean_flow_m3_s = flow_mean;
         let p_before = ch.estimator.last().map(|e| e.p_gauge_pa);
@@ -348,17 +340,27 @@ fn estimate(
         .zero
         .as_ref()
         .is_some_and(|z| z.state_at(t) == ValveHold::Zeroing);
-    let est = match shut {
+    match shut {
         true => ch.estimator.sample_shut(t, flow_mean_m3_s, p_true_pa),
         false => ch.estimator.sample(t, flow_mean_m3_s, p_true_pa),
     }
-    .map_err(|source| ScenarioError::Actuator {
+    .map_err(failed(ch, t, "estimator"))
+}
+
+/// The run's error for a part of channel `ch`'s actuator (its plant or its estimator) that
+/// failed at `t`.
+fn failed(
+    ch: &Channel,
+    t: f64,
+    part: &'static str,
+) -> impl FnOnce(softleg_actuator::ActuatorError) -> ScenarioError {
+    let joint = ch.spec.name.clone();
+    move |source| ScenarioError::Actuator {
         time_s: t,
-        joint: ch.spec.name.clone(),
-        part: "estimator",
+        joint,
+        part,
         source: Box::new(source),
-    })?;
-    Ok(est)
+    }
 }
 
 /// Channel `ch`'s sample at `t` (of `period_s`) for its faults: the simulation's account of
@@ -373,15 +375,10 @@ fn watch(
     faulted: bool,
 ) -> Result<(), ScenarioError> {
     if faulted {
-        let density =
-            ch.estimator
-                .density_kg_m3(p_true)
-                .map_err(|source| ScenarioError::Actuator {
-                    time_s: t,
-                    joint: ch.spec.name.clone(),
-                    part: "estimator",
-                    source: Box::new(source),
-                })?;
+        let density = ch
+            .estimator
+            .density_kg_m3(p_true)
+            .map_err(failed(ch, t, "estimator"))?;
         let valve_deviation = ch.actuator.take_valve_deviation_m3();
         ch.faults.note_effect(
             t,
