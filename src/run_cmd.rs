@@ -48,7 +48,8 @@ pub struct RunArgs {
     /// Loads from the Rapier leg or the paper's closed-form functions; overrides the file.
     #[arg(long, value_enum)]
     load: Option<LoadMode>,
-    /// The neural plant (the paper) or the calibrated surrogate; overrides the file.
+    /// The calibrated surrogate (default on the leg) or the neural plant (the paper; default in
+    /// closed-form mode); overrides the file.
     #[arg(long, value_enum)]
     plant: Option<PlantKind>,
     /// Physics time step, s; overrides the file.
@@ -337,7 +338,7 @@ fn apply_settings(scenario: &mut Scenario, args: &RunArgs) -> Result<()> {
     edit(scenario, "--feedback, --load, --plant", &|f| {
         f.feedback = args.feedback.unwrap_or(f.feedback);
         f.load = args.load.unwrap_or(f.load);
-        f.plant = args.plant.unwrap_or(f.plant);
+        f.plant = args.plant.or(f.plant);
     })?;
     if let Some(dt) = args.dt_s {
         edit(scenario, &format!("--dt-s {}", dt.get()), &|f| {

@@ -90,14 +90,21 @@ fn every_shipped_scenario_gives_todays_outputs() {
             (LoadMode::Multibody, "multibody"),
             (LoadMode::ClosedForm, "closed-form"),
         ] {
-            for variant in ["as-shipped", "plant-bench", "feedback-measured"] {
+            // The plant a mode does not default to: the nets on the leg, the surrogate in
+            // closed-form mode.
+            let (other_plant, other_tag) = match PlantKind::for_load(load) {
+                PlantKind::Bench => (PlantKind::Nn, "plant-nn"),
+                PlantKind::Nn => (PlantKind::Bench, "plant-bench"),
+            };
+            for variant in ["as-shipped", other_tag, "feedback-measured"] {
                 let mut scenario = Scenario::shipped(name).unwrap();
                 let edited = scenario.edit(|f| {
                     f.load = load;
-                    match variant {
-                        "plant-bench" => f.plant = PlantKind::Bench,
-                        "feedback-measured" => f.feedback = Feedback::Measured,
-                        _ => {}
+                    if variant == other_tag {
+                        f.plant = Some(other_plant);
+                    }
+                    if variant == "feedback-measured" {
+                        f.feedback = Feedback::Measured;
                     }
                 });
                 // The human wearer lives on the leg: it has no closed-form variant.
@@ -150,10 +157,11 @@ fn every_shipped_protocol_gives_todays_outputs() {
         if shipped.file().wearer.kind != softleg_scenario::file::WearerKind::Human {
             continue;
         }
-        for variant in ["as-shipped", "plant-bench"] {
+        // The human wearer lives on the leg, whose default plant is the surrogate.
+        for variant in ["as-shipped", "plant-nn"] {
             let mut scenario = shipped.clone();
-            if variant == "plant-bench" {
-                scenario.edit(|f| f.plant = PlantKind::Bench).unwrap();
+            if variant == "plant-nn" {
+                scenario.edit(|f| f.plant = Some(PlantKind::Nn)).unwrap();
             }
             let file = format!("{name}.protocol.{variant}.json");
             mismatches.extend(check(&file, &protocol_record(&scenario), None));

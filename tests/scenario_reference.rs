@@ -74,9 +74,11 @@ joint = "ankle"
 start_deg = 60.0
 command = { kind = "coupled", to = "knee" }
 "#,
-    // The older forms of the PID's gains and of the cap; a unit calibration; no re-zeroing.
+    // The older forms of the PID's gains and of the cap; a unit calibration; no re-zeroing; the
+    // nets as the plant on the leg.
     r#"duration_s = 1.0
 payload_kg = 45.0
+plant = "nn"
 [[actuators]]
 joint = "knee"
 start_deg = 40.0

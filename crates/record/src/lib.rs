@@ -432,7 +432,7 @@ impl Observer for RrdRecorder {
             "provenance": start.provenance,
             "load": start.scenario.load,
             "feedback": start.scenario.feedback,
-            "plant": start.scenario.plant,
+            "plant": start.scenario.plant_kind(),
         });
         let text = self.json(&provenance)?;
         let rec = self.rec()?;

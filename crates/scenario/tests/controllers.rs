@@ -107,7 +107,7 @@ fn no_controller_can_push_air_past_the_nets_top() {
     let mut scenario = Scenario::shipped("knee_45kg").unwrap();
     scenario
         .edit(|f| {
-            f.plant = PlantKind::Bench;
+            f.plant = Some(PlantKind::Bench);
             f.sensors = LineSensors::default();
             f.actuators[0].max_air_g = None;
             f.actuators[0].set_cap_kpa(softleg_units::Positive::constant(100.0));

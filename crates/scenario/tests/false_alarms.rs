@@ -27,7 +27,7 @@ fn run(name: &str, plant: PlantKind, seed: u64) -> Vec<(String, Result<[f64; 3],
     scenario
         .edit(|f| {
             f.seed = seed;
-            f.plant = plant;
+            f.plant = Some(plant);
             f.protocol.conditions = vec![Condition::Assist];
             f.protocol.habituation_trials = Some(0);
         })

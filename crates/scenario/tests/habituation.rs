@@ -23,7 +23,7 @@ fn tracking(c: &ConditionSummary, joint: &str) -> f64 {
 
 /// The targets for the practised person on the main job, with `plant` in the loop.
 fn practised_assist_helps(plant: PlantKind) {
-    let s = summary(&main_job(|f| f.plant = plant));
+    let s = summary(&main_job(|f| f.plant = Some(plant)));
     let (no_exo, naive, assist) = (
         &s.conditions["no_exo"],
         &s.conditions["assist_naive"],

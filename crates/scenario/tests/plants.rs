@@ -14,7 +14,7 @@ fn ankle_closed_form() -> Scenario {
 #[test]
 fn the_surrogate_as_plant_still_reaches_the_ankle_target_on_estimated_feedback() {
     let mut s = ankle_closed_form();
-    s.edit(|f| f.plant = PlantKind::Bench).unwrap();
+    s.edit(|f| f.plant = Some(PlantKind::Bench)).unwrap();
     let out = s.run().unwrap();
     let a = &out.summary.actuators["ankle"];
     assert!(out.summary.completed);
@@ -55,7 +55,7 @@ fn on_the_leg_the_surrogate_plant_stands_up_with_either_feedback() {
     // The harder test: the physical surrogate on the Rapier leg, the nets only estimating,
     // through the bench's own flow meter and gauge (the default sensors, seed 0).
     let mut s = Scenario::shipped("squat_to_stand_pid_45kg").unwrap();
-    s.edit(|f| f.plant = PlantKind::Bench).unwrap();
+    s.edit(|f| f.plant = Some(PlantKind::Bench)).unwrap();
     s.edit(|f| f.feedback = Feedback::Measured).unwrap();
     let out = s.run().unwrap();
     assert!(out.summary.completed, "{:?}", out.summary.events);
@@ -83,7 +83,7 @@ fn no_shipped_scenario_errors_with_either_plant_feedback_or_load() {
                     let mut s = Scenario::shipped(name).unwrap();
                     let edited = s.edit(|f| {
                         f.load = load;
-                        f.plant = plant;
+                        f.plant = Some(plant);
                         f.feedback = feedback;
                     });
                     // The human wearer lives on the leg: no closed-form variant.
@@ -101,4 +101,30 @@ fn no_shipped_scenario_errors_with_either_plant_feedback_or_load() {
             }
         }
     }
+}
+
+#[test]
+fn a_file_that_names_no_plant_gets_the_surrogate_on_the_leg_and_the_nets_in_closed_form() {
+    // The shipped files name no plant: what plays the bag follows the load mode, and a file's
+    // (or the command line's) `plant` wins over it.
+    let text = "duration_s = 0.2\npayload_kg = 45.0\n[[actuators]]\njoint = \"knee\"\n\
+                start_deg = 40.0\ncommand = { kind = \"step\", target_deg = 157.1 }\n";
+    let plant_of = |extra: &str, load: LoadMode| {
+        let mut s = Scenario::from_text(&format!("{extra}{text}"), "p", None, "p.toml").unwrap();
+        s.edit(|f| f.load = load).unwrap();
+        let out = s.run().unwrap();
+        // The summary reports the plant that ran, and only the nets' plant counts evaluations.
+        let evals = out.summary.actuators["knee"].plant_evals;
+        (out.summary.plant, evals > 0)
+    };
+    assert_eq!(plant_of("", LoadMode::Multibody), (PlantKind::Bench, false));
+    assert_eq!(plant_of("", LoadMode::ClosedForm), (PlantKind::Nn, true));
+    assert_eq!(
+        plant_of("plant = \"nn\"\n", LoadMode::Multibody),
+        (PlantKind::Nn, true)
+    );
+    assert_eq!(
+        plant_of("plant = \"bench\"\n", LoadMode::ClosedForm),
+        (PlantKind::Bench, false)
+    );
 }

@@ -10,7 +10,7 @@ use softleg_units::Finite;
 fn cycles(rezero: Option<bool>, sign: f64) -> Summary {
     let mut s = Scenario::shipped("squat_cycles_45kg").unwrap();
     s.edit(|f| {
-        f.plant = PlantKind::Bench;
+        f.plant = Some(PlantKind::Bench);
         f.sensors.flow_dm3_s.gain = Finite::new(sign * 0.03).ok();
         f.sensors.flow_dm3_s.drift_per_s = Finite::new(sign * 1e-4).ok();
         f.control.rezero.when_held = rezero;

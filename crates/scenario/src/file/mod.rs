@@ -58,9 +58,12 @@ pub struct ScenarioFile {
     /// `estimated` (default) or `measured`.
     #[serde(default)]
     pub feedback: Feedback,
-    /// `nn` (default) or `bench`.
+    /// What plays the actuator: `bench` (the calibrated surrogate, the nets only estimate) or
+    /// `nn` (the paper's Net_A and Net_B). Unset: [`PlantKind::for_load`] of `load`, the
+    /// surrogate on the leg and the nets in closed-form mode, as in the paper. Read it through
+    /// [`ScenarioFile::plant_kind`].
     #[serde(default)]
-    pub plant: PlantKind,
+    pub plant: Option<PlantKind>,
     /// Physics settings.
     #[serde(default)]
     pub physics: Physics,
@@ -213,6 +216,12 @@ impl ScenarioFile {
                 WearerKind::Human => DEFAULT_HABITUATION_TRIALS,
                 WearerKind::Cooperative => 0,
             })
+    }
+
+    /// What plays the actuator: the file's `plant`, or the default of its load mode
+    /// ([`PlantKind::for_load`]).
+    pub fn plant_kind(&self) -> PlantKind {
+        self.plant.unwrap_or(PlantKind::for_load(self.load))
     }
 }
 

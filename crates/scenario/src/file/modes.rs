@@ -29,15 +29,27 @@ pub enum Feedback {
 }
 
 /// What plays the actuator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantKind {
     /// The paper: Net_A and Net_B are the plant.
-    #[default]
     Nn,
     /// The calibrated physical surrogate is the plant; the nets only estimate.
     Bench,
+}
+
+impl PlantKind {
+    /// The plant a run of this load mode gets when its file names none. On the leg it is the
+    /// surrogate: the nets then only estimate, as on a real controller, and the run shows the
+    /// estimator's error against a physical bag. In closed-form mode it is the nets, as in the
+    /// paper's own simulation.
+    pub fn for_load(load: LoadMode) -> PlantKind {
+        match load {
+            LoadMode::Multibody => PlantKind::Bench,
+            LoadMode::ClosedForm => PlantKind::Nn,
+        }
+    }
 }
 
 /// Segment masses of the leg.

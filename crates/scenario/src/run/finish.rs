@@ -298,7 +298,7 @@ impl Simulation<'_> {
             payload_kg: f.payload_kg.get(),
             load: f.load,
             feedback: f.feedback,
-            plant: f.plant,
+            plant: f.plant_kind(),
             wearer_work_j: self.wearer_work_j,
             steps,
             physics_dt_s: self.dt_s,

@@ -23,7 +23,7 @@ pub(super) fn line_sensors(
     if sensors.gains == Gains::Drawn {
         return Ok(sensors);
     }
-    if f.plant == PlantKind::Nn {
+    if f.plant_kind() == PlantKind::Nn {
         for spec in [&mut sensors.flow_dm3_s, &mut sensors.p_gauge_kpa] {
             spec.gain = spec.gain.or(Some(Finite::ZERO));
         }

@@ -78,7 +78,7 @@ fn shared(f: &ScenarioFile, assets: &Assets) -> Result<Shared, ScenarioError> {
         },
         policy: f.nets.outside_policy,
         prediction: f.nets.prediction,
-        model: match f.plant {
+        model: match f.plant_kind() {
             PlantKind::Nn => PlantModel::Nets {
                 net_a: Arc::clone(&assets.net_a.net),
                 net_b: Arc::clone(&assets.net_b.net),
@@ -523,7 +523,7 @@ fn actuator(
             format!("the joint's range {range_deg:?} deg holds no bending angle"),
         )
     })?;
-    let max_mass_kg = match f.plant {
+    let max_mass_kg = match f.plant_kind() {
         // A neural plant knows nothing past its largest training mass: its bag is full there.
         // The surrogate has no such edge; for both, the run also stops inflating when the
         // estimate reaches that mass.
