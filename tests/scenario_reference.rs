@@ -74,8 +74,8 @@ joint = "ankle"
 start_deg = 60.0
 command = { kind = "coupled", to = "knee" }
 "#,
-    // The older forms of the PID's gains and of the cap; a unit calibration; no re-zeroing; the
-    // nets as the plant on the leg.
+    // The older forms of the PID's gains and of the cap; a unit calibration; no re-zeroing; a
+    // tracker on the estimated angle; the nets as the plant on the leg.
     r#"duration_s = 1.0
 payload_kg = 45.0
 plant = "nn"
@@ -90,6 +90,9 @@ pid = { kd_dm3_min_s_per_deg = 0.3 }
 pid_multibody = { kd_dm3_min_s_per_deg = 0.3 }
 [control.rezero]
 when_held = false
+[control.tracker]
+alpha = 0.5
+beta = 0.1
 [sensors.flow_dm3_s]
 gain_bound = 0.03
 offset_bound = 0.0083

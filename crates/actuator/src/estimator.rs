@@ -12,6 +12,7 @@ use softleg_pneumatics::{FlowSample, MassIntegrator, Thermal};
 
 use crate::ActuatorError;
 use crate::fault::FaultyReading;
+use crate::tracker::AngleTracker;
 use crate::zero::MeterZero;
 
 /// The random stream of a run's sensors, for every seed (a bench session uses stream 0).
@@ -91,6 +92,8 @@ pub struct Estimator {
     /// (dm^3/s) and the gauge (kPa): what the faults changed, known to the simulation, not to
     /// the controller.
     fault_deviation: [[f64; 2]; 2],
+    /// The tracker that smooths Net_C's angle, if the box smooths it.
+    tracker: Option<AngleTracker>,
 }
 
 impl Estimator {
@@ -129,6 +132,7 @@ impl Estimator {
             flow_fault: None,
             gauge_fault: None,
             fault_deviation: [[0.0; 2]; 2],
+            tracker: None,
         })
     }
 
@@ -156,6 +160,9 @@ impl Estimator {
     pub fn restart(&mut self) {
         self.integrator = MassIntegrator::new(self.initial_mass_kg, self.thermal);
         self.last = None;
+        if let Some(tracker) = &mut self.tracker {
+            tracker.reset();
+        }
     }
 
     /// The same estimator reading the true flow and pressure through sensors of these specs:
@@ -188,6 +195,18 @@ impl Estimator {
     pub fn with_meter_zero(mut self, zero: MeterZero) -> Estimator {
         self.meter_zero = Some(zero);
         self
+    }
+
+    /// The same estimator reporting Net_C's angle through `tracker` (every estimate from then
+    /// on; Net_B's torque is not smoothed).
+    pub fn with_angle_tracker(mut self, tracker: AngleTracker) -> Estimator {
+        self.tracker = Some(tracker);
+        self
+    }
+
+    /// The tracker on its angle, if any.
+    pub fn angle_tracker(&self) -> Option<&AngleTracker> {
+        self.tracker.as_ref()
     }
 
     /// The flow meter's zero it tracks, if it does.
@@ -339,7 +358,10 @@ impl Estimator {
         let mut out = [0.0];
         self.net_c
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
-        let angle_deg = out[0];
+        let angle_deg = match &mut self.tracker {
+            Some(tracker) => tracker.update(reading.time_s, out[0]),
+            None => out[0],
+        };
         self.net_b
             .eval_guarded(&input, &mut out, self.policy, &mut self.count)?;
         let estimate = Estimate {

@@ -32,6 +32,7 @@ pub mod monitor;
 mod pid;
 mod plant;
 mod soft;
+pub mod tracker;
 mod valve;
 pub mod zero;
 
@@ -45,6 +46,7 @@ pub use plant::{Plant, PlantModel, Prediction};
 pub use soft::{
     ActuatorEvent, AirLedger, Readout, SoftActuator, SoftActuatorConfig, Stops, TorqueSign,
 };
+pub use tracker::{AngleTracker, TrackerError};
 pub use valve::{DeadTimeModel, DeadTimes, FlowDirection, Valve, ValveConfig};
 pub use zero::{MeterZero, ValveHold, ZeroConfig, ZeroSchedule};
 

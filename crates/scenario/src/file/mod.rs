@@ -259,6 +259,10 @@ pub struct Control {
     /// Re-zeroing the flow meter with the valve shut while the posture is held
     /// (`[control.rezero]`; default off, the paper's estimator).
     pub rezero: RezeroSpec,
+    /// An alpha-beta tracker on every estimator's angle (`[control.tracker]`; default none:
+    /// Net_C's output as it is, the paper's estimator).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracker: Option<TrackerSpec>,
 }
 
 impl Default for Control {
@@ -266,7 +270,28 @@ impl Default for Control {
         Control {
             period_s: Positive::constant(0.05),
             rezero: RezeroSpec::default(),
+            tracker: None,
         }
+    }
+}
+
+/// `[control.tracker]`: the gains of the alpha-beta tracker that smooths each estimator's angle
+/// (see [`softleg_actuator::tracker`]), per control period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackerSpec {
+    /// The share of each residual the angle takes, `(0, 1]` (1: no smoothing).
+    pub alpha: f64,
+    /// The share of each residual, per period, the rate takes, `0..=1` (0: a low-pass).
+    pub beta: f64,
+}
+
+impl TrackerSpec {
+    /// The tracker these gains make, or why they are refused.
+    pub fn tracker(
+        &self,
+    ) -> Result<softleg_actuator::AngleTracker, softleg_actuator::TrackerError> {
+        softleg_actuator::AngleTracker::new(self.alpha, self.beta)
     }
 }
 

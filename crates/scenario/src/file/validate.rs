@@ -24,6 +24,13 @@ impl ScenarioFile {
                 format!("{period_s} s is not a whole number of physics steps of {dt_s} s"),
             );
         }
+        if let Some(Err(e)) = self.control.tracker.map(|t| t.tracker()) {
+            let key = match e {
+                softleg_actuator::TrackerError::Alpha(_) => "control.tracker.alpha",
+                softleg_actuator::TrackerError::Beta(_) => "control.tracker.beta",
+            };
+            return bad(key.into(), e.to_string());
+        }
         for (i, a) in self.actuators.iter().enumerate() {
             let field = |name: &str| format!("actuators[{i}].{name}");
             check_name(self, i, a, &field)?;

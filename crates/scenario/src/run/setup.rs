@@ -343,7 +343,13 @@ fn channel_estimator(
     let unit_seed = f.seed.wrapping_add(i as u64);
     let sensors = super::sensors::unit_sensors(&shared.sensors, unit_seed);
     let trial_seed = seed.wrapping_add(i as u64);
-    let estimator = estimator(assets, (shared, &sensors), initial_mass_kg, trial_seed)?;
+    let mut estimator = estimator(assets, (shared, &sensors), initial_mass_kg, trial_seed)?;
+    if let Some(spec) = f.control.tracker {
+        let tracker = spec
+            .tracker()
+            .map_err(|e| invalid("control.tracker".into(), e.to_string()))?;
+        estimator = estimator.with_angle_tracker(tracker);
+    }
     let estimator =
         super::sensors::calibrated(estimator, assets, a, (sensors.gains, f.seed), field)?;
     Ok(super::sensors::rezero(f, a, &sensors, estimator, actuator))
