@@ -54,8 +54,8 @@ fn a_hip_bag_takes_the_hips_load_off_where_knee_and_ankle_bags_do_not() {
     );
     // Knee and ankle bags alone get the person up and hold standing (at every run seed 0-19).
     // With the third bag the person rises too, but holding standing within 2 deg of the target
-    // is marginal: the knee settles 2 to 7 deg past it at 8 of seeds 0-19, on the surrogate
-    // plant (seed 0 among them, by 0.1 deg) as on the nets. So the claim here is the rise's.
+    // is not sure: the knee settles past it at 3 of seeds 0-19 with the file's gentler loops (8
+    // at the default gain), on the surrogate as on the nets. So the claim here is the rise's.
     assert!(
         without.completed,
         "{:?}",

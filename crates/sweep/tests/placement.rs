@@ -50,9 +50,9 @@ fn a_hip_bag_gets_the_person_up_with_the_payload_the_hip_stops_without_it() {
     assert_eq!(cell(t, "knee+ankle", at60, "completed"), "false");
     assert!(cell(t, "knee+ankle", at60, "failure").starts_with("hip at"));
     // With the hip bag the hip no longer stops the person: they rise at 60 kg. Holding standing
-    // within 2 deg is marginal with three bags (the knee settles past it at 11 of run seeds
-    // 0-19 at 60 kg, seed 0 among them), so the claim is the rise's: completed, or only the
-    // knee's hold missed.
+    // within 2 deg is marginal with three bags (the knee settles past it at 9 of run seeds 0-19
+    // at 60 kg, seed 0 among them), so the claim is the rise's: completed, or only the knee's
+    // hold missed.
     let three_at60 = cell(t, "knee+ankle+hip", at60, "failure");
     assert!(
         cell(t, "knee+ankle+hip", at60, "completed") == "true"
