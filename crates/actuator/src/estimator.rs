@@ -204,11 +204,6 @@ impl Estimator {
         self
     }
 
-    /// The tracker on its angle, if any.
-    pub fn angle_tracker(&self) -> Option<&AngleTracker> {
-        self.tracker.as_ref()
-    }
-
     /// The flow meter's zero it tracks, if it does.
     pub fn meter_zero(&self) -> Option<&MeterZero> {
         self.meter_zero.as_ref()

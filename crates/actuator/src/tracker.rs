@@ -48,11 +48,6 @@ impl AngleTracker {
         })
     }
 
-    /// Its gains, (alpha, beta).
-    pub fn gains(&self) -> (f64, f64) {
-        (self.alpha, self.beta)
-    }
-
     /// The variance a held angle's white noise keeps through the tracker, as a fraction of the
     /// noise's own.
     pub fn noise_variance_ratio(&self) -> f64 {
